@@ -1,1 +1,17 @@
-//! kinema-scene
+//! kinema-scene: the plain scene data model, strict glTF import, glTF
+//! export of generated scenes, and procedural demo scenes.
+//!
+//! The model is immutable after load. Import validates everything that a
+//! stranger's file controls and returns an [`ImportError`] naming the file,
+//! the glTF element and the problem; it never panics on bad input.
+
+pub mod error;
+pub mod import;
+pub mod model;
+pub mod procedural;
+pub mod scene;
+
+pub use error::{ImportError, Problem};
+pub use import::{import_file, import_slice, ImportOptions};
+pub use model::*;
+pub use scene::{Bounds, MeshInstance};

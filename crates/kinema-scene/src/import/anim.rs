@@ -1,0 +1,180 @@
+//! Animation clips: channels, samplers and their keyframes, validated.
+
+use super::nodes::unit_quat;
+use super::Ctx;
+use crate::error::{Problem, Res};
+use crate::model::{Channel, Clip, Interpolation, Keyframes, Sampler};
+use glam::{Quat, Vec3};
+use gltf::animation::{Interpolation as GInterp, Property};
+
+/// Reads every animation as a clip; unnamed clips are called `clip N`.
+pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
+    ctx.doc
+        .animations()
+        .map(|a| {
+            let mut channels = Vec::new();
+            for ch in a.channels() {
+                let element = format!("animations[{}].channels[{}]", a.index(), ch.index());
+                channels.push(read_channel(ctx, &element, &ch)?);
+            }
+            let duration = channels
+                .iter()
+                .filter_map(|c| c.sampler.times.last().copied())
+                .fold(0.0f32, f32::max);
+            let name = a
+                .name()
+                .map_or_else(|| format!("clip {}", a.index()), str::to_string);
+            Ok(Clip {
+                name,
+                channels,
+                duration,
+            })
+        })
+        .collect()
+}
+
+fn read_channel(ctx: &Ctx, element: &str, ch: &gltf::animation::Channel) -> Res<Channel> {
+    let node = ch.target().node().index();
+    let sampler = ch.sampler();
+    let interpolation = match sampler.interpolation() {
+        GInterp::Step => Interpolation::Step,
+        GInterp::Linear => Interpolation::Linear,
+        GInterp::CubicSpline => Interpolation::CubicSpline,
+    };
+    if ctx
+        .doc
+        .nodes()
+        .nth(node)
+        .is_some_and(|n| matches!(n.transform(), gltf::scene::Transform::Matrix { .. }))
+        && ch.target().property() != Property::MorphTargetWeights
+    {
+        let m = ctx.doc.nodes().nth(node).map(|n| n.transform().matrix());
+        if m.is_some_and(|m| m != glam::Mat4::IDENTITY.to_cols_array_2d()) {
+            return Err(ctx.err(
+                element,
+                Problem::Invalid(format!(
+                    "targets nodes[{node}], which has a matrix transform"
+                )),
+            ));
+        }
+    }
+    let times = read_times(ctx, element, sampler.input().index())?;
+    let per_key = if interpolation == Interpolation::CubicSpline {
+        3
+    } else {
+        1
+    };
+    let out = sampler.output().index();
+    let values = match ch.target().property() {
+        Property::Translation => Keyframes::Translation(vec3s(ctx, out, "translation")?),
+        Property::Scale => Keyframes::Scale(vec3s(ctx, out, "scale")?),
+        Property::Rotation => Keyframes::Rotation(quats(ctx, element, out, interpolation)?),
+        Property::MorphTargetWeights => {
+            let d = ctx.read_floats(out, 1, "weights")?;
+            let groups = times.len() * per_key;
+            if groups == 0 || d.data.len() % groups != 0 {
+                return Err(ctx.err(
+                    element,
+                    Problem::SamplerCount {
+                        inputs: times.len(),
+                        outputs: d.data.len(),
+                        expected: groups,
+                    },
+                ));
+            }
+            Keyframes::Weights {
+                count: d.data.len() / groups,
+                values: d.data,
+            }
+        }
+    };
+    let expected = times.len() * per_key;
+    if values.len() != expected {
+        return Err(ctx.err(
+            element,
+            Problem::SamplerCount {
+                inputs: times.len(),
+                outputs: values.len(),
+                expected,
+            },
+        ));
+    }
+    Ok(Channel {
+        node,
+        sampler: Sampler {
+            interpolation,
+            times,
+            values,
+        },
+    })
+}
+
+fn read_times(ctx: &Ctx, element: &str, input: usize) -> Res<Vec<f32>> {
+    let d = ctx.read_floats(input, 1, "keyframe times")?;
+    if d.data.is_empty() {
+        return Err(ctx.err(element, Problem::Invalid("sampler has no keyframes".into())));
+    }
+    if d.data.len() > ctx.options.max_keys {
+        return Err(ctx.err(
+            element,
+            Problem::TooLarge(format!(
+                "{} keys, over the cap of {}",
+                d.data.len(),
+                ctx.options.max_keys
+            )),
+        ));
+    }
+    if let Some(i) = d.data.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(ctx.err(
+            &format!("accessors[{input}]"),
+            Problem::KeyframeTimes(format!(
+                "key {} at {} s follows {} s",
+                i + 1,
+                d.data[i + 1],
+                d.data[i]
+            )),
+        ));
+    }
+    if d.data[0] < 0.0 {
+        return Err(ctx.err(
+            &format!("accessors[{input}]"),
+            Problem::KeyframeTimes(format!("first key at {} s is negative", d.data[0])),
+        ));
+    }
+    Ok(d.data)
+}
+
+fn vec3s(ctx: &Ctx, out: usize, what: &str) -> Res<Vec<Vec3>> {
+    let d = ctx.read_floats(out, 3, what)?;
+    Ok((0..d.count())
+        .map(|i| Vec3::from(d.element::<3>(i)))
+        .collect())
+}
+
+/// Rotation outputs; values are normalised (with a warning), tangents of a
+/// cubic spline are kept as they are.
+fn quats(ctx: &Ctx, element: &str, out: usize, interp: Interpolation) -> Res<Vec<Quat>> {
+    let d = ctx.read_floats(out, 4, "rotation")?;
+    let mut warned = false;
+    (0..d.count())
+        .map(|i| {
+            let q = Quat::from_array(d.element::<4>(i));
+            let is_tangent = interp == Interpolation::CubicSpline && i % 3 != 1;
+            if is_tangent {
+                return Ok(q);
+            }
+            if (q.length() - 1.0).abs() > 1e-3 && !warned {
+                warned = true;
+                ctx.warn(
+                    element,
+                    "rotation keys were not unit quaternions; normalised".into(),
+                );
+            }
+            let len = q.length();
+            if len < 1e-12 {
+                return unit_quat(ctx, element, q);
+            }
+            Ok(q / len)
+        })
+        .collect()
+}

@@ -1,0 +1,152 @@
+//! Materials (metallic-roughness plus transmission, IOR, volume) and
+//! decoded textures.
+
+use super::Ctx;
+use crate::error::{Problem, Res};
+use crate::model::{AlphaMode, Material, Texture, TextureRef, Wrap};
+use glam::{Vec3, Vec4};
+
+fn texref(info: Option<gltf::texture::Info>) -> Option<TextureRef> {
+    info.map(|i| TextureRef {
+        texture: i.texture().index(),
+        tex_coord: i.tex_coord(),
+    })
+}
+
+fn finite_or(v: f32, default: f32) -> f32 {
+    if v.is_finite() {
+        v
+    } else {
+        default
+    }
+}
+
+/// Reads every material; non-finite factors fall back to glTF defaults.
+pub(crate) fn read_materials(ctx: &Ctx) -> Vec<Material> {
+    ctx.doc
+        .materials()
+        .map(|m| {
+            let pbr = m.pbr_metallic_roughness();
+            let volume = m.volume();
+            let base = Vec4::from(pbr.base_color_factor());
+            Material {
+                name: m.name().map(str::to_string),
+                base_color: if base.is_finite() { base } else { Vec4::ONE },
+                base_color_texture: texref(pbr.base_color_texture()),
+                metallic: finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0),
+                roughness: finite_or(pbr.roughness_factor(), 1.0).clamp(0.0, 1.0),
+                metallic_roughness_texture: texref(pbr.metallic_roughness_texture()),
+                normal_texture: m.normal_texture().map(|n| TextureRef {
+                    texture: n.texture().index(),
+                    tex_coord: n.tex_coord(),
+                }),
+                emissive: Vec3::from(m.emissive_factor()),
+                emissive_strength: finite_or(m.emissive_strength().unwrap_or(1.0), 1.0),
+                emissive_texture: texref(m.emissive_texture()),
+                transmission: m.transmission().map_or(0.0, |t| {
+                    finite_or(t.transmission_factor(), 0.0).clamp(0.0, 1.0)
+                }),
+                ior: finite_or(m.ior().unwrap_or(1.5), 1.5).max(1.0),
+                thickness: volume
+                    .as_ref()
+                    .map_or(0.0, |v| finite_or(v.thickness_factor(), 0.0).max(0.0)),
+                attenuation_distance: volume
+                    .as_ref()
+                    .map_or(f32::INFINITY, |v| v.attenuation_distance().max(0.0)),
+                attenuation_color: volume
+                    .as_ref()
+                    .map_or(Vec3::ONE, |v| Vec3::from(v.attenuation_color())),
+                alpha_mode: match m.alpha_mode() {
+                    gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+                    gltf::material::AlphaMode::Mask => AlphaMode::Mask,
+                    gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+                },
+                alpha_cutoff: finite_or(m.alpha_cutoff().unwrap_or(0.5), 0.5),
+                double_sided: m.double_sided(),
+            }
+        })
+        .map(|mut m| {
+            if !m.emissive.is_finite() {
+                m.emissive = Vec3::ZERO;
+            }
+            m
+        })
+        .collect()
+}
+
+fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
+    match mode {
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+    }
+}
+
+/// Decodes every texture's image to RGBA8 (PNG and JPEG), refusing images
+/// over the texel cap before decoding.
+pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
+    let mut decoded: Vec<Option<(u32, u32, Vec<u8>)>> = vec![None; ctx.doc.images().len()];
+    ctx.doc
+        .textures()
+        .map(|t| {
+            let image = t.source();
+            let i = image.index();
+            if decoded[i].is_none() {
+                decoded[i] = Some(decode_image(ctx, &image)?);
+            }
+            let Some((width, height, rgba8)) = decoded[i].clone() else {
+                return Err(ctx.err(
+                    &format!("images[{i}]"),
+                    Problem::Invalid("image could not be decoded".into()),
+                ));
+            };
+            let sampler = t.sampler();
+            Ok(Texture {
+                name: t.name().or(image.name()).map(str::to_string),
+                width,
+                height,
+                rgba8,
+                wrap_s: wrap(sampler.wrap_s()),
+                wrap_t: wrap(sampler.wrap_t()),
+            })
+        })
+        .collect()
+}
+
+fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Vec<u8>)> {
+    let element = format!("images[{}]", image.index());
+    let bytes: Vec<u8> = match image.source() {
+        gltf::image::Source::View { view, .. } => {
+            let buf = &ctx.buffers[view.buffer().index()];
+            buf[view.offset()..view.offset() + view.length()].to_vec()
+        }
+        gltf::image::Source::Uri { uri, .. } => super::buffers::load_uri(ctx.src, &element, uri)?,
+    };
+    let bad = |e: String| {
+        ctx.err(
+            &element,
+            Problem::Invalid(format!("cannot decode image: {e}")),
+        )
+    };
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| bad(e.to_string()))?;
+    let (w, h) = reader.into_dimensions().map_err(|e| bad(e.to_string()))?;
+    if u64::from(w) * u64::from(h) > ctx.options.max_texels {
+        return Err(ctx.err(
+            &element,
+            Problem::TooLarge(format!(
+                "{w}x{h} texels, over the cap of {}",
+                ctx.options.max_texels
+            )),
+        ));
+    }
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| bad(e.to_string()))?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(ctx.options.max_texels.saturating_mul(8));
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| bad(e.to_string()))?.to_rgba8();
+    Ok((img.width(), img.height(), img.into_raw()))
+}

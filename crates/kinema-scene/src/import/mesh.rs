@@ -1,0 +1,257 @@
+//! Meshes and primitives: attributes, indices, morph targets.
+
+use super::Ctx;
+use crate::error::{Problem, Res};
+use crate::model::{Mesh, MorphTarget, Primitive};
+use glam::{Vec2, Vec3};
+use gltf::mesh::Mode;
+use gltf::Semantic;
+
+/// Reads every mesh; primitives that are not triangles are dropped with a warning.
+pub(crate) fn read_meshes(ctx: &Ctx) -> Res<Vec<Mesh>> {
+    ctx.doc
+        .meshes()
+        .map(|m| {
+            let mut primitives = Vec::new();
+            for p in m.primitives() {
+                let element = format!("meshes[{}].primitives[{}]", m.index(), p.index());
+                if let Some(prim) = read_primitive(ctx, &element, &p)? {
+                    primitives.push(prim);
+                }
+            }
+            let weights = m.weights().map(<[f32]>::to_vec).unwrap_or_default();
+            if weights.iter().any(|w| !w.is_finite()) {
+                return Err(ctx.err(
+                    &format!("meshes[{}]", m.index()),
+                    Problem::NonFinite("weights".into()),
+                ));
+            }
+            Ok(Mesh {
+                name: m.name().map(str::to_string),
+                primitives,
+                weights,
+            })
+        })
+        .collect()
+}
+
+fn vec3s(ctx: &Ctx, acc: &gltf::Accessor, what: &str) -> Res<Vec<Vec3>> {
+    let d = ctx.read_floats(acc.index(), 3, what)?;
+    Ok((0..d.count())
+        .map(|i| Vec3::from(d.element::<3>(i)))
+        .collect())
+}
+
+/// Checks an optional attribute has one entry per vertex.
+fn check_len(ctx: &Ctx, element: &str, what: &str, len: usize, vertices: usize) -> Res<()> {
+    if len != 0 && len != vertices {
+        return Err(ctx.err(
+            element,
+            Problem::Invalid(format!("{what} has {len} entries for {vertices} vertices")),
+        ));
+    }
+    Ok(())
+}
+
+fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<Primitive>> {
+    if matches!(
+        p.mode(),
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+    ) {
+        ctx.warn(
+            element,
+            format!("mode {:?} is not triangles; skipped", p.mode()),
+        );
+        return Ok(None);
+    }
+    let Some(pos) = p.get(&Semantic::Positions) else {
+        ctx.warn(element, "no POSITION attribute; skipped".into());
+        return Ok(None);
+    };
+    let positions = vec3s(ctx, &pos, "POSITION")?;
+    let n = positions.len();
+    let indices = read_indices(ctx, element, p, n)?;
+    let mut normals = match p.get(&Semantic::Normals) {
+        Some(acc) => vec3s(ctx, &acc, "NORMAL")?,
+        None => Vec::new(),
+    };
+    check_len(ctx, element, "NORMAL", normals.len(), n)?;
+    if normals.is_empty() {
+        ctx.warn(
+            element,
+            "no NORMAL attribute; computed area-weighted vertex normals".into(),
+        );
+        normals = compute_normals(&positions, &indices);
+    } else {
+        fix_normals(ctx, element, &mut normals);
+    }
+    let uvs = match p.get(&Semantic::TexCoords(0)) {
+        Some(acc) => {
+            let d = ctx.read_floats(acc.index(), 2, "TEXCOORD_0")?;
+            (0..d.count())
+                .map(|i| Vec2::from(d.element::<2>(i)))
+                .collect()
+        }
+        None => Vec::new(),
+    };
+    check_len(ctx, element, "TEXCOORD_0", uvs.len(), n)?;
+    let (joints, weights) = read_skinning(ctx, element, p, n)?;
+    let targets = read_targets(ctx, element, p, n)?;
+    Ok(Some(Primitive {
+        positions,
+        normals,
+        uvs,
+        indices,
+        joints,
+        weights,
+        targets,
+        material: p.material().index(),
+    }))
+}
+
+fn read_indices(
+    ctx: &Ctx,
+    element: &str,
+    p: &gltf::Primitive,
+    vertices: usize,
+) -> Res<Vec<[u32; 3]>> {
+    let flat: Vec<u32> = match p.indices() {
+        Some(acc) => {
+            let d = ctx.read_uints(acc.index(), "indices")?;
+            if let Some(bad) = d.data.iter().find(|&&i| i as usize >= vertices) {
+                return Err(ctx.err(
+                    &format!("accessors[{}]", acc.index()),
+                    Problem::OutOfRange(format!(
+                        "index {bad} but {element} has {vertices} vertices"
+                    )),
+                ));
+            }
+            d.data
+        }
+        None => (0..vertices as u32).collect(),
+    };
+    let tris: Vec<[u32; 3]> = match p.mode() {
+        Mode::TriangleStrip => (2..flat.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [flat[i - 2], flat[i - 1], flat[i]]
+                } else {
+                    [flat[i - 1], flat[i - 2], flat[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..flat.len())
+            .map(|i| [flat[0], flat[i - 1], flat[i]])
+            .collect(),
+        _ => {
+            if flat.len() % 3 != 0 {
+                ctx.warn(
+                    element,
+                    format!(
+                        "{} indices is not a multiple of 3; last {} ignored",
+                        flat.len(),
+                        flat.len() % 3
+                    ),
+                );
+            }
+            flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+        }
+    };
+    Ok(tris)
+}
+
+/// Area-weighted vertex normals; vertices on no triangle get +Y.
+#[must_use]
+pub fn compute_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for t in indices {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let n = (b - a).cross(c - a);
+        for &i in t {
+            acc[i as usize] += n;
+        }
+    }
+    acc.into_iter()
+        .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
+        .collect()
+}
+
+fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3]) {
+    let mut fixed = 0usize;
+    for n in normals.iter_mut() {
+        let len = n.length();
+        if (len - 1.0).abs() > 1e-3 {
+            fixed += 1;
+            *n = n.try_normalize().unwrap_or(Vec3::Y);
+        }
+    }
+    if fixed > 0 {
+        ctx.warn(
+            element,
+            format!("{fixed} normals were not unit length; normalised"),
+        );
+    }
+}
+
+type Skinning = (Vec<[u16; 4]>, Vec<[f32; 4]>);
+
+fn read_skinning(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res<Skinning> {
+    let (Some(j), Some(w)) = (p.get(&Semantic::Joints(0)), p.get(&Semantic::Weights(0))) else {
+        return Ok((Vec::new(), Vec::new()));
+    };
+    let jd = ctx.read_uints(j.index(), "JOINTS_0")?;
+    let wd = ctx.read_floats(w.index(), 4, "WEIGHTS_0")?;
+    if jd.dims != 4 {
+        return Err(ctx.err(
+            &format!("accessors[{}]", j.index()),
+            Problem::Invalid("JOINTS_0 must be VEC4".into()),
+        ));
+    }
+    check_len(ctx, element, "JOINTS_0", jd.count(), n)?;
+    check_len(ctx, element, "WEIGHTS_0", wd.count(), n)?;
+    let joints: Vec<[u16; 4]> = (0..n)
+        .map(|i| jd.element::<4>(i).map(|v| v.min(u16::MAX as u32) as u16))
+        .collect();
+    let mut weights: Vec<[f32; 4]> = (0..n).map(|i| wd.element::<4>(i)).collect();
+    let mut renormalised = 0usize;
+    let mut worst = 1.0f32;
+    for w in &mut weights {
+        let clamped = w.map(|x| x.max(0.0));
+        let sum: f32 = clamped.iter().sum();
+        if (sum - 1.0).abs() > 2e-3 || clamped != *w {
+            renormalised += 1;
+            if (sum - 1.0).abs() > (worst - 1.0).abs() {
+                worst = sum;
+            }
+            *w = if sum > 1e-12 {
+                clamped.map(|x| x / sum)
+            } else {
+                [1.0, 0.0, 0.0, 0.0]
+            };
+        }
+    }
+    if renormalised > 0 {
+        ctx.warn(element, format!("{renormalised} vertices had skin weights not summing to 1 (worst sum {worst:.3}); renormalised"));
+    }
+    Ok((joints, weights))
+}
+
+fn read_targets(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res<Vec<MorphTarget>> {
+    p.morph_targets()
+        .enumerate()
+        .map(|(t, target)| {
+            let el = format!("{element}.targets[{t}]");
+            let positions = match target.positions() {
+                Some(acc) => vec3s(ctx, &acc, "target POSITION")?,
+                None => Vec::new(),
+            };
+            let normals = match target.normals() {
+                Some(acc) => vec3s(ctx, &acc, "target NORMAL")?,
+                None => Vec::new(),
+            };
+            check_len(ctx, &el, "POSITION", positions.len(), n)?;
+            check_len(ctx, &el, "NORMAL", normals.len(), n)?;
+            Ok(MorphTarget { positions, normals })
+        })
+        .collect()
+}

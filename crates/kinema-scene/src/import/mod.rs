@@ -1,0 +1,223 @@
+//! Strict glTF 2.0 import (.gltf with embedded or external buffers, .glb).
+//!
+//! Every value the file controls is checked before use; each failure is an
+//! [`ImportError`] naming the file, the element and the problem. Fixable
+//! oddities (weights not summing to 1, non-unit quaternions, missing
+//! normals) are fixed and reported in [`Scene::warnings`].
+
+mod accessor;
+mod anim;
+mod buffers;
+mod material;
+mod mesh;
+pub use mesh::compute_normals;
+mod nodes;
+
+use crate::error::{ImportError, Problem, Res};
+use crate::model::Scene;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+
+/// Extensions Kinema understands; a file that *requires* any other is refused.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_transmission",
+    "KHR_materials_ior",
+    "KHR_materials_volume",
+    "KHR_materials_emissive_strength",
+];
+
+/// Limits that protect against hostile files.
+#[derive(Clone, Debug)]
+pub struct ImportOptions {
+    /// The most bytes that declared sizes (buffers, accessors, images) may
+    /// need; checked before allocating. Default 4 GiB.
+    pub max_bytes: u64,
+    /// The most keyframes one sampler may have. Default 10 million.
+    pub max_keys: usize,
+    /// The most nodes in the hierarchy. Default 1 million.
+    pub max_nodes: usize,
+    /// The most texels per image. Default 64 Mi.
+    pub max_texels: u64,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        ImportOptions {
+            max_bytes: 4 << 30,
+            max_keys: 10_000_000,
+            max_nodes: 1_000_000,
+            max_texels: 64 << 20,
+        }
+    }
+}
+
+/// Where the data came from: the file label, its folder and the limits.
+pub(crate) struct Source<'o> {
+    pub file: String,
+    pub base_dir: Option<PathBuf>,
+    pub options: &'o ImportOptions,
+}
+
+impl Source<'_> {
+    pub(crate) fn err(&self, element: &str, problem: Problem) -> ImportError {
+        ImportError::new(&self.file, element, problem)
+    }
+}
+
+/// The document being imported, with its loaded buffers.
+pub(crate) struct Ctx<'a> {
+    pub src: &'a Source<'a>,
+    pub doc: &'a gltf::Document,
+    pub buffers: Vec<Vec<u8>>,
+    pub options: &'a ImportOptions,
+    pub warnings: RefCell<Vec<String>>,
+}
+
+impl Ctx<'_> {
+    pub(crate) fn err(&self, element: &str, problem: Problem) -> ImportError {
+        self.src.err(element, problem)
+    }
+
+    /// Records a fixed oddity, prefixed with its element.
+    pub(crate) fn warn(&self, element: &str, message: String) {
+        self.warnings
+            .borrow_mut()
+            .push(format!("{element}: {message}"));
+    }
+}
+
+/// Imports a .gltf or .glb file.
+///
+/// # Errors
+/// An [`ImportError`] naming `path`, the element and the problem.
+pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
+    let label = path.display().to_string();
+    let meta = std::fs::metadata(path)
+        .map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    if meta.is_dir() {
+        return Err(ImportError::new(
+            &label,
+            "",
+            Problem::Unreadable("is a directory".into()),
+        ));
+    }
+    if meta.len() > options.max_bytes {
+        return Err(ImportError::new(
+            &label,
+            "",
+            Problem::TooLarge(format!(
+                "{} bytes, over the cap of {}",
+                meta.len(),
+                options.max_bytes
+            )),
+        ));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    let base = path.parent().map(Path::to_path_buf);
+    let mut scene = import_slice(&bytes, &label, base.as_deref(), options)?;
+    scene.name = path
+        .file_name()
+        .map_or(label, |n| n.to_string_lossy().into_owned());
+    Ok(scene)
+}
+
+/// Imports glTF or GLB bytes. `label` names the data in errors; external
+/// URIs resolve against `base_dir` (none: they are refused).
+///
+/// # Errors
+/// An [`ImportError`] naming `label`, the element and the problem.
+pub fn import_slice(
+    bytes: &[u8],
+    label: &str,
+    base_dir: Option<&Path>,
+    options: &ImportOptions,
+) -> Result<Scene, ImportError> {
+    let src = Source {
+        file: label.to_string(),
+        base_dir: base_dir.map(Path::to_path_buf),
+        options,
+    };
+    let (json_bytes, bin) = if bytes.starts_with(b"glTF") {
+        let parts = buffers::split_glb(&src, bytes)?;
+        (parts.json, parts.bin)
+    } else {
+        let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+        if first != Some(&b'{') && !bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
+            return Err(src.err(
+                "",
+                Problem::NotGltf("neither GLB (magic 'glTF') nor JSON".into()),
+            ));
+        }
+        (bytes, None)
+    };
+    let root: gltf::json::Root = gltf::json::deserialize::from_slice(json_bytes)
+        .map_err(|e| src.err("", Problem::NotGltf(format!("invalid glTF JSON: {e}"))))?;
+    check_required_extensions(&src, &root)?;
+    validate_json(&src, &root)?;
+    let doc = gltf::Document::from_json_without_validation(root);
+    let buffers = buffers::load_buffers(&src, &doc, bin)?;
+    buffers::check_views(&src, &doc, &buffers)?;
+    let ctx = Ctx {
+        src: &src,
+        doc: &doc,
+        buffers,
+        options,
+        warnings: RefCell::new(Vec::new()),
+    };
+    build_scene(&ctx, label)
+}
+
+fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
+    let (nodes, roots) = nodes::read_nodes(ctx)?;
+    let mut scene = Scene {
+        name: label.to_string(),
+        nodes,
+        roots,
+        meshes: mesh::read_meshes(ctx)?,
+        skins: nodes::read_skins(ctx)?,
+        clips: anim::read_clips(ctx)?,
+        materials: material::read_materials(ctx),
+        textures: material::read_textures(ctx)?,
+        lights: nodes::read_lights(ctx),
+        cameras: nodes::read_cameras(ctx),
+        ..Default::default()
+    };
+    nodes::check_attachments(ctx, &scene)?;
+    scene.warnings = ctx.warnings.take();
+    Ok(scene)
+}
+
+fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
+    for (i, ext) in root.extensions_required.iter().enumerate() {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(src.err(
+                &format!("extensionsRequired[{i}]"),
+                Problem::UnsupportedExtension(ext.clone()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Runs the gltf crate's structural validation and reports the first error.
+fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
+    use gltf::json::validation::{Error as VError, Validate};
+    let mut errors: Vec<(String, VError)> = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        errors.push((path().to_string(), error))
+    });
+    // Unknown optional extensions are fine; everything else is an error.
+    let first = errors.into_iter().find(|(path, e)| {
+        !(matches!(e, VError::Unsupported) && path.starts_with("extensionsUsed"))
+    });
+    match first {
+        None => Ok(()),
+        Some((path, VError::IndexOutOfBounds)) => Err(src.err(
+            &path,
+            Problem::InvalidReference("index out of range".into()),
+        )),
+        Some((path, e)) => Err(src.err(&path, Problem::Invalid(e.to_string()))),
+    }
+}

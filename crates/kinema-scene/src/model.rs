@@ -1,0 +1,506 @@
+//! The scene data model: plain data, immutable after load.
+//!
+//! Everything here is owned data with `usize` indices into the [`Scene`]'s
+//! arrays; nothing points into another stage's buffers. Units are glTF's:
+//! metres, radians, seconds, and linear RGB for colours.
+
+use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
+
+/// A whole scene: what one glTF file's default scene (or a procedural
+/// generator) describes.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// A label for reports: the file name, or the generator's name.
+    pub name: String,
+    /// All nodes of the file (also those outside the chosen scene).
+    pub nodes: Vec<Node>,
+    /// Root nodes of the chosen scene (glTF `scene`, or `scenes[0]`).
+    pub roots: Vec<usize>,
+    pub meshes: Vec<Mesh>,
+    pub skins: Vec<Skin>,
+    pub clips: Vec<Clip>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub lights: Vec<Light>,
+    pub cameras: Vec<Camera>,
+    /// Analytic spheres, in world space.
+    pub spheres: Vec<Sphere>,
+    /// Infinite planes, in world space.
+    pub planes: Vec<Plane>,
+    /// Problems that were fixed during import (for example skin weights
+    /// renormalised); each names the element it concerns.
+    pub warnings: Vec<String>,
+}
+
+/// A node's local transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LocalTransform {
+    /// Translation, rotation (unit quaternion) and scale; the only form
+    /// animation channels may target.
+    Trs(Trs),
+    /// A general affine matrix (glTF `matrix`), column-major.
+    Matrix(Mat4),
+}
+
+impl LocalTransform {
+    /// The local matrix (parent_from_local).
+    #[must_use]
+    pub fn matrix(&self) -> Mat4 {
+        match self {
+            LocalTransform::Trs(trs) => trs.matrix(),
+            LocalTransform::Matrix(m) => *m,
+        }
+    }
+
+    /// The TRS decomposition; a matrix local is decomposed (exact for the
+    /// TRS matrices glTF allows).
+    #[must_use]
+    pub fn trs(&self) -> Trs {
+        match self {
+            LocalTransform::Trs(trs) => *trs,
+            LocalTransform::Matrix(m) => {
+                let (scale, rotation, translation) = m.to_scale_rotation_translation();
+                Trs {
+                    translation,
+                    rotation,
+                    scale,
+                }
+            }
+        }
+    }
+}
+
+/// Translation, rotation, scale; composed as T * R * S.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trs {
+    pub translation: Vec3,
+    pub rotation: Quat,
+    pub scale: Vec3,
+}
+
+impl Default for Trs {
+    fn default() -> Self {
+        Trs::IDENTITY
+    }
+}
+
+impl Trs {
+    pub const IDENTITY: Trs = Trs {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: Vec3::ONE,
+    };
+
+    /// `T * R * S` as a matrix.
+    #[must_use]
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+}
+
+/// One node of the hierarchy.
+#[derive(Clone, Debug)]
+pub struct Node {
+    pub name: Option<String>,
+    /// The parent node; `None` for roots. The hierarchy is a forest
+    /// (import rejects cycles and nodes with two parents).
+    pub parent: Option<usize>,
+    pub children: Vec<usize>,
+    pub local: LocalTransform,
+    pub mesh: Option<usize>,
+    /// The skin that deforms this node's mesh. A skinned mesh ignores the
+    /// node's own transform (glTF 2.0 §3.7.3).
+    pub skin: Option<usize>,
+    pub camera: Option<usize>,
+    pub light: Option<usize>,
+    /// Morph weights for this node's mesh, overriding the mesh's defaults.
+    pub weights: Option<Vec<f32>>,
+}
+
+impl Node {
+    /// A node with an identity transform and nothing attached.
+    #[must_use]
+    pub fn new(name: impl Into<String>) -> Self {
+        Node {
+            name: Some(name.into()),
+            parent: None,
+            children: Vec::new(),
+            local: LocalTransform::Trs(Trs::IDENTITY),
+            mesh: None,
+            skin: None,
+            camera: None,
+            light: None,
+            weights: None,
+        }
+    }
+}
+
+/// A mesh: primitives sharing morph weights.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    pub name: Option<String>,
+    pub primitives: Vec<Primitive>,
+    /// Default morph weights (glTF `mesh.weights`); empty means all zero.
+    pub weights: Vec<f32>,
+}
+
+impl Mesh {
+    /// The number of morph targets (the maximum over the primitives).
+    #[must_use]
+    pub fn morph_target_count(&self) -> usize {
+        self.primitives
+            .iter()
+            .map(|p| p.targets.len())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Triangles over all primitives.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.primitives.iter().map(|p| p.indices.len()).sum()
+    }
+}
+
+/// An indexed triangle list with its vertex attributes.
+///
+/// All per-vertex arrays have `positions.len()` entries, except the
+/// optional ones which are either empty or full length. Import guarantees
+/// every index is in range and every position finite.
+#[derive(Clone, Debug, Default)]
+pub struct Primitive {
+    pub positions: Vec<Vec3>,
+    /// Unit normals; computed (area-weighted) on import when the file has none.
+    pub normals: Vec<Vec3>,
+    /// TEXCOORD_0, or empty.
+    pub uvs: Vec<Vec2>,
+    /// Triangles; strips and fans are converted, points and lines dropped.
+    pub indices: Vec<[u32; 3]>,
+    /// JOINTS_0 (indices into the skin's joint list), or empty.
+    pub joints: Vec<[u16; 4]>,
+    /// WEIGHTS_0, normalised to sum 1, or empty.
+    pub weights: Vec<[f32; 4]>,
+    pub targets: Vec<MorphTarget>,
+    /// Index into [`Scene::materials`]; `None` uses the default material.
+    pub material: Option<usize>,
+}
+
+/// A morph target: displacements added with the target's weight.
+#[derive(Clone, Debug, Default)]
+pub struct MorphTarget {
+    /// Position displacements (empty or one per vertex).
+    pub positions: Vec<Vec3>,
+    /// Normal displacements (empty or one per vertex).
+    pub normals: Vec<Vec3>,
+}
+
+/// A skin: joints and their inverse bind matrices.
+#[derive(Clone, Debug, Default)]
+pub struct Skin {
+    pub name: Option<String>,
+    /// Node indices of the joints.
+    pub joints: Vec<usize>,
+    /// One per joint (identity where the file gives none).
+    pub inverse_bind: Vec<Mat4>,
+    pub skeleton: Option<usize>,
+}
+
+/// An animation clip: channels that each drive one node property.
+#[derive(Clone, Debug, Default)]
+pub struct Clip {
+    pub name: String,
+    pub channels: Vec<Channel>,
+    /// The last key time over all channels, seconds.
+    pub duration: f32,
+}
+
+/// One animated property of one node.
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub node: usize,
+    pub sampler: Sampler,
+}
+
+/// Which property a channel drives, with its keyframe values.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Keyframes {
+    Translation(Vec<Vec3>),
+    Rotation(Vec<Quat>),
+    Scale(Vec<Vec3>),
+    /// `count` weights per key, flattened.
+    Weights {
+        count: usize,
+        values: Vec<f32>,
+    },
+}
+
+impl Keyframes {
+    /// The glTF path name: `translation`, `rotation`, `scale` or `weights`.
+    #[must_use]
+    pub fn path(&self) -> &'static str {
+        match self {
+            Keyframes::Translation(_) => "translation",
+            Keyframes::Rotation(_) => "rotation",
+            Keyframes::Scale(_) => "scale",
+            Keyframes::Weights { .. } => "weights",
+        }
+    }
+
+    /// Number of output elements (values, or weight groups).
+    #[must_use]
+    pub fn len(&self) -> usize {
+        match self {
+            Keyframes::Translation(v) | Keyframes::Scale(v) => v.len(),
+            Keyframes::Rotation(v) => v.len(),
+            Keyframes::Weights { count, values } => values.len().checked_div(*count).unwrap_or(0),
+        }
+    }
+
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// glTF sampler interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Interpolation {
+    Step,
+    Linear,
+    /// Hermite spline; outputs hold (in-tangent, value, out-tangent) per key.
+    CubicSpline,
+}
+
+impl Interpolation {
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Step => "STEP",
+            Interpolation::Linear => "LINEAR",
+            Interpolation::CubicSpline => "CUBICSPLINE",
+        }
+    }
+}
+
+/// Key times and values. Import guarantees: times finite and strictly
+/// increasing (at least one key), and `values.len()` equals
+/// `times.len()` (times 3 for CUBICSPLINE).
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    pub interpolation: Interpolation,
+    pub times: Vec<f32>,
+    pub values: Keyframes,
+}
+
+/// How a material treats alpha.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AlphaMode {
+    #[default]
+    Opaque,
+    Mask,
+    Blend,
+}
+
+/// A reference to a texture with the UV set it uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TextureRef {
+    pub texture: usize,
+    pub tex_coord: u32,
+}
+
+/// glTF metallic-roughness material with the transmission, IOR and volume
+/// extensions (so dielectrics with Beer absorption work).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: Option<String>,
+    /// Linear RGBA.
+    pub base_color: Vec4,
+    pub base_color_texture: Option<TextureRef>,
+    pub metallic: f32,
+    pub roughness: f32,
+    /// Roughness in G, metalness in B.
+    pub metallic_roughness_texture: Option<TextureRef>,
+    pub normal_texture: Option<TextureRef>,
+    /// Linear RGB emitted radiance factor (times `emissive_strength`).
+    pub emissive: Vec3,
+    pub emissive_strength: f32,
+    pub emissive_texture: Option<TextureRef>,
+    /// KHR_materials_transmission factor in [0, 1].
+    pub transmission: f32,
+    /// KHR_materials_ior; 1.5 by default.
+    pub ior: f32,
+    /// KHR_materials_volume thickness (0: thin-walled).
+    pub thickness: f32,
+    /// KHR_materials_volume attenuation distance, metres (infinite: none).
+    pub attenuation_distance: f32,
+    /// KHR_materials_volume attenuation colour, linear RGB.
+    pub attenuation_color: Vec3,
+    pub alpha_mode: AlphaMode,
+    pub alpha_cutoff: f32,
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            name: None,
+            base_color: Vec4::ONE,
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            emissive: Vec3::ZERO,
+            emissive_strength: 1.0,
+            emissive_texture: None,
+            transmission: 0.0,
+            ior: 1.5,
+            thickness: 0.0,
+            attenuation_distance: f32::INFINITY,
+            attenuation_color: Vec3::ONE,
+            alpha_mode: AlphaMode::Opaque,
+            alpha_cutoff: 0.5,
+            double_sided: false,
+        }
+    }
+}
+
+impl Material {
+    /// A rough dielectric diffuse material of the given linear colour.
+    #[must_use]
+    pub fn diffuse(name: &str, color: Vec3) -> Self {
+        Material {
+            name: Some(name.into()),
+            base_color: color.extend(1.0),
+            metallic: 0.0,
+            ..Default::default()
+        }
+    }
+
+    /// A perfect mirror (metal, roughness 0) tinted by `color`.
+    #[must_use]
+    pub fn mirror(name: &str, color: Vec3) -> Self {
+        Material {
+            name: Some(name.into()),
+            base_color: color.extend(1.0),
+            metallic: 1.0,
+            roughness: 0.0,
+            ..Default::default()
+        }
+    }
+
+    /// Smooth glass with index `ior`, absorbing towards `attenuation_color`
+    /// over `attenuation_distance` metres.
+    #[must_use]
+    pub fn glass(name: &str, ior: f32, attenuation_color: Vec3, attenuation_distance: f32) -> Self {
+        Material {
+            name: Some(name.into()),
+            metallic: 0.0,
+            roughness: 0.0,
+            transmission: 1.0,
+            ior,
+            thickness: 1.0,
+            attenuation_color,
+            attenuation_distance,
+            ..Default::default()
+        }
+    }
+}
+
+/// Texture wrap mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Wrap {
+    #[default]
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+}
+
+/// A decoded texture: RGBA8 texels, row-major, top row first. Colour
+/// textures hold sRGB-encoded values; the renderer decodes them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    pub name: Option<String>,
+    pub width: u32,
+    pub height: u32,
+    /// `width * height * 4` bytes.
+    pub rgba8: Vec<u8>,
+    pub wrap_s: Wrap,
+    pub wrap_t: Wrap,
+}
+
+/// KHR_lights_punctual light kinds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Radiates from the node's origin.
+    Point,
+    /// Along the node's -Z; cone angles in radians.
+    Spot { inner_cone: f32, outer_cone: f32 },
+    /// Along the node's -Z, from infinitely far away.
+    Directional,
+}
+
+/// A punctual light, placed by the node that references it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    pub name: Option<String>,
+    pub kind: LightKind,
+    /// Linear RGB.
+    pub color: Vec3,
+    /// Candela for point and spot lights, lux for directional ones.
+    pub intensity: f32,
+    /// Range in metres; `None` is infinite.
+    pub range: Option<f32>,
+    /// Emitter radius in metres for soft shadows (0: hard shadows). For a
+    /// directional light, the angular radius in radians. Not part of glTF;
+    /// read from the light's `extras.radius` when present.
+    pub radius: f32,
+}
+
+/// A camera's projection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    Perspective {
+        /// Vertical field of view, radians.
+        yfov: f32,
+        aspect_ratio: Option<f32>,
+        znear: f32,
+        zfar: Option<f32>,
+    },
+    Orthographic {
+        xmag: f32,
+        ymag: f32,
+        znear: f32,
+        zfar: f32,
+    },
+}
+
+/// A camera, placed by the node that references it, looking down its -Z.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: Option<String>,
+    pub projection: Projection,
+    /// Lens aperture radius in metres (0: pinhole). Not part of glTF; read
+    /// from `extras.aperture` when present.
+    pub aperture: f32,
+    /// Focus distance in metres; `None` focuses on the scene's centre.
+    pub focus_distance: Option<f32>,
+}
+
+/// An analytic sphere in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3,
+    /// Metres, > 0.
+    pub radius: f32,
+    pub material: Option<usize>,
+}
+
+/// An infinite plane `dot(normal, p) = offset` in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Unit normal.
+    pub normal: Vec3,
+    pub offset: f32,
+    pub material: Option<usize>,
+}

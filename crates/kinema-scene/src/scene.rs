@@ -1,0 +1,203 @@
+//! Queries over a [`Scene`]: traversal order, rest-pose world matrices,
+//! bounds and counts. Nothing here animates; see kinema-anim for that.
+
+use crate::model::{Scene, Sphere};
+use glam::{Mat4, Vec3};
+
+/// An axis-aligned box; `EMPTY` has min = +inf and max = -inf.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Bounds {
+    pub const EMPTY: Bounds = Bounds {
+        min: Vec3::INFINITY,
+        max: Vec3::NEG_INFINITY,
+    };
+
+    /// Grows the box to hold `p`.
+    pub fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// True when nothing was added.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    /// The box centre; the origin for an empty box.
+    #[must_use]
+    pub fn center(&self) -> Vec3 {
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            (self.min + self.max) * 0.5
+        }
+    }
+
+    /// `max - min`; zero for an empty box.
+    #[must_use]
+    pub fn extent(&self) -> Vec3 {
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.max - self.min
+        }
+    }
+
+    /// The union of two boxes.
+    #[must_use]
+    pub fn union(&self, other: &Bounds) -> Bounds {
+        Bounds {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+}
+
+/// A mesh placed by a node of the chosen scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeshInstance {
+    pub node: usize,
+    pub mesh: usize,
+    pub skin: Option<usize>,
+}
+
+impl Scene {
+    /// Nodes of the chosen scene, parents before children (depth first
+    /// from each root in order). Each node appears once.
+    #[must_use]
+    pub fn nodes_parents_first(&self) -> Vec<usize> {
+        let mut order = Vec::with_capacity(self.nodes.len());
+        let mut stack: Vec<usize> = self.roots.iter().rev().copied().collect();
+        let mut seen = vec![false; self.nodes.len()];
+        while let Some(n) = stack.pop() {
+            if n >= self.nodes.len() || std::mem::replace(&mut seen[n], true) {
+                continue;
+            }
+            order.push(n);
+            stack.extend(self.nodes[n].children.iter().rev().copied());
+        }
+        order
+    }
+
+    /// Rest-pose world matrices (world_from_local) for every node; nodes
+    /// outside the chosen scene get their local-chain matrix too.
+    #[must_use]
+    pub fn rest_world_matrices(&self) -> Vec<Mat4> {
+        let mut world = vec![Mat4::IDENTITY; self.nodes.len()];
+        let mut done = vec![false; self.nodes.len()];
+        for start in 0..self.nodes.len() {
+            // Walk up to the first computed ancestor, then down again.
+            let mut chain = Vec::new();
+            let mut n = Some(start);
+            while let Some(i) = n {
+                if done[i] {
+                    break;
+                }
+                chain.push(i);
+                n = self.nodes[i].parent;
+            }
+            for &i in chain.iter().rev() {
+                let parent = self.nodes[i].parent.map_or(Mat4::IDENTITY, |p| world[p]);
+                world[i] = parent * self.nodes[i].local.matrix();
+                done[i] = true;
+            }
+        }
+        world
+    }
+
+    /// Mesh instances of the chosen scene in node order (ascending node
+    /// index), the order `bake` and the renderer use.
+    #[must_use]
+    pub fn mesh_instances(&self) -> Vec<MeshInstance> {
+        let mut in_scene = vec![false; self.nodes.len()];
+        for n in self.nodes_parents_first() {
+            in_scene[n] = true;
+        }
+        (0..self.nodes.len())
+            .filter(|&n| in_scene[n])
+            .filter_map(|n| {
+                let node = &self.nodes[n];
+                node.mesh.map(|mesh| MeshInstance {
+                    node: n,
+                    mesh,
+                    skin: node.skin,
+                })
+            })
+            .collect()
+    }
+
+    /// World-space bounds of the rest pose: mesh instances under their node
+    /// transforms (skinned meshes in their bind space, since a skinned mesh
+    /// ignores its node's transform), plus spheres. Planes are infinite and
+    /// not included.
+    #[must_use]
+    pub fn rest_bounds(&self) -> Bounds {
+        let world = self.rest_world_matrices();
+        let mut b = Bounds::EMPTY;
+        for inst in self.mesh_instances() {
+            let m = if inst.skin.is_some() {
+                Mat4::IDENTITY
+            } else {
+                world[inst.node]
+            };
+            for prim in &self.meshes[inst.mesh].primitives {
+                for &p in &prim.positions {
+                    b.grow(m.transform_point3(p));
+                }
+            }
+        }
+        for s in &self.spheres {
+            b = b.union(&sphere_bounds(s));
+        }
+        b
+    }
+
+    /// Triangles over all meshes (each mesh counted once, not per instance).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangle_count()).sum()
+    }
+
+    /// Vertices over all primitives of all meshes.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.meshes
+            .iter()
+            .flat_map(|m| &m.primitives)
+            .map(|p| p.positions.len())
+            .sum()
+    }
+
+    /// Primitives over all meshes.
+    #[must_use]
+    pub fn primitive_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.primitives.len()).sum()
+    }
+
+    /// The clip index named `name`, or parsed as an index.
+    #[must_use]
+    pub fn find_clip(&self, name_or_index: &str) -> Option<usize> {
+        self.clips
+            .iter()
+            .position(|c| c.name == name_or_index)
+            .or_else(|| {
+                name_or_index
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&i| i < self.clips.len())
+            })
+    }
+}
+
+fn sphere_bounds(s: &Sphere) -> Bounds {
+    Bounds {
+        min: s.center - Vec3::splat(s.radius),
+        max: s.center + Vec3::splat(s.radius),
+    }
+}

@@ -1,0 +1,176 @@
+//! `kinema info [FILE] [--json]`: what a scene holds.
+
+use super::load_scene;
+use clap::Args;
+use kinema_scene::{Interpolation, Scene};
+use serde::Serialize;
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// A .gltf or .glb file; the embedded default scene when omitted.
+    pub file: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct SkinInfo {
+    joints: usize,
+}
+
+#[derive(Serialize)]
+struct ClipInfo {
+    name: String,
+    duration: f32,
+    channels: usize,
+    interpolations: Vec<&'static str>,
+}
+
+#[derive(Serialize)]
+struct BoundsInfo {
+    min: [f32; 3],
+    max: [f32; 3],
+}
+
+/// The JSON document of `kinema info --json`.
+#[derive(Serialize)]
+struct Info {
+    scene: String,
+    nodes: usize,
+    meshes: usize,
+    primitives: usize,
+    triangles: usize,
+    vertices: usize,
+    skins: Vec<SkinInfo>,
+    clips: Vec<ClipInfo>,
+    morph_targets: usize,
+    materials: usize,
+    textures: usize,
+    lights: usize,
+    cameras: usize,
+    spheres: usize,
+    planes: usize,
+    bounds: BoundsInfo,
+    warnings: Vec<String>,
+}
+
+fn clip_info(c: &kinema_scene::Clip) -> ClipInfo {
+    let kinds: BTreeSet<&'static str> = c
+        .channels
+        .iter()
+        .map(|ch| ch.sampler.interpolation)
+        .map(Interpolation::name)
+        .collect();
+    ClipInfo {
+        name: c.name.clone(),
+        duration: c.duration,
+        channels: c.channels.len(),
+        interpolations: kinds.into_iter().collect(),
+    }
+}
+
+fn describe(scene: &Scene) -> Info {
+    let b = scene.rest_bounds();
+    let (min, max) = if b.is_empty() {
+        ([0.0; 3], [0.0; 3])
+    } else {
+        (b.min.to_array(), b.max.to_array())
+    };
+    Info {
+        scene: scene.name.clone(),
+        nodes: scene.nodes.len(),
+        meshes: scene.meshes.len(),
+        primitives: scene.primitive_count(),
+        triangles: scene.triangle_count(),
+        vertices: scene.vertex_count(),
+        skins: scene
+            .skins
+            .iter()
+            .map(|s| SkinInfo {
+                joints: s.joints.len(),
+            })
+            .collect(),
+        clips: scene.clips.iter().map(clip_info).collect(),
+        morph_targets: scene
+            .meshes
+            .iter()
+            .map(kinema_scene::Mesh::morph_target_count)
+            .max()
+            .unwrap_or(0),
+        materials: scene.materials.len(),
+        textures: scene.textures.len(),
+        lights: scene.lights.len(),
+        cameras: scene.cameras.len(),
+        spheres: scene.spheres.len(),
+        planes: scene.planes.len(),
+        bounds: BoundsInfo { min, max },
+        warnings: scene.warnings.clone(),
+    }
+}
+
+/// Runs `kinema info`.
+///
+/// # Errors
+/// When the scene cannot be loaded.
+pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
+    let scene = load_scene(args.file.as_deref())?;
+    let info = describe(&scene);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&info)?);
+    } else {
+        print_text(&info);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_text(i: &Info) {
+    println!("scene      {}", i.scene);
+    println!("nodes      {}", i.nodes);
+    println!(
+        "meshes     {} ({} primitives, {} triangles, {} vertices)",
+        i.meshes, i.primitives, i.triangles, i.vertices
+    );
+    println!("morphs     {} targets (most on one mesh)", i.morph_targets);
+    let joints: Vec<String> = i.skins.iter().map(|s| s.joints.to_string()).collect();
+    println!(
+        "skins      {} (joints: {})",
+        i.skins.len(),
+        if joints.is_empty() {
+            "-".into()
+        } else {
+            joints.join(", ")
+        }
+    );
+    println!(
+        "materials  {}   textures {}   lights {}   cameras {}",
+        i.materials, i.textures, i.lights, i.cameras
+    );
+    println!("analytic   {} spheres, {} planes", i.spheres, i.planes);
+    println!(
+        "bounds     [{:.3}, {:.3}, {:.3}] .. [{:.3}, {:.3}, {:.3}]",
+        i.bounds.min[0],
+        i.bounds.min[1],
+        i.bounds.min[2],
+        i.bounds.max[0],
+        i.bounds.max[1],
+        i.bounds.max[2]
+    );
+    println!("clips      {}", i.clips.len());
+    for (k, c) in i.clips.iter().enumerate() {
+        println!(
+            "  [{k}] {:<16} {:>7.3} s  {:>4} channels  {}",
+            c.name,
+            c.duration,
+            c.channels,
+            c.interpolations.join(", ")
+        );
+    }
+    println!("warnings   {}", i.warnings.len());
+    for w in &i.warnings {
+        println!("  - {w}");
+    }
+}
