@@ -59,12 +59,8 @@ struct Info {
 }
 
 fn clip_info(c: &kinema_scene::Clip) -> ClipInfo {
-    let kinds: BTreeSet<&'static str> = c
-        .channels
-        .iter()
-        .map(|ch| ch.sampler.interpolation)
-        .map(Interpolation::name)
-        .collect();
+    let kinds: BTreeSet<&'static str> =
+        c.channels.iter().map(|ch| ch.sampler.interpolation).map(Interpolation::name).collect();
     ClipInfo {
         name: c.name.clone(),
         duration: c.duration,
@@ -75,11 +71,7 @@ fn clip_info(c: &kinema_scene::Clip) -> ClipInfo {
 
 fn describe(scene: &Scene) -> Info {
     let b = scene.rest_bounds();
-    let (min, max) = if b.is_empty() {
-        ([0.0; 3], [0.0; 3])
-    } else {
-        (b.min.to_array(), b.max.to_array())
-    };
+    let (min, max) = if b.is_empty() { ([0.0; 3], [0.0; 3]) } else { (b.min.to_array(), b.max.to_array()) };
     Info {
         scene: scene.name.clone(),
         nodes: scene.nodes.len(),
@@ -87,20 +79,9 @@ fn describe(scene: &Scene) -> Info {
         primitives: scene.primitive_count(),
         triangles: scene.triangle_count(),
         vertices: scene.vertex_count(),
-        skins: scene
-            .skins
-            .iter()
-            .map(|s| SkinInfo {
-                joints: s.joints.len(),
-            })
-            .collect(),
+        skins: scene.skins.iter().map(|s| SkinInfo { joints: s.joints.len() }).collect(),
         clips: scene.clips.iter().map(clip_info).collect(),
-        morph_targets: scene
-            .meshes
-            .iter()
-            .map(kinema_scene::Mesh::morph_target_count)
-            .max()
-            .unwrap_or(0),
+        morph_targets: scene.meshes.iter().map(kinema_scene::Mesh::morph_target_count).max().unwrap_or(0),
         materials: scene.materials.len(),
         textures: scene.textures.len(),
         lights: scene.lights.len(),
@@ -139,25 +120,13 @@ fn print_text(i: &Info) {
     println!(
         "skins      {} (joints: {})",
         i.skins.len(),
-        if joints.is_empty() {
-            "-".into()
-        } else {
-            joints.join(", ")
-        }
+        if joints.is_empty() { "-".into() } else { joints.join(", ") }
     );
-    println!(
-        "materials  {}   textures {}   lights {}   cameras {}",
-        i.materials, i.textures, i.lights, i.cameras
-    );
+    println!("materials  {}   textures {}   lights {}   cameras {}", i.materials, i.textures, i.lights, i.cameras);
     println!("analytic   {} spheres, {} planes", i.spheres, i.planes);
     println!(
         "bounds     [{:.3}, {:.3}, {:.3}] .. [{:.3}, {:.3}, {:.3}]",
-        i.bounds.min[0],
-        i.bounds.min[1],
-        i.bounds.min[2],
-        i.bounds.max[0],
-        i.bounds.max[1],
-        i.bounds.max[2]
+        i.bounds.min[0], i.bounds.min[1], i.bounds.min[2], i.bounds.max[0], i.bounds.max[1], i.bounds.max[2]
     );
     println!("clips      {}", i.clips.len());
     for (k, c) in i.clips.iter().enumerate() {

@@ -11,7 +11,8 @@ use std::path::Path;
 pub fn load_scene(file: Option<&Path>) -> anyhow::Result<Scene> {
     match file {
         None => Ok(procedural::default_scene()),
-        Some(path) => import_file(path, &ImportOptions::default())
-            .with_context(|| format!("cannot load {}", path.display())),
+        Some(path) => {
+            import_file(path, &ImportOptions::default()).with_context(|| format!("cannot load {}", path.display()))
+        }
     }
 }

@@ -42,16 +42,16 @@ pub enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Some(Command::Info(args)) => info::run(&args),
-        None | Some(Command::View { .. }) => not_ready("view", "kinema info"),
-        Some(Command::Render { .. }) => not_ready("render", "kinema info"),
-        Some(Command::Bench { .. }) => not_ready("bench", "kinema info"),
-        Some(Command::Verify { .. }) => not_ready("verify", "kinema info"),
-        Some(Command::Bake { .. }) => not_ready("bake", "kinema info"),
-        Some(Command::Raybench { .. }) => not_ready("raybench", "kinema info"),
+        None | Some(Command::View { .. }) => not_ready("view"),
+        Some(Command::Render { .. }) => not_ready("render"),
+        Some(Command::Bench { .. }) => not_ready("bench"),
+        Some(Command::Verify { .. }) => not_ready("verify"),
+        Some(Command::Bake { .. }) => not_ready("bake"),
+        Some(Command::Raybench { .. }) => not_ready("raybench"),
     }
 }
 
-fn not_ready(what: &str, instead: &str) -> anyhow::Result<ExitCode> {
-    eprintln!("kinema {what} is not ready yet; try `{instead}`");
+fn not_ready(what: &str) -> anyhow::Result<ExitCode> {
+    eprintln!("kinema {what} is not ready yet; `kinema info` describes a scene");
     Ok(ExitCode::from(2))
 }

@@ -24,11 +24,7 @@ pub enum Problem {
     #[error("keyframe times must be strictly increasing: {0}")]
     KeyframeTimes(String),
     #[error("sampler output has {outputs} values but {inputs} key times need {expected}")]
-    SamplerCount {
-        inputs: usize,
-        outputs: usize,
-        expected: usize,
-    },
+    SamplerCount { inputs: usize, outputs: usize, expected: usize },
     #[error("invalid node hierarchy: {0}")]
     Hierarchy(String),
     #[error("too large: {0}")]
@@ -51,11 +47,7 @@ impl ImportError {
     /// Builds an error for `element` of `file`.
     #[must_use]
     pub fn new(file: &str, element: impl Into<String>, problem: Problem) -> Self {
-        ImportError {
-            file: file.to_string(),
-            element: element.into(),
-            problem,
-        }
+        ImportError { file: file.to_string(), element: element.into(), problem }
     }
 }
 

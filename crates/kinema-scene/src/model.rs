@@ -60,11 +60,7 @@ impl LocalTransform {
             LocalTransform::Trs(trs) => *trs,
             LocalTransform::Matrix(m) => {
                 let (scale, rotation, translation) = m.to_scale_rotation_translation();
-                Trs {
-                    translation,
-                    rotation,
-                    scale,
-                }
+                Trs { translation, rotation, scale }
             }
         }
     }
@@ -85,11 +81,7 @@ impl Default for Trs {
 }
 
 impl Trs {
-    pub const IDENTITY: Trs = Trs {
-        translation: Vec3::ZERO,
-        rotation: Quat::IDENTITY,
-        scale: Vec3::ONE,
-    };
+    pub const IDENTITY: Trs = Trs { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE };
 
     /// `T * R * S` as a matrix.
     #[must_use]
@@ -148,11 +140,7 @@ impl Mesh {
     /// The number of morph targets (the maximum over the primitives).
     #[must_use]
     pub fn morph_target_count(&self) -> usize {
-        self.primitives
-            .iter()
-            .map(|p| p.targets.len())
-            .max()
-            .unwrap_or(0)
+        self.primitives.iter().map(|p| p.targets.len()).max().unwrap_or(0)
     }
 
     /// Triangles over all primitives.
@@ -369,12 +357,7 @@ impl Material {
     /// A rough dielectric diffuse material of the given linear colour.
     #[must_use]
     pub fn diffuse(name: &str, color: Vec3) -> Self {
-        Material {
-            name: Some(name.into()),
-            base_color: color.extend(1.0),
-            metallic: 0.0,
-            ..Default::default()
-        }
+        Material { name: Some(name.into()), base_color: color.extend(1.0), metallic: 0.0, ..Default::default() }
     }
 
     /// A perfect mirror (metal, roughness 0) tinted by `color`.

@@ -12,10 +12,7 @@ pub struct Bounds {
 }
 
 impl Bounds {
-    pub const EMPTY: Bounds = Bounds {
-        min: Vec3::INFINITY,
-        max: Vec3::NEG_INFINITY,
-    };
+    pub const EMPTY: Bounds = Bounds { min: Vec3::INFINITY, max: Vec3::NEG_INFINITY };
 
     /// Grows the box to hold `p`.
     pub fn grow(&mut self, p: Vec3) {
@@ -52,10 +49,7 @@ impl Bounds {
     /// The union of two boxes.
     #[must_use]
     pub fn union(&self, other: &Bounds) -> Bounds {
-        Bounds {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
+        Bounds { min: self.min.min(other.min), max: self.max.max(other.max) }
     }
 }
 
@@ -123,11 +117,7 @@ impl Scene {
             .filter(|&n| in_scene[n])
             .filter_map(|n| {
                 let node = &self.nodes[n];
-                node.mesh.map(|mesh| MeshInstance {
-                    node: n,
-                    mesh,
-                    skin: node.skin,
-                })
+                node.mesh.map(|mesh| MeshInstance { node: n, mesh, skin: node.skin })
             })
             .collect()
     }
@@ -141,11 +131,7 @@ impl Scene {
         let world = self.rest_world_matrices();
         let mut b = Bounds::EMPTY;
         for inst in self.mesh_instances() {
-            let m = if inst.skin.is_some() {
-                Mat4::IDENTITY
-            } else {
-                world[inst.node]
-            };
+            let m = if inst.skin.is_some() { Mat4::IDENTITY } else { world[inst.node] };
             for prim in &self.meshes[inst.mesh].primitives {
                 for &p in &prim.positions {
                     b.grow(m.transform_point3(p));
@@ -167,11 +153,7 @@ impl Scene {
     /// Vertices over all primitives of all meshes.
     #[must_use]
     pub fn vertex_count(&self) -> usize {
-        self.meshes
-            .iter()
-            .flat_map(|m| &m.primitives)
-            .map(|p| p.positions.len())
-            .sum()
+        self.meshes.iter().flat_map(|m| &m.primitives).map(|p| p.positions.len()).sum()
     }
 
     /// Primitives over all meshes.
@@ -186,18 +168,10 @@ impl Scene {
         self.clips
             .iter()
             .position(|c| c.name == name_or_index)
-            .or_else(|| {
-                name_or_index
-                    .parse::<usize>()
-                    .ok()
-                    .filter(|&i| i < self.clips.len())
-            })
+            .or_else(|| name_or_index.parse::<usize>().ok().filter(|&i| i < self.clips.len()))
     }
 }
 
 fn sphere_bounds(s: &Sphere) -> Bounds {
-    Bounds {
-        min: s.center - Vec3::splat(s.radius),
-        max: s.center + Vec3::splat(s.radius),
-    }
+    Bounds { min: s.center - Vec3::splat(s.radius), max: s.center + Vec3::splat(s.radius) }
 }

@@ -95,9 +95,7 @@ impl Layout<'_> {
         if count == 0 {
             return Ok(());
         }
-        let last = (count - 1)
-            .checked_mul(self.stride)
-            .and_then(|x| x.checked_add(self.offset));
+        let last = (count - 1).checked_mul(self.stride).and_then(|x| x.checked_add(self.offset));
         let end = last.and_then(|x| x.checked_add(self.element_size()));
         match end {
             Some(e) if e <= self.bytes.len() => Ok(()),
@@ -128,22 +126,15 @@ impl Ctx<'_> {
     pub(crate) fn read_accessor(&self, index: usize) -> Res<Decoded<f64>> {
         let element = format!("accessors[{index}]");
         let Some(acc) = self.doc.accessors().nth(index) else {
-            return Err(self.err(
-                &element,
-                Problem::InvalidReference("no such accessor".into()),
-            ));
+            return Err(self.err(&element, Problem::InvalidReference("no such accessor".into())));
         };
         let dims = dims_of(acc.dimensions());
         let count = acc.count();
-        let total = count
-            .checked_mul(dims)
-            .filter(|&n| (n as u64).saturating_mul(8) <= self.options.max_bytes);
+        let total = count.checked_mul(dims).filter(|&n| (n as u64).saturating_mul(8) <= self.options.max_bytes);
         let Some(total) = total else {
             return Err(self.err(
                 &element,
-                Problem::TooLarge(format!(
-                    "count {count} x {dims} components is over the memory cap"
-                )),
+                Problem::TooLarge(format!("count {count} x {dims} components is over the memory cap")),
             ));
         };
         let mut data = vec![0.0f64; total];
@@ -157,9 +148,7 @@ impl Ctx<'_> {
                 dims,
                 normalized: acc.normalized(),
             };
-            layout
-                .check(count)
-                .map_err(|m| self.err(&element, Problem::OutOfRange(m)))?;
+            layout.check(count).map_err(|m| self.err(&element, Problem::OutOfRange(m)))?;
             for i in 0..count {
                 for c in 0..dims {
                     data[i * dims + c] = layout.read(i, c);
@@ -205,20 +194,13 @@ impl Ctx<'_> {
             normalized: acc.normalized(),
         };
         let sparse_el = format!("{element}.sparse");
-        idx_layout
-            .check(n)
-            .map_err(|m| self.err(&sparse_el, Problem::OutOfRange(m)))?;
-        val_layout
-            .check(n)
-            .map_err(|m| self.err(&sparse_el, Problem::OutOfRange(m)))?;
+        idx_layout.check(n).map_err(|m| self.err(&sparse_el, Problem::OutOfRange(m)))?;
+        val_layout.check(n).map_err(|m| self.err(&sparse_el, Problem::OutOfRange(m)))?;
         let count = acc.count();
         for k in 0..n {
             let target = idx_layout.read(k, 0) as usize;
             if target >= count {
-                return Err(self.err(
-                    &sparse_el,
-                    Problem::OutOfRange(format!("index {target} >= count {count}")),
-                ));
+                return Err(self.err(&sparse_el, Problem::OutOfRange(format!("index {target} >= count {count}"))));
             }
             for c in 0..dims {
                 data[target * dims + c] = val_layout.read(k, c);
@@ -232,24 +214,15 @@ impl Ctx<'_> {
         let d = self.read_accessor(index)?;
         let element = format!("accessors[{index}]");
         if d.dims != dims {
-            return Err(self.err(
-                &element,
-                Problem::Invalid(format!(
-                    "{what} needs {dims} components, accessor has {}",
-                    d.dims
-                )),
-            ));
+            return Err(self
+                .err(&element, Problem::Invalid(format!("{what} needs {dims} components, accessor has {}", d.dims))));
         }
         if let Some(bad) = d.data.iter().position(|v| !v.is_finite()) {
-            return Err(self.err(
-                &element,
-                Problem::NonFinite(format!("{what} element {} is {}", bad / dims, d.data[bad])),
-            ));
+            return Err(
+                self.err(&element, Problem::NonFinite(format!("{what} element {} is {}", bad / dims, d.data[bad])))
+            );
         }
-        Ok(Decoded {
-            dims,
-            data: d.data.iter().map(|&v| v as f32).collect(),
-        })
+        Ok(Decoded { dims, data: d.data.iter().map(|&v| v as f32).collect() })
     }
 
     /// Decodes an integer accessor (indices, joints) as u32.
@@ -258,15 +231,9 @@ impl Ctx<'_> {
         let element = format!("accessors[{index}]");
         if let Some(acc) = self.doc.accessors().nth(index) {
             if acc.data_type() == DataType::F32 || acc.normalized() {
-                return Err(self.err(
-                    &element,
-                    Problem::Invalid(format!("{what} must be unsigned integers")),
-                ));
+                return Err(self.err(&element, Problem::Invalid(format!("{what} must be unsigned integers"))));
             }
         }
-        Ok(Decoded {
-            dims: d.dims,
-            data: d.data.iter().map(|&v| v.max(0.0) as u32).collect(),
-        })
+        Ok(Decoded { dims: d.dims, data: d.data.iter().map(|&v| v.max(0.0) as u32).collect() })
     }
 }

@@ -17,18 +17,9 @@ pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
                 let element = format!("animations[{}].channels[{}]", a.index(), ch.index());
                 channels.push(read_channel(ctx, &element, &ch)?);
             }
-            let duration = channels
-                .iter()
-                .filter_map(|c| c.sampler.times.last().copied())
-                .fold(0.0f32, f32::max);
-            let name = a
-                .name()
-                .map_or_else(|| format!("clip {}", a.index()), str::to_string);
-            Ok(Clip {
-                name,
-                channels,
-                duration,
-            })
+            let duration = channels.iter().filter_map(|c| c.sampler.times.last().copied()).fold(0.0f32, f32::max);
+            let name = a.name().map_or_else(|| format!("clip {}", a.index()), str::to_string);
+            Ok(Clip { name, channels, duration })
         })
         .collect()
 }
@@ -41,29 +32,18 @@ fn read_channel(ctx: &Ctx, element: &str, ch: &gltf::animation::Channel) -> Res<
         GInterp::Linear => Interpolation::Linear,
         GInterp::CubicSpline => Interpolation::CubicSpline,
     };
-    if ctx
-        .doc
-        .nodes()
-        .nth(node)
-        .is_some_and(|n| matches!(n.transform(), gltf::scene::Transform::Matrix { .. }))
+    if ctx.doc.nodes().nth(node).is_some_and(|n| matches!(n.transform(), gltf::scene::Transform::Matrix { .. }))
         && ch.target().property() != Property::MorphTargetWeights
     {
         let m = ctx.doc.nodes().nth(node).map(|n| n.transform().matrix());
         if m.is_some_and(|m| m != glam::Mat4::IDENTITY.to_cols_array_2d()) {
-            return Err(ctx.err(
-                element,
-                Problem::Invalid(format!(
-                    "targets nodes[{node}], which has a matrix transform"
-                )),
-            ));
+            return Err(
+                ctx.err(element, Problem::Invalid(format!("targets nodes[{node}], which has a matrix transform")))
+            );
         }
     }
     let times = read_times(ctx, element, sampler.input().index())?;
-    let per_key = if interpolation == Interpolation::CubicSpline {
-        3
-    } else {
-        1
-    };
+    let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
     let out = sampler.output().index();
     let values = match ch.target().property() {
         Property::Translation => Keyframes::Translation(vec3s(ctx, out, "translation")?),
@@ -75,38 +55,17 @@ fn read_channel(ctx: &Ctx, element: &str, ch: &gltf::animation::Channel) -> Res<
             if groups == 0 || d.data.len() % groups != 0 {
                 return Err(ctx.err(
                     element,
-                    Problem::SamplerCount {
-                        inputs: times.len(),
-                        outputs: d.data.len(),
-                        expected: groups,
-                    },
+                    Problem::SamplerCount { inputs: times.len(), outputs: d.data.len(), expected: groups },
                 ));
             }
-            Keyframes::Weights {
-                count: d.data.len() / groups,
-                values: d.data,
-            }
+            Keyframes::Weights { count: d.data.len() / groups, values: d.data }
         }
     };
     let expected = times.len() * per_key;
     if values.len() != expected {
-        return Err(ctx.err(
-            element,
-            Problem::SamplerCount {
-                inputs: times.len(),
-                outputs: values.len(),
-                expected,
-            },
-        ));
+        return Err(ctx.err(element, Problem::SamplerCount { inputs: times.len(), outputs: values.len(), expected }));
     }
-    Ok(Channel {
-        node,
-        sampler: Sampler {
-            interpolation,
-            times,
-            values,
-        },
-    })
+    Ok(Channel { node, sampler: Sampler { interpolation, times, values } })
 }
 
 fn read_times(ctx: &Ctx, element: &str, input: usize) -> Res<Vec<f32>> {
@@ -117,22 +76,13 @@ fn read_times(ctx: &Ctx, element: &str, input: usize) -> Res<Vec<f32>> {
     if d.data.len() > ctx.options.max_keys {
         return Err(ctx.err(
             element,
-            Problem::TooLarge(format!(
-                "{} keys, over the cap of {}",
-                d.data.len(),
-                ctx.options.max_keys
-            )),
+            Problem::TooLarge(format!("{} keys, over the cap of {}", d.data.len(), ctx.options.max_keys)),
         ));
     }
     if let Some(i) = d.data.windows(2).position(|w| w[1] <= w[0]) {
         return Err(ctx.err(
             &format!("accessors[{input}]"),
-            Problem::KeyframeTimes(format!(
-                "key {} at {} s follows {} s",
-                i + 1,
-                d.data[i + 1],
-                d.data[i]
-            )),
+            Problem::KeyframeTimes(format!("key {} at {} s follows {} s", i + 1, d.data[i + 1], d.data[i])),
         ));
     }
     if d.data[0] < 0.0 {
@@ -146,9 +96,7 @@ fn read_times(ctx: &Ctx, element: &str, input: usize) -> Res<Vec<f32>> {
 
 fn vec3s(ctx: &Ctx, out: usize, what: &str) -> Res<Vec<Vec3>> {
     let d = ctx.read_floats(out, 3, what)?;
-    Ok((0..d.count())
-        .map(|i| Vec3::from(d.element::<3>(i)))
-        .collect())
+    Ok((0..d.count()).map(|i| Vec3::from(d.element::<3>(i))).collect())
 }
 
 /// Rotation outputs; values are normalised (with a warning), tangents of a
@@ -165,10 +113,7 @@ fn quats(ctx: &Ctx, element: &str, out: usize, interp: Interpolation) -> Res<Vec
             }
             if (q.length() - 1.0).abs() > 1e-3 && !warned {
                 warned = true;
-                ctx.warn(
-                    element,
-                    "rotation keys were not unit quaternions; normalised".into(),
-                );
+                ctx.warn(element, "rotation keys were not unit quaternions; normalised".into());
             }
             let len = q.length();
             if len < 1e-12 {

@@ -22,24 +22,15 @@ fn read_u32(bytes: &[u8], at: usize) -> Option<u32> {
 pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> {
     let trunc = |msg: String| ctx.err("", Problem::TruncatedGlb(msg));
     if bytes.len() < 20 {
-        return Err(trunc(format!(
-            "{} bytes, a GLB needs at least 20",
-            bytes.len()
-        )));
+        return Err(trunc(format!("{} bytes, a GLB needs at least 20", bytes.len())));
     }
     let version = read_u32(bytes, 4).unwrap_or(0);
     if version != 2 {
-        return Err(ctx.err(
-            "",
-            Problem::NotGltf(format!("GLB version {version}, only 2 is supported")),
-        ));
+        return Err(ctx.err("", Problem::NotGltf(format!("GLB version {version}, only 2 is supported"))));
     }
     let total = read_u32(bytes, 8).unwrap_or(0) as usize;
     if total > bytes.len() {
-        return Err(trunc(format!(
-            "header says {total} bytes, file has {}",
-            bytes.len()
-        )));
+        return Err(trunc(format!("header says {total} bytes, file has {}", bytes.len())));
     }
     let bytes = &bytes[..total];
     let json_len = read_u32(bytes, 12).unwrap_or(0) as usize;
@@ -49,10 +40,7 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
     }
     let json_end = 20usize.checked_add(json_len).filter(|&e| e <= bytes.len());
     let Some(json_end) = json_end else {
-        return Err(trunc(format!(
-            "JSON chunk of {json_len} bytes runs past the end ({} bytes)",
-            bytes.len()
-        )));
+        return Err(trunc(format!("JSON chunk of {json_len} bytes runs past the end ({} bytes)", bytes.len())));
     };
     let json = &bytes[20..json_end];
     let mut bin = None;
@@ -63,10 +51,7 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
         let start = at + 8;
         let end = start.checked_add(len).filter(|&e| e <= bytes.len());
         let Some(end) = end else {
-            return Err(trunc(format!(
-                "chunk at byte {at} of {len} bytes runs past the end ({} bytes)",
-                bytes.len()
-            )));
+            return Err(trunc(format!("chunk at byte {at} of {len} bytes runs past the end ({} bytes)", bytes.len())));
         };
         if kind == 0x004E_4942 && bin.is_none() {
             bin = Some(&bytes[start..end]);
@@ -74,20 +59,13 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
         at = end;
     }
     if at != bytes.len() {
-        return Err(trunc(format!(
-            "{} stray bytes after the last chunk",
-            bytes.len() - at
-        )));
+        return Err(trunc(format!("{} stray bytes after the last chunk", bytes.len() - at)));
     }
     Ok(GlbParts { json, bin })
 }
 
 /// Loads every buffer, checking each is at least its declared byteLength.
-pub(crate) fn load_buffers(
-    ctx: &Source,
-    doc: &gltf::Document,
-    bin: Option<&[u8]>,
-) -> Res<Vec<Vec<u8>>> {
+pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]>) -> Res<Vec<Vec<u8>>> {
     let declared: u64 = doc.buffers().map(|b| b.length() as u64).sum();
     if declared > ctx.options.max_bytes {
         return Err(ctx.err(
@@ -107,22 +85,16 @@ pub(crate) fn load_buffers(
                     None => {
                         return Err(ctx.err(
                             &element,
-                            Problem::InvalidReference(
-                                "refers to the GLB binary chunk, which is missing".into(),
-                            ),
+                            Problem::InvalidReference("refers to the GLB binary chunk, which is missing".into()),
                         ))
                     }
                 },
                 gltf::buffer::Source::Uri(uri) => load_uri(ctx, &element, uri)?,
             };
             if data.len() < buffer.length() {
-                return Err(ctx.err(
-                    &element,
-                    Problem::BufferTooShort {
-                        declared: buffer.length(),
-                        actual: data.len(),
-                    },
-                ));
+                return Err(
+                    ctx.err(&element, Problem::BufferTooShort { declared: buffer.length(), actual: data.len() })
+                );
             }
             Ok(data)
         })
@@ -137,51 +109,26 @@ pub(crate) fn load_uri(ctx: &Source, element: &str, uri: &str) -> Res<Vec<u8>> {
         };
         return base64::engine::general_purpose::STANDARD
             .decode(payload.trim())
-            .map_err(|e| {
-                ctx.err(
-                    element,
-                    Problem::Invalid(format!("bad base64 data URI: {e}")),
-                )
-            });
+            .map_err(|e| ctx.err(element, Problem::Invalid(format!("bad base64 data URI: {e}"))));
     }
     if uri.contains("://") {
-        return Err(ctx.err(
-            element,
-            Problem::Unreadable(format!("remote URI {uri} is not fetched")),
-        ));
+        return Err(ctx.err(element, Problem::Unreadable(format!("remote URI {uri} is not fetched"))));
     }
     let decoded = percent_decode(uri);
     let Some(base) = &ctx.base_dir else {
-        return Err(ctx.err(
-            element,
-            Problem::Unreadable(format!(
-                "external file {decoded} but no folder to resolve it in"
-            )),
-        ));
+        return Err(
+            ctx.err(element, Problem::Unreadable(format!("external file {decoded} but no folder to resolve it in")))
+        );
     };
     let path = base.join(Path::new(&decoded));
-    let meta = std::fs::metadata(&path).map_err(|e| {
-        ctx.err(
-            element,
-            Problem::Unreadable(format!("{}: {e}", path.display())),
-        )
-    })?;
+    let meta = std::fs::metadata(&path)
+        .map_err(|e| ctx.err(element, Problem::Unreadable(format!("{}: {e}", path.display()))))?;
     if meta.len() > ctx.options.max_bytes {
-        return Err(ctx.err(
-            element,
-            Problem::TooLarge(format!(
-                "{} is {} bytes, over the cap",
-                path.display(),
-                meta.len()
-            )),
-        ));
+        return Err(
+            ctx.err(element, Problem::TooLarge(format!("{} is {} bytes, over the cap", path.display(), meta.len())))
+        );
     }
-    std::fs::read(&path).map_err(|e| {
-        ctx.err(
-            element,
-            Problem::Unreadable(format!("{}: {e}", path.display())),
-        )
-    })
+    std::fs::read(&path).map_err(|e| ctx.err(element, Problem::Unreadable(format!("{}: {e}", path.display()))))
 }
 
 fn percent_decode(s: &str) -> String {
@@ -189,11 +136,7 @@ fn percent_decode(s: &str) -> String {
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
-        if bytes[i] == b'%'
-            && i + 2 < bytes.len()
-            && s.is_char_boundary(i + 1)
-            && s.is_char_boundary(i + 3)
-        {
+        if bytes[i] == b'%' && i + 2 < bytes.len() && s.is_char_boundary(i + 1) && s.is_char_boundary(i + 3) {
             if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
                 out.push(v);
                 i += 3;
@@ -227,9 +170,7 @@ pub(crate) fn check_views(ctx: &Source, doc: &gltf::Document, buffers: &[Vec<u8>
             if !(4..=252).contains(&stride) || stride % 4 != 0 {
                 return Err(ctx.err(
                     &element,
-                    Problem::Invalid(format!(
-                        "byteStride {stride} is not a multiple of 4 in 4..=252"
-                    )),
+                    Problem::Invalid(format!("byteStride {stride} is not a multiple of 4 in 4..=252")),
                 ));
             }
         }

@@ -7,10 +7,7 @@ use crate::model::{AlphaMode, Material, Texture, TextureRef, Wrap};
 use glam::{Vec3, Vec4};
 
 fn texref(info: Option<gltf::texture::Info>) -> Option<TextureRef> {
-    info.map(|i| TextureRef {
-        texture: i.texture().index(),
-        tex_coord: i.tex_coord(),
-    })
+    info.map(|i| TextureRef { texture: i.texture().index(), tex_coord: i.tex_coord() })
 }
 
 fn finite_or(v: f32, default: f32) -> f32 {
@@ -36,26 +33,17 @@ pub(crate) fn read_materials(ctx: &Ctx) -> Vec<Material> {
                 metallic: finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0),
                 roughness: finite_or(pbr.roughness_factor(), 1.0).clamp(0.0, 1.0),
                 metallic_roughness_texture: texref(pbr.metallic_roughness_texture()),
-                normal_texture: m.normal_texture().map(|n| TextureRef {
-                    texture: n.texture().index(),
-                    tex_coord: n.tex_coord(),
-                }),
+                normal_texture: m
+                    .normal_texture()
+                    .map(|n| TextureRef { texture: n.texture().index(), tex_coord: n.tex_coord() }),
                 emissive: Vec3::from(m.emissive_factor()),
                 emissive_strength: finite_or(m.emissive_strength().unwrap_or(1.0), 1.0),
                 emissive_texture: texref(m.emissive_texture()),
-                transmission: m.transmission().map_or(0.0, |t| {
-                    finite_or(t.transmission_factor(), 0.0).clamp(0.0, 1.0)
-                }),
+                transmission: m.transmission().map_or(0.0, |t| finite_or(t.transmission_factor(), 0.0).clamp(0.0, 1.0)),
                 ior: finite_or(m.ior().unwrap_or(1.5), 1.5).max(1.0),
-                thickness: volume
-                    .as_ref()
-                    .map_or(0.0, |v| finite_or(v.thickness_factor(), 0.0).max(0.0)),
-                attenuation_distance: volume
-                    .as_ref()
-                    .map_or(f32::INFINITY, |v| v.attenuation_distance().max(0.0)),
-                attenuation_color: volume
-                    .as_ref()
-                    .map_or(Vec3::ONE, |v| Vec3::from(v.attenuation_color())),
+                thickness: volume.as_ref().map_or(0.0, |v| finite_or(v.thickness_factor(), 0.0).max(0.0)),
+                attenuation_distance: volume.as_ref().map_or(f32::INFINITY, |v| v.attenuation_distance().max(0.0)),
+                attenuation_color: volume.as_ref().map_or(Vec3::ONE, |v| Vec3::from(v.attenuation_color())),
                 alpha_mode: match m.alpha_mode() {
                     gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
                     gltf::material::AlphaMode::Mask => AlphaMode::Mask,
@@ -95,10 +83,7 @@ pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
                 decoded[i] = Some(decode_image(ctx, &image)?);
             }
             let Some((width, height, rgba8)) = decoded[i].clone() else {
-                return Err(ctx.err(
-                    &format!("images[{i}]"),
-                    Problem::Invalid("image could not be decoded".into()),
-                ));
+                return Err(ctx.err(&format!("images[{i}]"), Problem::Invalid("image could not be decoded".into())));
             };
             let sampler = t.sampler();
             Ok(Texture {
@@ -122,28 +107,17 @@ fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Vec<u8>)> {
         }
         gltf::image::Source::Uri { uri, .. } => super::buffers::load_uri(ctx.src, &element, uri)?,
     };
-    let bad = |e: String| {
-        ctx.err(
-            &element,
-            Problem::Invalid(format!("cannot decode image: {e}")),
-        )
-    };
-    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
-        .with_guessed_format()
-        .map_err(|e| bad(e.to_string()))?;
+    let bad = |e: String| ctx.err(&element, Problem::Invalid(format!("cannot decode image: {e}")));
+    let reader =
+        image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
     let (w, h) = reader.into_dimensions().map_err(|e| bad(e.to_string()))?;
     if u64::from(w) * u64::from(h) > ctx.options.max_texels {
-        return Err(ctx.err(
-            &element,
-            Problem::TooLarge(format!(
-                "{w}x{h} texels, over the cap of {}",
-                ctx.options.max_texels
-            )),
-        ));
+        return Err(
+            ctx.err(&element, Problem::TooLarge(format!("{w}x{h} texels, over the cap of {}", ctx.options.max_texels)))
+        );
     }
-    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
-        .with_guessed_format()
-        .map_err(|e| bad(e.to_string()))?;
+    let mut reader =
+        image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(ctx.options.max_texels.saturating_mul(8));
     reader.limits(limits);

@@ -21,47 +21,29 @@ pub(crate) fn read_meshes(ctx: &Ctx) -> Res<Vec<Mesh>> {
             }
             let weights = m.weights().map(<[f32]>::to_vec).unwrap_or_default();
             if weights.iter().any(|w| !w.is_finite()) {
-                return Err(ctx.err(
-                    &format!("meshes[{}]", m.index()),
-                    Problem::NonFinite("weights".into()),
-                ));
+                return Err(ctx.err(&format!("meshes[{}]", m.index()), Problem::NonFinite("weights".into())));
             }
-            Ok(Mesh {
-                name: m.name().map(str::to_string),
-                primitives,
-                weights,
-            })
+            Ok(Mesh { name: m.name().map(str::to_string), primitives, weights })
         })
         .collect()
 }
 
 fn vec3s(ctx: &Ctx, acc: &gltf::Accessor, what: &str) -> Res<Vec<Vec3>> {
     let d = ctx.read_floats(acc.index(), 3, what)?;
-    Ok((0..d.count())
-        .map(|i| Vec3::from(d.element::<3>(i)))
-        .collect())
+    Ok((0..d.count()).map(|i| Vec3::from(d.element::<3>(i))).collect())
 }
 
 /// Checks an optional attribute has one entry per vertex.
 fn check_len(ctx: &Ctx, element: &str, what: &str, len: usize, vertices: usize) -> Res<()> {
     if len != 0 && len != vertices {
-        return Err(ctx.err(
-            element,
-            Problem::Invalid(format!("{what} has {len} entries for {vertices} vertices")),
-        ));
+        return Err(ctx.err(element, Problem::Invalid(format!("{what} has {len} entries for {vertices} vertices"))));
     }
     Ok(())
 }
 
 fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<Primitive>> {
-    if matches!(
-        p.mode(),
-        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
-    ) {
-        ctx.warn(
-            element,
-            format!("mode {:?} is not triangles; skipped", p.mode()),
-        );
+    if matches!(p.mode(), Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip) {
+        ctx.warn(element, format!("mode {:?} is not triangles; skipped", p.mode()));
         return Ok(None);
     }
     let Some(pos) = p.get(&Semantic::Positions) else {
@@ -77,10 +59,7 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
     };
     check_len(ctx, element, "NORMAL", normals.len(), n)?;
     if normals.is_empty() {
-        ctx.warn(
-            element,
-            "no NORMAL attribute; computed area-weighted vertex normals".into(),
-        );
+        ctx.warn(element, "no NORMAL attribute; computed area-weighted vertex normals".into());
         normals = compute_normals(&positions, &indices);
     } else {
         fix_normals(ctx, element, &mut normals);
@@ -88,42 +67,24 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
     let uvs = match p.get(&Semantic::TexCoords(0)) {
         Some(acc) => {
             let d = ctx.read_floats(acc.index(), 2, "TEXCOORD_0")?;
-            (0..d.count())
-                .map(|i| Vec2::from(d.element::<2>(i)))
-                .collect()
+            (0..d.count()).map(|i| Vec2::from(d.element::<2>(i))).collect()
         }
         None => Vec::new(),
     };
     check_len(ctx, element, "TEXCOORD_0", uvs.len(), n)?;
     let (joints, weights) = read_skinning(ctx, element, p, n)?;
     let targets = read_targets(ctx, element, p, n)?;
-    Ok(Some(Primitive {
-        positions,
-        normals,
-        uvs,
-        indices,
-        joints,
-        weights,
-        targets,
-        material: p.material().index(),
-    }))
+    Ok(Some(Primitive { positions, normals, uvs, indices, joints, weights, targets, material: p.material().index() }))
 }
 
-fn read_indices(
-    ctx: &Ctx,
-    element: &str,
-    p: &gltf::Primitive,
-    vertices: usize,
-) -> Res<Vec<[u32; 3]>> {
+fn read_indices(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<[u32; 3]>> {
     let flat: Vec<u32> = match p.indices() {
         Some(acc) => {
             let d = ctx.read_uints(acc.index(), "indices")?;
             if let Some(bad) = d.data.iter().find(|&&i| i as usize >= vertices) {
                 return Err(ctx.err(
                     &format!("accessors[{}]", acc.index()),
-                    Problem::OutOfRange(format!(
-                        "index {bad} but {element} has {vertices} vertices"
-                    )),
+                    Problem::OutOfRange(format!("index {bad} but {element} has {vertices} vertices")),
                 ));
             }
             d.data
@@ -132,26 +93,14 @@ fn read_indices(
     };
     let tris: Vec<[u32; 3]> = match p.mode() {
         Mode::TriangleStrip => (2..flat.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [flat[i - 2], flat[i - 1], flat[i]]
-                } else {
-                    [flat[i - 1], flat[i - 2], flat[i]]
-                }
-            })
+            .map(|i| if i % 2 == 0 { [flat[i - 2], flat[i - 1], flat[i]] } else { [flat[i - 1], flat[i - 2], flat[i]] })
             .collect(),
-        Mode::TriangleFan => (2..flat.len())
-            .map(|i| [flat[0], flat[i - 1], flat[i]])
-            .collect(),
+        Mode::TriangleFan => (2..flat.len()).map(|i| [flat[0], flat[i - 1], flat[i]]).collect(),
         _ => {
             if flat.len() % 3 != 0 {
                 ctx.warn(
                     element,
-                    format!(
-                        "{} indices is not a multiple of 3; last {} ignored",
-                        flat.len(),
-                        flat.len() % 3
-                    ),
+                    format!("{} indices is not a multiple of 3; last {} ignored", flat.len(), flat.len() % 3),
                 );
             }
             flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
@@ -171,9 +120,7 @@ pub fn compute_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
             acc[i as usize] += n;
         }
     }
-    acc.into_iter()
-        .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
-        .collect()
+    acc.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
 }
 
 fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3]) {
@@ -186,10 +133,7 @@ fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3]) {
         }
     }
     if fixed > 0 {
-        ctx.warn(
-            element,
-            format!("{fixed} normals were not unit length; normalised"),
-        );
+        ctx.warn(element, format!("{fixed} normals were not unit length; normalised"));
     }
 }
 
@@ -202,16 +146,11 @@ fn read_skinning(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res
     let jd = ctx.read_uints(j.index(), "JOINTS_0")?;
     let wd = ctx.read_floats(w.index(), 4, "WEIGHTS_0")?;
     if jd.dims != 4 {
-        return Err(ctx.err(
-            &format!("accessors[{}]", j.index()),
-            Problem::Invalid("JOINTS_0 must be VEC4".into()),
-        ));
+        return Err(ctx.err(&format!("accessors[{}]", j.index()), Problem::Invalid("JOINTS_0 must be VEC4".into())));
     }
     check_len(ctx, element, "JOINTS_0", jd.count(), n)?;
     check_len(ctx, element, "WEIGHTS_0", wd.count(), n)?;
-    let joints: Vec<[u16; 4]> = (0..n)
-        .map(|i| jd.element::<4>(i).map(|v| v.min(u16::MAX as u32) as u16))
-        .collect();
+    let joints: Vec<[u16; 4]> = (0..n).map(|i| jd.element::<4>(i).map(|v| v.min(u16::MAX as u32) as u16)).collect();
     let mut weights: Vec<[f32; 4]> = (0..n).map(|i| wd.element::<4>(i)).collect();
     let mut renormalised = 0usize;
     let mut worst = 1.0f32;
@@ -223,15 +162,14 @@ fn read_skinning(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res
             if (sum - 1.0).abs() > (worst - 1.0).abs() {
                 worst = sum;
             }
-            *w = if sum > 1e-12 {
-                clamped.map(|x| x / sum)
-            } else {
-                [1.0, 0.0, 0.0, 0.0]
-            };
+            *w = if sum > 1e-12 { clamped.map(|x| x / sum) } else { [1.0, 0.0, 0.0, 0.0] };
         }
     }
     if renormalised > 0 {
-        ctx.warn(element, format!("{renormalised} vertices had skin weights not summing to 1 (worst sum {worst:.3}); renormalised"));
+        ctx.warn(
+            element,
+            format!("{renormalised} vertices had skin weights not summing to 1 (worst sum {worst:.3}); renormalised"),
+        );
     }
     Ok((joints, weights))
 }

@@ -43,12 +43,7 @@ pub struct ImportOptions {
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions {
-            max_bytes: 4 << 30,
-            max_keys: 10_000_000,
-            max_nodes: 1_000_000,
-            max_texels: 64 << 20,
-        }
+        ImportOptions { max_bytes: 4 << 30, max_keys: 10_000_000, max_nodes: 1_000_000, max_texels: 64 << 20 }
     }
 }
 
@@ -81,9 +76,7 @@ impl Ctx<'_> {
 
     /// Records a fixed oddity, prefixed with its element.
     pub(crate) fn warn(&self, element: &str, message: String) {
-        self.warnings
-            .borrow_mut()
-            .push(format!("{element}: {message}"));
+        self.warnings.borrow_mut().push(format!("{element}: {message}"));
     }
 }
 
@@ -93,33 +86,21 @@ impl Ctx<'_> {
 /// An [`ImportError`] naming `path`, the element and the problem.
 pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
     let label = path.display().to_string();
-    let meta = std::fs::metadata(path)
-        .map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    let meta = std::fs::metadata(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
     if meta.is_dir() {
-        return Err(ImportError::new(
-            &label,
-            "",
-            Problem::Unreadable("is a directory".into()),
-        ));
+        return Err(ImportError::new(&label, "", Problem::Unreadable("is a directory".into())));
     }
     if meta.len() > options.max_bytes {
         return Err(ImportError::new(
             &label,
             "",
-            Problem::TooLarge(format!(
-                "{} bytes, over the cap of {}",
-                meta.len(),
-                options.max_bytes
-            )),
+            Problem::TooLarge(format!("{} bytes, over the cap of {}", meta.len(), options.max_bytes)),
         ));
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    let bytes = std::fs::read(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
     let base = path.parent().map(Path::to_path_buf);
     let mut scene = import_slice(&bytes, &label, base.as_deref(), options)?;
-    scene.name = path
-        .file_name()
-        .map_or(label, |n| n.to_string_lossy().into_owned());
+    scene.name = path.file_name().map_or(label, |n| n.to_string_lossy().into_owned());
     Ok(scene)
 }
 
@@ -134,21 +115,14 @@ pub fn import_slice(
     base_dir: Option<&Path>,
     options: &ImportOptions,
 ) -> Result<Scene, ImportError> {
-    let src = Source {
-        file: label.to_string(),
-        base_dir: base_dir.map(Path::to_path_buf),
-        options,
-    };
+    let src = Source { file: label.to_string(), base_dir: base_dir.map(Path::to_path_buf), options };
     let (json_bytes, bin) = if bytes.starts_with(b"glTF") {
         let parts = buffers::split_glb(&src, bytes)?;
         (parts.json, parts.bin)
     } else {
         let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
         if first != Some(&b'{') && !bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
-            return Err(src.err(
-                "",
-                Problem::NotGltf("neither GLB (magic 'glTF') nor JSON".into()),
-            ));
+            return Err(src.err("", Problem::NotGltf("neither GLB (magic 'glTF') nor JSON".into())));
         }
         (bytes, None)
     };
@@ -159,13 +133,7 @@ pub fn import_slice(
     let doc = gltf::Document::from_json_without_validation(root);
     let buffers = buffers::load_buffers(&src, &doc, bin)?;
     buffers::check_views(&src, &doc, &buffers)?;
-    let ctx = Ctx {
-        src: &src,
-        doc: &doc,
-        buffers,
-        options,
-        warnings: RefCell::new(Vec::new()),
-    };
+    let ctx = Ctx { src: &src, doc: &doc, buffers, options, warnings: RefCell::new(Vec::new()) };
     build_scene(&ctx, label)
 }
 
@@ -192,10 +160,7 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
 fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
     for (i, ext) in root.extensions_required.iter().enumerate() {
         if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
-            return Err(src.err(
-                &format!("extensionsRequired[{i}]"),
-                Problem::UnsupportedExtension(ext.clone()),
-            ));
+            return Err(src.err(&format!("extensionsRequired[{i}]"), Problem::UnsupportedExtension(ext.clone())));
         }
     }
     Ok(())
@@ -205,19 +170,15 @@ fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
 fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     use gltf::json::validation::{Error as VError, Validate};
     let mut errors: Vec<(String, VError)> = Vec::new();
-    root.validate(root, gltf::json::Path::new, &mut |path, error| {
-        errors.push((path().to_string(), error))
-    });
+    root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push((path().to_string(), error)));
     // Unknown optional extensions are fine; everything else is an error.
-    let first = errors.into_iter().find(|(path, e)| {
-        !(matches!(e, VError::Unsupported) && path.starts_with("extensionsUsed"))
-    });
+    let first =
+        errors.into_iter().find(|(path, e)| !(matches!(e, VError::Unsupported) && path.starts_with("extensionsUsed")));
     match first {
         None => Ok(()),
-        Some((path, VError::IndexOutOfBounds)) => Err(src.err(
-            &path,
-            Problem::InvalidReference("index out of range".into()),
-        )),
+        Some((path, VError::IndexOutOfBounds)) => {
+            Err(src.err(&path, Problem::InvalidReference("index out of range".into())))
+        }
         Some((path, e)) => Err(src.err(&path, Problem::Invalid(e.to_string()))),
     }
 }

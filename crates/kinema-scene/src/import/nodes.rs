@@ -10,13 +10,9 @@ use glam::{Mat4, Quat, Vec3};
 pub(crate) fn read_nodes(ctx: &Ctx) -> Res<(Vec<Node>, Vec<usize>)> {
     let count = ctx.doc.nodes().len();
     if count > ctx.options.max_nodes {
-        return Err(ctx.err(
-            "nodes",
-            Problem::TooLarge(format!(
-                "{count} nodes, over the cap of {}",
-                ctx.options.max_nodes
-            )),
-        ));
+        return Err(
+            ctx.err("nodes", Problem::TooLarge(format!("{count} nodes, over the cap of {}", ctx.options.max_nodes)))
+        );
     }
     let mut nodes = Vec::with_capacity(count);
     for n in ctx.doc.nodes() {
@@ -25,16 +21,11 @@ pub(crate) fn read_nodes(ctx: &Ctx) -> Res<(Vec<Node>, Vec<usize>)> {
     link_parents(ctx, &mut nodes)?;
     let roots: Vec<usize> = match ctx.doc.default_scene().or_else(|| ctx.doc.scenes().next()) {
         Some(s) => s.nodes().map(|n| n.index()).collect(),
-        None => (0..nodes.len())
-            .filter(|&i| nodes[i].parent.is_none())
-            .collect(),
+        None => (0..nodes.len()).filter(|&i| nodes[i].parent.is_none()).collect(),
     };
     for &r in &roots {
         if nodes[r].parent.is_some() {
-            return Err(ctx.err(
-                "scenes",
-                Problem::Hierarchy(format!("root nodes[{r}] has a parent")),
-            ));
+            return Err(ctx.err("scenes", Problem::Hierarchy(format!("root nodes[{r}] has a parent"))));
         }
     }
     Ok((nodes, roots))
@@ -50,25 +41,14 @@ fn read_node(ctx: &Ctx, n: &gltf::Node) -> Res<Node> {
             }
             LocalTransform::Matrix(m)
         }
-        gltf::scene::Transform::Decomposed {
-            translation,
-            rotation,
-            scale,
-        } => {
+        gltf::scene::Transform::Decomposed { translation, rotation, scale } => {
             let t = Vec3::from(translation);
             let s = Vec3::from(scale);
             let q = Quat::from_array(rotation);
             if !(t.is_finite() && s.is_finite() && q.is_finite()) {
-                return Err(ctx.err(
-                    &element,
-                    Problem::NonFinite("translation, rotation or scale".into()),
-                ));
+                return Err(ctx.err(&element, Problem::NonFinite("translation, rotation or scale".into())));
             }
-            LocalTransform::Trs(Trs {
-                translation: t,
-                rotation: unit_quat(ctx, &element, q)?,
-                scale: s,
-            })
+            LocalTransform::Trs(Trs { translation: t, rotation: unit_quat(ctx, &element, q)?, scale: s })
         }
     };
     let weights = n.weights().map(<[f32]>::to_vec);
@@ -95,16 +75,10 @@ fn read_node(ctx: &Ctx, n: &gltf::Node) -> Res<Node> {
 pub(crate) fn unit_quat(ctx: &Ctx, element: &str, q: Quat) -> Res<Quat> {
     let len = q.length();
     if len < 1e-12 {
-        return Err(ctx.err(
-            element,
-            Problem::Invalid("rotation quaternion has zero length".into()),
-        ));
+        return Err(ctx.err(element, Problem::Invalid("rotation quaternion has zero length".into())));
     }
     if (len - 1.0).abs() > 1e-3 {
-        ctx.warn(
-            element,
-            format!("rotation quaternion had length {len:.4}; normalised"),
-        );
+        ctx.warn(element, format!("rotation quaternion had length {len:.4}; normalised"));
     }
     Ok(q / len)
 }
@@ -113,17 +87,12 @@ fn link_parents(ctx: &Ctx, nodes: &mut [Node]) -> Res<()> {
     for p in 0..nodes.len() {
         for c in nodes[p].children.clone() {
             if c == p {
-                return Err(ctx.err(
-                    &format!("nodes[{p}]"),
-                    Problem::Hierarchy("node is its own child".into()),
-                ));
+                return Err(ctx.err(&format!("nodes[{p}]"), Problem::Hierarchy("node is its own child".into())));
             }
             if let Some(other) = nodes[c].parent {
                 return Err(ctx.err(
                     &format!("nodes[{c}]"),
-                    Problem::Hierarchy(format!(
-                        "node has two parents, nodes[{other}] and nodes[{p}]"
-                    )),
+                    Problem::Hierarchy(format!("node has two parents, nodes[{other}] and nodes[{p}]")),
                 ));
             }
             nodes[c].parent = Some(p);
@@ -137,12 +106,7 @@ fn link_parents(ctx: &Ctx, nodes: &mut [Node]) -> Res<()> {
         while let Some(i) = n {
             match state[i] {
                 2 => break,
-                1 => {
-                    return Err(ctx.err(
-                        &format!("nodes[{i}]"),
-                        Problem::Hierarchy("cycle in the node graph".into()),
-                    ))
-                }
+                1 => return Err(ctx.err(&format!("nodes[{i}]"), Problem::Hierarchy("cycle in the node graph".into()))),
                 _ => {}
             }
             state[i] = 1;
@@ -180,9 +144,7 @@ pub(crate) fn read_skins(ctx: &Ctx) -> Res<Vec<Skin>> {
                             )),
                         ));
                     }
-                    (0..joints.len())
-                        .map(|i| Mat4::from_cols_array(&d.element::<16>(i)))
-                        .collect()
+                    (0..joints.len()).map(|i| Mat4::from_cols_array(&d.element::<16>(i))).collect()
                 }
             };
             Ok(Skin {
@@ -213,24 +175,16 @@ pub(crate) fn read_lights(ctx: &Ctx) -> Vec<Light> {
             let kind = match l.kind() {
                 gltf::khr_lights_punctual::Kind::Directional => LightKind::Directional,
                 gltf::khr_lights_punctual::Kind::Point => LightKind::Point,
-                gltf::khr_lights_punctual::Kind::Spot {
-                    inner_cone_angle,
-                    outer_cone_angle,
-                } => LightKind::Spot {
-                    inner_cone: inner_cone_angle,
-                    outer_cone: outer_cone_angle,
-                },
+                gltf::khr_lights_punctual::Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                    LightKind::Spot { inner_cone: inner_cone_angle, outer_cone: outer_cone_angle }
+                }
             };
             let color = Vec3::from(l.color());
             Light {
                 name: l.name().map(str::to_string),
                 kind,
                 color: if color.is_finite() { color } else { Vec3::ONE },
-                intensity: if l.intensity().is_finite() {
-                    l.intensity()
-                } else {
-                    1.0
-                },
+                intensity: if l.intensity().is_finite() { l.intensity() } else { 1.0 },
                 range: l.range().filter(|r| r.is_finite() && *r > 0.0),
                 radius: extra_f32(l.extras(), "radius").unwrap_or(0.0).max(0.0),
             }
@@ -250,12 +204,9 @@ pub(crate) fn read_cameras(ctx: &Ctx) -> Vec<Camera> {
                     znear: p.znear(),
                     zfar: p.zfar(),
                 },
-                gltf::camera::Projection::Orthographic(o) => Projection::Orthographic {
-                    xmag: o.xmag(),
-                    ymag: o.ymag(),
-                    znear: o.znear(),
-                    zfar: o.zfar(),
-                },
+                gltf::camera::Projection::Orthographic(o) => {
+                    Projection::Orthographic { xmag: o.xmag(), ymag: o.ymag(), znear: o.znear(), zfar: o.zfar() }
+                }
             };
             Camera {
                 name: c.name().map(str::to_string),
@@ -277,20 +228,16 @@ pub(crate) fn check_attachments(ctx: &Ctx, scene: &Scene) -> Res<()> {
         let joints = scene.skins[skin].joints.len();
         for (p, prim) in scene.meshes[mesh].primitives.iter().enumerate() {
             if prim.joints.is_empty() {
-                ctx.warn(&format!("nodes[{i}]"), format!("skinned, but meshes[{mesh}].primitives[{p}] has no JOINTS_0; drawn unskinned"));
+                ctx.warn(
+                    &format!("nodes[{i}]"),
+                    format!("skinned, but meshes[{mesh}].primitives[{p}] has no JOINTS_0; drawn unskinned"),
+                );
                 continue;
             }
-            if let Some(bad) = prim
-                .joints
-                .iter()
-                .flatten()
-                .find(|&&j| j as usize >= joints)
-            {
+            if let Some(bad) = prim.joints.iter().flatten().find(|&&j| j as usize >= joints) {
                 return Err(ctx.err(
                     &format!("meshes[{mesh}].primitives[{p}].attributes.JOINTS_0"),
-                    Problem::OutOfRange(format!(
-                        "joint index {bad} but skins[{skin}] has {joints} joints"
-                    )),
+                    Problem::OutOfRange(format!("joint index {bad} but skins[{skin}] has {joints} joints")),
                 ));
             }
         }

@@ -1,8 +1,8 @@
 //! A small helper for assembling scenes in code.
 
 use crate::model::{
-    Camera, Channel, Clip, Interpolation, Keyframes, Light, LightKind, LocalTransform, Material,
-    Mesh, Node, Primitive, Projection, Sampler, Scene, Skin, Trs,
+    Camera, Channel, Clip, Interpolation, Keyframes, Light, LightKind, LocalTransform, Material, Mesh, Node, Primitive,
+    Projection, Sampler, Scene, Skin, Trs,
 };
 use glam::{Mat4, Quat, Vec3};
 
@@ -14,12 +14,7 @@ pub struct SceneBuilder {
 impl SceneBuilder {
     #[must_use]
     pub fn new(name: &str) -> Self {
-        SceneBuilder {
-            scene: Scene {
-                name: name.to_string(),
-                ..Default::default()
-            },
-        }
+        SceneBuilder { scene: Scene { name: name.to_string(), ..Default::default() } }
     }
 
     /// Adds a material and returns its index.
@@ -31,22 +26,14 @@ impl SceneBuilder {
     /// Adds a one-primitive mesh and returns its index.
     pub fn mesh(&mut self, name: &str, mut prim: Primitive, material: Option<usize>) -> usize {
         prim.material = material;
-        self.scene.meshes.push(Mesh {
-            name: Some(name.into()),
-            primitives: vec![prim],
-            weights: Vec::new(),
-        });
+        self.scene.meshes.push(Mesh { name: Some(name.into()), primitives: vec![prim], weights: Vec::new() });
         self.scene.meshes.len() - 1
     }
 
     /// Adds a TRS node under `parent` (a root when `None`).
     pub fn node(&mut self, name: &str, parent: Option<usize>, t: Vec3, r: Quat, s: Vec3) -> usize {
         let mut node = Node::new(name);
-        node.local = LocalTransform::Trs(Trs {
-            translation: t,
-            rotation: r,
-            scale: s,
-        });
+        node.local = LocalTransform::Trs(Trs { translation: t, rotation: r, scale: s });
         node.parent = parent;
         self.scene.nodes.push(node);
         let index = self.scene.nodes.len() - 1;
@@ -58,15 +45,7 @@ impl SceneBuilder {
     }
 
     /// Adds a mesh instance node.
-    pub fn instance(
-        &mut self,
-        name: &str,
-        parent: Option<usize>,
-        mesh: usize,
-        t: Vec3,
-        r: Quat,
-        s: Vec3,
-    ) -> usize {
+    pub fn instance(&mut self, name: &str, parent: Option<usize>, mesh: usize, t: Vec3, r: Quat, s: Vec3) -> usize {
         let n = self.node(name, parent, t, r, s);
         self.scene.nodes[n].mesh = Some(mesh);
         n
@@ -82,22 +61,9 @@ impl SceneBuilder {
         position: Vec3,
         target: Vec3,
     ) -> usize {
-        self.scene.lights.push(Light {
-            name: Some(name.into()),
-            kind,
-            color,
-            intensity,
-            range: None,
-            radius: 0.0,
-        });
+        self.scene.lights.push(Light { name: Some(name.into()), kind, color, intensity, range: None, radius: 0.0 });
         let light = self.scene.lights.len() - 1;
-        let node = self.node(
-            name,
-            None,
-            position,
-            look_rotation(position, target),
-            Vec3::ONE,
-        );
+        let node = self.node(name, None, position, look_rotation(position, target), Vec3::ONE);
         self.scene.nodes[node].light = Some(light);
         light
     }
@@ -106,12 +72,7 @@ impl SceneBuilder {
     pub fn camera(&mut self, name: &str, yfov: f32, eye: Vec3, target: Vec3) -> usize {
         self.scene.cameras.push(Camera {
             name: Some(name.into()),
-            projection: Projection::Perspective {
-                yfov,
-                aspect_ratio: None,
-                znear: 0.05,
-                zfar: None,
-            },
+            projection: Projection::Perspective { yfov, aspect_ratio: None, znear: 0.05, zfar: None },
             aperture: 0.0,
             focus_distance: Some((target - eye).length()),
         });
@@ -124,41 +85,21 @@ impl SceneBuilder {
     /// Adds a skin over `joints` with the given inverse bind matrices.
     pub fn skin(&mut self, name: &str, joints: Vec<usize>, inverse_bind: Vec<Mat4>) -> usize {
         let skeleton = joints.first().copied();
-        self.scene.skins.push(Skin {
-            name: Some(name.into()),
-            joints,
-            inverse_bind,
-            skeleton,
-        });
+        self.scene.skins.push(Skin { name: Some(name.into()), joints, inverse_bind, skeleton });
         self.scene.skins.len() - 1
     }
 
     /// Adds a clip from `(node, interpolation, times, values)` channels.
-    pub fn clip(
-        &mut self,
-        name: &str,
-        channels: Vec<(usize, Interpolation, Vec<f32>, Keyframes)>,
-    ) -> usize {
+    pub fn clip(&mut self, name: &str, channels: Vec<(usize, Interpolation, Vec<f32>, Keyframes)>) -> usize {
         let channels: Vec<Channel> = channels
             .into_iter()
             .map(|(node, interpolation, times, values)| Channel {
                 node,
-                sampler: Sampler {
-                    interpolation,
-                    times,
-                    values,
-                },
+                sampler: Sampler { interpolation, times, values },
             })
             .collect();
-        let duration = channels
-            .iter()
-            .filter_map(|c| c.sampler.times.last().copied())
-            .fold(0.0, f32::max);
-        self.scene.clips.push(Clip {
-            name: name.into(),
-            channels,
-            duration,
-        });
+        let duration = channels.iter().filter_map(|c| c.sampler.times.last().copied()).fold(0.0, f32::max);
+        self.scene.clips.push(Clip { name: name.into(), channels, duration });
         self.scene.clips.len() - 1
     }
 
@@ -173,11 +114,7 @@ impl SceneBuilder {
 #[must_use]
 pub fn look_rotation(eye: Vec3, target: Vec3) -> Quat {
     let forward = (target - eye).try_normalize().unwrap_or(Vec3::NEG_Z);
-    let up = if forward.cross(Vec3::Y).length_squared() < 1e-8 {
-        Vec3::Z
-    } else {
-        Vec3::Y
-    };
+    let up = if forward.cross(Vec3::Y).length_squared() < 1e-8 { Vec3::Z } else { Vec3::Y };
     let right = forward.cross(up).normalize();
     let true_up = right.cross(forward);
     Quat::from_mat3(&glam::Mat3::from_cols(right, true_up, -forward)).normalize()

@@ -25,56 +25,19 @@ use std::f32::consts::TAU;
 #[must_use]
 pub fn sphere_flake(depth: u32) -> Scene {
     let mut b = SceneBuilder::new(&format!("sphereflake depth {depth}"));
-    let chrome = b.material(Material {
-        roughness: 0.15,
-        ..Material::mirror("chrome", Vec3::new(0.9, 0.85, 0.8))
-    });
+    let chrome = b.material(Material { roughness: 0.15, ..Material::mirror("chrome", Vec3::new(0.9, 0.85, 0.8)) });
     let floor = b.material(Material::diffuse("floor", Vec3::splat(0.6)));
     let mut spheres = Vec::new();
-    flake(
-        &mut spheres,
-        Vec3::new(0.0, 1.0, 0.0),
-        1.0,
-        Vec3::Y,
-        depth.min(6),
-        Some(chrome),
-    );
+    flake(&mut spheres, Vec3::new(0.0, 1.0, 0.0), 1.0, Vec3::Y, depth.min(6), Some(chrome));
     b.scene.spheres = spheres;
-    b.scene.planes.push(Plane {
-        normal: Vec3::Y,
-        offset: 0.0,
-        material: Some(floor),
-    });
-    b.light(
-        "sun",
-        LightKind::Directional,
-        Vec3::ONE,
-        2.0,
-        Vec3::new(3.0, 6.0, 4.0),
-        Vec3::ZERO,
-    );
-    b.camera(
-        "camera",
-        40f32.to_radians(),
-        Vec3::new(3.5, 3.0, 4.5),
-        Vec3::new(0.0, 1.0, 0.0),
-    );
+    b.scene.planes.push(Plane { normal: Vec3::Y, offset: 0.0, material: Some(floor) });
+    b.light("sun", LightKind::Directional, Vec3::ONE, 2.0, Vec3::new(3.0, 6.0, 4.0), Vec3::ZERO);
+    b.camera("camera", 40f32.to_radians(), Vec3::new(3.5, 3.0, 4.5), Vec3::new(0.0, 1.0, 0.0));
     b.finish()
 }
 
-fn flake(
-    out: &mut Vec<Sphere>,
-    center: Vec3,
-    radius: f32,
-    up: Vec3,
-    depth: u32,
-    material: Option<usize>,
-) {
-    out.push(Sphere {
-        center,
-        radius,
-        material,
-    });
+fn flake(out: &mut Vec<Sphere>, center: Vec3, radius: f32, up: Vec3, depth: u32, material: Option<usize>) {
+    out.push(Sphere { center, radius, material });
     if depth == 0 {
         return;
     }
@@ -82,20 +45,10 @@ fn flake(
     let child_r = radius / 3.0;
     for i in 0..9 {
         // Six around the equator, three on the upper cap, as in Haines' SPD.
-        let (elev, azim) = if i < 6 {
-            (0.0f32, i as f32 * TAU / 6.0)
-        } else {
-            (1.0f32, (i - 6) as f32 * TAU / 3.0 + TAU / 12.0)
-        };
+        let (elev, azim) =
+            if i < 6 { (0.0f32, i as f32 * TAU / 6.0) } else { (1.0f32, (i - 6) as f32 * TAU / 3.0 + TAU / 12.0) };
         let dir = frame * Vec3::new(elev.cos() * azim.cos(), elev.sin(), elev.cos() * azim.sin());
-        flake(
-            out,
-            center + dir * (radius + child_r),
-            child_r,
-            dir,
-            depth - 1,
-            material,
-        );
+        flake(out, center + dir * (radius + child_r), child_r, dir, depth - 1, material);
     }
 }
 
@@ -120,47 +73,15 @@ pub fn instance_field(count: usize) -> Scene {
         let node = b.node(&format!("gem {i}"), None, base, Quat::IDENTITY, Vec3::ONE);
         b.scene.nodes[node].mesh = Some(mesh);
         let phase = (gx * 0.37 + gz * 0.61) % 1.0;
-        let bob: Vec<Vec3> = times
-            .iter()
-            .map(|&t| base + Vec3::Y * 0.25 * (TAU * (t / 4.0 + phase)).sin())
-            .collect();
-        let spin: Vec<Quat> = times
-            .iter()
-            .map(|&t| Quat::from_rotation_y(TAU * t / 4.0 + phase * TAU))
-            .collect();
-        clip.push((
-            node,
-            Interpolation::Linear,
-            times.clone(),
-            Keyframes::Translation(bob),
-        ));
-        clip.push((
-            node,
-            Interpolation::Linear,
-            times.clone(),
-            Keyframes::Rotation(spin),
-        ));
+        let bob: Vec<Vec3> = times.iter().map(|&t| base + Vec3::Y * 0.25 * (TAU * (t / 4.0 + phase)).sin()).collect();
+        let spin: Vec<Quat> = times.iter().map(|&t| Quat::from_rotation_y(TAU * t / 4.0 + phase * TAU)).collect();
+        clip.push((node, Interpolation::Linear, times.clone(), Keyframes::Translation(bob)));
+        clip.push((node, Interpolation::Linear, times.clone(), Keyframes::Rotation(spin)));
     }
     b.clip("field", clip);
-    b.scene.planes.push(Plane {
-        normal: Vec3::Y,
-        offset: 0.0,
-        material: Some(floor),
-    });
-    b.light(
-        "sun",
-        LightKind::Directional,
-        Vec3::ONE,
-        2.5,
-        Vec3::new(2.0, 5.0, 3.0),
-        Vec3::ZERO,
-    );
+    b.scene.planes.push(Plane { normal: Vec3::Y, offset: 0.0, material: Some(floor) });
+    b.light("sun", LightKind::Directional, Vec3::ONE, 2.5, Vec3::new(2.0, 5.0, 3.0), Vec3::ZERO);
     let d = half.max(2.0) * 2.2;
-    b.camera(
-        "camera",
-        45f32.to_radians(),
-        Vec3::new(0.0, d * 0.8, d),
-        Vec3::ZERO,
-    );
+    b.camera("camera", 45f32.to_radians(), Vec3::new(0.0, d * 0.8, d), Vec3::ZERO);
     b.finish()
 }

@@ -7,13 +7,7 @@ use std::f32::consts::{PI, TAU};
 
 fn primitive(positions: Vec<Vec3>, uvs: Vec<Vec2>, indices: Vec<[u32; 3]>) -> Primitive {
     let normals = compute_normals(&positions, &indices);
-    Primitive {
-        positions,
-        normals,
-        uvs,
-        indices,
-        ..Default::default()
-    }
+    Primitive { positions, normals, uvs, indices, ..Default::default() }
 }
 
 /// An axis-aligned box centred on the origin with the given half extents;
@@ -26,13 +20,7 @@ pub fn box_mesh(half: Vec3) -> Primitive {
     for axis in 0..3 {
         for sign in [1.0f32, -1.0] {
             let n = Vec3::from_array(std::array::from_fn(|i| if i == axis { sign } else { 0.0 }));
-            let u = Vec3::from_array(std::array::from_fn(|i| {
-                if i == (axis + 1) % 3 {
-                    1.0
-                } else {
-                    0.0
-                }
-            }));
+            let u = Vec3::from_array(std::array::from_fn(|i| if i == (axis + 1) % 3 { 1.0 } else { 0.0 }));
             let v = n.cross(u);
             let base = positions.len() as u32;
             for (a, b) in [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
@@ -107,10 +95,7 @@ pub fn icosphere(radius: f32, level: u32) -> Primitive {
         }
         tris = next;
     }
-    let uvs = positions
-        .iter()
-        .map(|p| Vec2::new(0.5 + p.z.atan2(p.x) / TAU, 0.5 - p.y.asin() / PI))
-        .collect();
+    let uvs = positions.iter().map(|p| Vec2::new(0.5 + p.z.atan2(p.x) / TAU, 0.5 - p.y.asin() / PI)).collect();
     let positions = positions.into_iter().map(|p| p * radius).collect();
     primitive(positions, uvs, tris)
 }
