@@ -1,0 +1,256 @@
+//! Bad input yields one clear error naming the file, the element and the
+//! problem: checked through the library and through `kinema info`.
+//! Every bad file is made here, from a valid one-triangle glTF.
+
+mod support;
+
+use kinema_scene::{import_file, ImportOptions, Problem};
+use serde_json::{json, Value};
+use std::path::Path;
+use support::*;
+
+/// Imports `path` expecting an error at `element` whose problem satisfies
+/// `check`, then runs `kinema info` on it expecting a one-line error.
+fn expect_error(path: &Path, element: &str, check: impl Fn(&Problem) -> bool) {
+    let err = import_file(path, &ImportOptions::default()).expect_err("import must fail");
+    assert_eq!(err.element, element, "wrong element in: {err}");
+    assert!(check(&err.problem), "wrong problem in: {err}");
+    assert!(err.to_string().contains(&path.display().to_string()), "error must name the file: {err}");
+    let out = kinema(&["info", "--json", path.to_str().expect("utf-8")]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "kinema info must fail on {}", path.display());
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line expected: {stderr}");
+    assert!(stderr.contains(element) && stderr.contains(&path.display().to_string()), "{stderr}");
+    assert!(out.stdout.is_empty(), "nothing on stdout on error");
+}
+
+fn broken(name: &str, edit: impl FnOnce(&mut Value)) -> std::path::PathBuf {
+    let dir = scratch(&format!("bad-{name}"));
+    let mut doc = triangle_gltf();
+    edit(&mut doc);
+    write_doc(&dir, &format!("{name}.gltf"), &doc)
+}
+
+#[test]
+fn the_base_file_is_valid_and_warns_about_missing_normals() {
+    let path = broken("valid", |_| {});
+    let scene = import_file(&path, &ImportOptions::default()).expect("valid file imports");
+    assert_eq!(scene.triangle_count(), 1);
+    assert_eq!(scene.clips.len(), 1);
+    assert!(scene.warnings.iter().any(|w| w.contains("NORMAL")), "{:?}", scene.warnings);
+}
+
+#[test]
+fn missing_file() {
+    let path = scratch("missing").join("nope.glb");
+    expect_error(&path, "", |p| matches!(p, Problem::Unreadable(_)));
+}
+
+#[test]
+fn a_directory_is_unreadable() {
+    let dir = scratch("dir-as-file");
+    expect_error(&dir, "", |p| matches!(p, Problem::Unreadable(_)));
+}
+
+#[test]
+fn not_gltf() {
+    let path = scratch("not-gltf").join("photo.glb");
+    std::fs::write(&path, b"\x89PNG\r\n\x1a\n not a model").expect("write");
+    expect_error(&path, "", |p| matches!(p, Problem::NotGltf(_)));
+}
+
+#[test]
+fn invalid_json() {
+    let path = scratch("bad-json").join("half.gltf");
+    std::fs::write(&path, br#"{"asset": {"version": "2.0"}, "nodes": ["#).expect("write");
+    expect_error(&path, "", |p| matches!(p, Problem::NotGltf(_)));
+}
+
+#[test]
+fn truncated_glb() {
+    let src = shared().join("assets/gltf/RiggedSimple/RiggedSimple.glb");
+    let bytes = std::fs::read(src).expect("shared asset");
+    let dir = scratch("truncated");
+    for cut in [10, 100, bytes.len() / 2, bytes.len() - 1] {
+        let path = dir.join(format!("cut{cut}.glb"));
+        std::fs::write(&path, &bytes[..cut]).expect("write");
+        expect_error(&path, "", |p| matches!(p, Problem::TruncatedGlb(_)));
+    }
+}
+
+#[test]
+fn buffer_shorter_than_declared() {
+    let path = broken("short-buffer", |d| {
+        let mut b = triangle_buffer();
+        b.truncate(100);
+        d["buffers"][0]["uri"] = json!(data_uri(&b));
+    });
+    expect_error(&path, "buffers[0]", |p| matches!(p, Problem::BufferTooShort { declared: 156, actual: 100 }));
+}
+
+#[test]
+fn missing_external_buffer() {
+    let path = broken("missing-bin", |d| d["buffers"][0]["uri"] = json!("gone.bin"));
+    expect_error(&path, "buffers[0]", |p| matches!(p, Problem::Unreadable(m) if m.contains("gone.bin")));
+}
+
+#[test]
+fn accessor_out_of_range() {
+    let path = broken("accessor-range", |d| d["accessors"][0]["count"] = json!(4));
+    expect_error(&path, "accessors[0]", |p| matches!(p, Problem::OutOfRange(_)));
+}
+
+#[test]
+fn buffer_view_out_of_range() {
+    let path = broken("view-range", |d| d["bufferViews"][5]["byteLength"] = json!(480));
+    expect_error(&path, "bufferViews[5]", |p| matches!(p, Problem::OutOfRange(_)));
+}
+
+#[test]
+fn index_out_of_range() {
+    let path = broken("index-range", |d| {
+        let mut b = triangle_buffer();
+        b[40..42].copy_from_slice(&7u16.to_le_bytes());
+        set_buffer(d, &b);
+    });
+    expect_error(&path, "accessors[1]", |p| matches!(p, Problem::OutOfRange(m) if m.contains("index 7")));
+}
+
+#[test]
+fn nan_position() {
+    let path = broken("nan-position", |d| {
+        let mut b = triangle_buffer();
+        b[12..16].copy_from_slice(&f32::NAN.to_le_bytes());
+        set_buffer(d, &b);
+    });
+    expect_error(&path, "accessors[0]", |p| matches!(p, Problem::NonFinite(m) if m.contains("POSITION")));
+}
+
+#[test]
+fn infinite_transform() {
+    // JSON has no NaN literal; 1e39 overflows f32 to infinity.
+    let path = broken("inf-transform", |d| d["nodes"][1]["translation"] = json!([1e39, 0.0, 0.0]));
+    expect_error(&path, "nodes[1]", |p| matches!(p, Problem::NonFinite(_)));
+    let path = broken("inf-matrix", |d| {
+        let mut m: Vec<f64> = vec![1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        m[12] = -1e40;
+        d["nodes"][0]["matrix"] = json!(m);
+    });
+    expect_error(&path, "nodes[0]", |p| matches!(p, Problem::NonFinite(_)));
+}
+
+#[test]
+fn unsupported_required_extension() {
+    let path = broken("draco", |d| {
+        d["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+        d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    });
+    expect_error(&path, "extensionsRequired[0]", |p| {
+        matches!(p, Problem::UnsupportedExtension(e) if e == "KHR_draco_mesh_compression")
+    });
+}
+
+#[test]
+fn unknown_optional_extension_is_fine() {
+    let path = broken("optional-ext", |d| d["extensionsUsed"] = json!(["EXT_something_new"]));
+    import_file(&path, &ImportOptions::default()).expect("optional extensions are ignored");
+}
+
+#[test]
+fn skin_joint_that_is_not_a_node() {
+    let path = broken("joint-not-node", |d| d["skins"][0]["joints"] = json!([9]));
+    expect_error(&path, "skins[0].joints[0]", |p| matches!(p, Problem::InvalidReference(_)));
+}
+
+#[test]
+fn joint_index_beyond_the_skin() {
+    let path = broken("joint-index", |d| {
+        let mut b = triangle_buffer();
+        b[84..86].copy_from_slice(&3u16.to_le_bytes());
+        set_buffer(d, &b);
+    });
+    expect_error(&path, "meshes[0].primitives[0].attributes.JOINTS_0", |p| matches!(p, Problem::OutOfRange(_)));
+}
+
+#[test]
+fn non_increasing_keyframe_times() {
+    for (name, times) in [("equal-times", [0.5f32, 0.5]), ("decreasing-times", [1.0, 0.25])] {
+        let path = broken(name, |d| {
+            let mut b = triangle_buffer();
+            b[44..52].copy_from_slice(&f32_bytes(&times));
+            set_buffer(d, &b);
+        });
+        expect_error(&path, "accessors[2]", |p| matches!(p, Problem::KeyframeTimes(_)));
+    }
+}
+
+#[test]
+fn sampler_output_count_mismatch() {
+    let path = broken("output-count", |d| d["accessors"][3]["count"] = json!(1));
+    expect_error(&path, "animations[0].channels[0]", |p| {
+        matches!(p, Problem::SamplerCount { inputs: 2, outputs: 1, expected: 2 })
+    });
+}
+
+#[test]
+fn cubic_spline_needs_three_outputs_per_key() {
+    let path = broken("cubic-count", |d| d["animations"][0]["samplers"][0]["interpolation"] = json!("CUBICSPLINE"));
+    expect_error(&path, "animations[0].channels[0]", |p| {
+        matches!(p, Problem::SamplerCount { inputs: 2, outputs: 2, expected: 6 })
+    });
+}
+
+#[test]
+fn cyclic_node_graph() {
+    let path = broken("cycle", |d| {
+        d["scenes"][0]["nodes"] = json!([0]);
+        d["nodes"][0]["children"] = json!([1]);
+        d["nodes"][1]["children"] = json!([0]);
+    });
+    let err = import_file(&path, &ImportOptions::default()).expect_err("cycle must fail");
+    assert!(matches!(err.problem, Problem::Hierarchy(_)), "{err}");
+}
+
+#[test]
+fn node_with_two_parents() {
+    let path = broken("two-parents", |d| {
+        d["nodes"] = json!([{"mesh": 0, "children": [2]}, {"children": [2]}, {}]);
+        d["skins"][0]["joints"] = json!([2]);
+    });
+    expect_error(&path, "nodes[2]", |p| matches!(p, Problem::Hierarchy(m) if m.contains("two parents")));
+}
+
+#[test]
+fn memory_cap_refuses_before_allocating() {
+    let path = broken("huge", |d| d["buffers"][0]["byteLength"] = json!(1u64 << 40));
+    let opts = ImportOptions { max_bytes: 1 << 30, ..Default::default() };
+    let err = kinema_scene::import_file(&path, &opts).expect_err("over the cap");
+    assert_eq!(err.element, "buffers");
+    assert!(matches!(err.problem, Problem::TooLarge(_)), "{err}");
+}
+
+#[test]
+fn fixable_oddities_become_warnings() {
+    let path = broken("oddities", |d| {
+        let mut b = triangle_buffer();
+        // Weights of vertex 0 sum to 0.5; rotation key 1 has length 2.
+        b[108..112].copy_from_slice(&0.5f32.to_le_bytes());
+        b[68..84].copy_from_slice(&f32_bytes(&[0.0, 1.4142135, 0.0, 1.4142135]));
+        set_buffer(d, &b);
+        d["nodes"][1]["rotation"] = json!([0.0, 0.0, 0.0, 2.0]);
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("oddities are fixed");
+    let w = scene.warnings.join("\n");
+    assert!(w.contains("skin weights not summing to 1"), "{w}");
+    assert!(w.contains("nodes[1]: rotation quaternion had length 2"), "{w}");
+    assert!(w.contains("rotation keys were not unit"), "{w}");
+    assert!(w.contains("no NORMAL"), "{w}");
+    let prim = &scene.meshes[0].primitives[0];
+    assert_eq!(prim.weights[0], [1.0, 0.0, 0.0, 0.0]);
+    let kinema_scene::LocalTransform::Trs(trs) = scene.nodes[1].local else { panic!("TRS expected") };
+    assert!((trs.rotation.length() - 1.0).abs() < 1e-6);
+    assert!(prim.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-5));
+    let json = info_json(&path);
+    assert_eq!(json["warnings"].as_array().map(Vec::len), Some(scene.warnings.len()));
+}
