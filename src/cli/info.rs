@@ -1,7 +1,9 @@
 //! `kinema info [FILE] [--json]`: what a scene holds.
 
 use super::load_scene;
+use anyhow::Context;
 use clap::Args;
+use kinema_anim::{AnimationSet, ClipSelection, MotionPlan};
 use kinema_scene::{Interpolation, Scene};
 use serde::Serialize;
 use std::collections::BTreeSet;
@@ -15,6 +17,28 @@ pub struct InfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Classify motion for this clip (name or index); all clips when omitted.
+    #[arg(long)]
+    pub clip: Option<String>,
+}
+
+/// Mesh-instance counts per motion class (an instance in two classes counts in both).
+#[derive(Serialize)]
+struct MotionInfo {
+    r#static: usize,
+    rigid: usize,
+    skinned: usize,
+    morphed: usize,
+}
+
+/// One mesh instance's class and the reason for it.
+#[derive(Serialize)]
+struct InstanceInfo {
+    node: usize,
+    name: String,
+    mesh: usize,
+    motion: &'static str,
+    reason: String,
 }
 
 #[derive(Serialize)]
@@ -55,6 +79,8 @@ struct Info {
     spheres: usize,
     planes: usize,
     bounds: BoundsInfo,
+    motion: MotionInfo,
+    instances: Vec<InstanceInfo>,
     warnings: Vec<String>,
 }
 
@@ -69,7 +95,20 @@ fn clip_info(c: &kinema_scene::Clip) -> ClipInfo {
     }
 }
 
-fn describe(scene: &Scene) -> Info {
+fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
+    let c = plan.counts();
+    let motion = MotionInfo { r#static: c.r#static, rigid: c.rigid, skinned: c.skinned, morphed: c.morphed };
+    let instances = plan
+        .instances
+        .iter()
+        .map(|i| InstanceInfo {
+            node: i.node,
+            name: scene.nodes[i.node].name.clone().unwrap_or_else(|| format!("node {}", i.node)),
+            mesh: i.mesh,
+            motion: i.motion.name(),
+            reason: i.reason.clone(),
+        })
+        .collect();
     let b = scene.rest_bounds();
     let (min, max) = if b.is_empty() { ([0.0; 3], [0.0; 3]) } else { (b.min.to_array(), b.max.to_array()) };
     Info {
@@ -89,6 +128,8 @@ fn describe(scene: &Scene) -> Info {
         spheres: scene.spheres.len(),
         planes: scene.planes.len(),
         bounds: BoundsInfo { min, max },
+        motion,
+        instances,
         warnings: scene.warnings.clone(),
     }
 }
@@ -99,7 +140,13 @@ fn describe(scene: &Scene) -> Info {
 /// When the scene cannot be loaded.
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let scene = load_scene(args.file.as_deref())?;
-    let info = describe(&scene);
+    let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
+    let clip = match &args.clip {
+        None => ClipSelection::All,
+        Some(c) => ClipSelection::One(scene.find_clip(c).with_context(|| format!("{}: no clip named {c}", scene.name))?),
+    };
+    let plan = MotionPlan::new(&scene, &anims, clip);
+    let info = describe(&scene, &plan);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
     } else {
@@ -137,6 +184,11 @@ fn print_text(i: &Info) {
             c.channels,
             c.interpolations.join(", ")
         );
+    }
+    let m = &i.motion;
+    println!("motion     {} static, {} rigid, {} skinned, {} morphed", m.r#static, m.rigid, m.skinned, m.morphed);
+    for inst in &i.instances {
+        println!("  nodes[{}] {:<20} mesh {:<3} {:<16} {}", inst.node, inst.name, inst.mesh, inst.motion, inst.reason);
     }
     println!("warnings   {}", i.warnings.len());
     for w in &i.warnings {

@@ -5,7 +5,10 @@
 //! stranger's file controls and returns an [`ImportError`] naming the file,
 //! the glTF element and the problem; it never panics on bad input.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
 pub mod error;
+pub mod export;
 pub mod import;
 pub mod model;
 pub mod procedural;

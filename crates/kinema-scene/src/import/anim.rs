@@ -116,7 +116,7 @@ fn quats(ctx: &Ctx, element: &str, out: usize, interp: Interpolation) -> Res<Vec
                 ctx.warn(element, "rotation keys were not unit quaternions; normalised".into());
             }
             let len = q.length();
-            if len < 1e-12 {
+            if len < 1e-12 || (len - 1.0).abs() <= 1e-6 {
                 return unit_quat(ctx, element, q);
             }
             Ok(q / len)

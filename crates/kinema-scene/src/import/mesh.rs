@@ -97,7 +97,7 @@ fn read_indices(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) 
             .collect(),
         Mode::TriangleFan => (2..flat.len()).map(|i| [flat[0], flat[i - 1], flat[i]]).collect(),
         _ => {
-            if flat.len() % 3 != 0 {
+            if !flat.len().is_multiple_of(3) {
                 ctx.warn(
                     element,
                     format!("{} indices is not a multiple of 3; last {} ignored", flat.len(), flat.len() % 3),

@@ -80,6 +80,11 @@ pub(crate) fn unit_quat(ctx: &Ctx, element: &str, q: Quat) -> Res<Quat> {
     if (len - 1.0).abs() > 1e-3 {
         ctx.warn(element, format!("rotation quaternion had length {len:.4}; normalised"));
     }
+    // Unit to f32 rounding already: keep the bits, so import is idempotent
+    // (import -> export -> import round-trips exactly).
+    if (len - 1.0).abs() <= 1e-6 {
+        return Ok(q);
+    }
     Ok(q / len)
 }
 

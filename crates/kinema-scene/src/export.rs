@@ -1,0 +1,504 @@
+//! A small glTF 2.0 writer: a [`Scene`] as deterministic GLB bytes.
+//!
+//! Writes nodes (TRS or matrix), meshes (POSITION, NORMAL, TEXCOORD_0,
+//! JOINTS_0, WEIGHTS_0, morph targets, u32 indices), skins, clips (STEP,
+//! LINEAR, CUBICSPLINE), materials with KHR_materials_transmission, _ior,
+//! _volume and _emissive_strength, textures (re-encoded as PNG),
+//! KHR_lights_punctual lights and cameras. Kinema's own fields travel in
+//! `extras`: light `radius`, camera `aperture` and `focus_distance`, and the
+//! analytic spheres and planes as `scenes[0].extras.kinema`
+//! (`{"spheres": [{"center", "radius", "material"}], "planes": [{"normal",
+//! "offset", "material"}]}`; [`read_kinema_extras`] reads them back).
+//!
+//! The same scene always gives the same bytes: every array is written in
+//! model order, JSON keys in a fixed order, floats as the shortest decimal
+//! that reads back to the same f32, and the BIN chunk zero-padded.
+//! Importing the output gives back the same scene (a test checks this for
+//! every shared asset), provided the scene is valid (what import checks).
+
+use crate::model::*;
+use glam::Vec3;
+use serde_json::{json, Map, Value};
+
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+
+/// Writes `scene` as a GLB file (JSON chunk plus one BIN chunk).
+///
+/// Deterministic: equal scenes give equal bytes. Non-finite values (which
+/// import refuses) are written as `null` by the JSON layer, so such a scene
+/// would not re-import. Meshes with no primitives are written as they are
+/// (glTF requires at least one; the validator reports it).
+#[must_use]
+pub fn write_glb(scene: &Scene) -> Vec<u8> {
+    let mut w = Writer::default();
+    let mut root = Map::new();
+    root.insert("asset".into(), json!({"version": "2.0", "generator": "kinema export"}));
+    root.insert("scene".into(), json!(0));
+    root.insert("scenes".into(), json!([scene_json(scene)]));
+    put(&mut root, "nodes", scene.nodes.iter().map(node_json).collect());
+    put(&mut root, "meshes", scene.meshes.iter().map(|m| mesh_json(&mut w, m)).collect());
+    put(&mut root, "skins", scene.skins.iter().map(|s| skin_json(&mut w, s)).collect());
+    put(&mut root, "animations", scene.clips.iter().map(|c| clip_json(&mut w, c)).collect());
+    put(&mut root, "materials", scene.materials.iter().map(|m| material_json(&mut w.extensions, m)).collect());
+    put(&mut root, "cameras", scene.cameras.iter().map(camera_json).collect());
+    textures_json(&mut w, &mut root, &scene.textures);
+    if !scene.lights.is_empty() {
+        w.extensions.insert("KHR_lights_punctual");
+        let lights: Vec<Value> = scene.lights.iter().map(light_json).collect();
+        root.insert("extensions".into(), json!({"KHR_lights_punctual": {"lights": lights}}));
+    }
+    w.bin.resize(w.bin.len().next_multiple_of(4), 0);
+    if !w.bin.is_empty() {
+        root.insert("buffers".into(), json!([{"byteLength": w.bin.len()}]));
+    }
+    put(&mut root, "bufferViews", std::mem::take(&mut w.views));
+    put(&mut root, "accessors", std::mem::take(&mut w.accessors));
+    if !w.extensions.is_empty() {
+        root.insert("extensionsUsed".into(), json!(w.extensions.iter().collect::<Vec<_>>()));
+    }
+    glb(&Value::Object(root), &w.bin)
+}
+
+/// Reads the spheres and planes [`write_glb`] stores in
+/// `scenes[i].extras.kinema`; entries with missing or non-finite fields,
+/// or a radius or normal that is not positive/unit-able, are skipped.
+#[must_use]
+pub fn read_kinema_extras(extras: &Value) -> (Vec<Sphere>, Vec<Plane>) {
+    let Some(k) = extras.get("kinema") else { return (Vec::new(), Vec::new()) };
+    let num = |v: &Value, key: &str| v.get(key).and_then(Value::as_f64).map(|x| x as f32).filter(|x| x.is_finite());
+    let vec3 = |v: &Value, key: &str| {
+        let a = v.get(key)?.as_array()?;
+        let c: Vec<f32> = a.iter().filter_map(Value::as_f64).map(|x| x as f32).collect();
+        (c.len() == 3 && c.iter().all(|x| x.is_finite())).then(|| Vec3::new(c[0], c[1], c[2]))
+    };
+    let material = |v: &Value| v.get("material").and_then(Value::as_u64).map(|m| m as usize);
+    let list = |key: &str| k.get(key).and_then(Value::as_array).cloned().unwrap_or_default();
+    let spheres = list("spheres")
+        .iter()
+        .filter_map(|s| {
+            let radius = num(s, "radius").filter(|r| *r > 0.0)?;
+            Some(Sphere { center: vec3(s, "center")?, radius, material: material(s) })
+        })
+        .collect();
+    let planes = list("planes")
+        .iter()
+        .filter_map(|p| {
+            let normal = vec3(p, "normal").filter(|n| n.length() > 0.0)?;
+            Some(Plane { normal, offset: num(p, "offset")?, material: material(p) })
+        })
+        .collect();
+    (spheres, planes)
+}
+
+/// Binary data, buffer views and accessors being built.
+#[derive(Default)]
+struct Writer {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    extensions: std::collections::BTreeSet<&'static str>,
+}
+
+impl Writer {
+    /// Appends `bytes` 4-byte aligned as a new buffer view; returns its index.
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        self.bin.resize(self.bin.len().next_multiple_of(4), 0);
+        let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        self.bin.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// A float accessor of `count` elements of type `ty` with `dims`
+    /// components each; `bounds` adds min/max.
+    fn floats(&mut self, data: &[f32], ty: &str, dims: usize, bounds: bool, target: Option<u32>) -> usize {
+        let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_le_bytes()).collect();
+        let view = self.view(&bytes, target);
+        let count = data.len() / dims;
+        let mut a = json!({"bufferView": view, "componentType": FLOAT, "count": count, "type": ty});
+        if bounds && count > 0 {
+            let (lo, hi) = min_max(data, dims);
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    fn vec3s(&mut self, v: &[Vec3], bounds: bool) -> usize {
+        let flat: Vec<f32> = v.iter().flat_map(|p| p.to_array()).collect();
+        self.floats(&flat, "VEC3", 3, bounds, Some(ARRAY_BUFFER))
+    }
+
+    /// An unsigned integer accessor (`component` UNSIGNED_SHORT or _INT).
+    fn uints(&mut self, bytes: &[u8], component: u32, count: usize, ty: &str, target: u32) -> usize {
+        let view = self.view(bytes, Some(target));
+        self.accessors.push(json!({"bufferView": view, "componentType": component, "count": count, "type": ty}));
+        self.accessors.len() - 1
+    }
+}
+
+fn min_max(data: &[f32], dims: usize) -> (Vec<f32>, Vec<f32>) {
+    let mut lo = vec![f32::INFINITY; dims];
+    let mut hi = vec![f32::NEG_INFINITY; dims];
+    for e in data.chunks_exact(dims) {
+        for (c, &x) in e.iter().enumerate() {
+            lo[c] = lo[c].min(x);
+            hi[c] = hi[c].max(x);
+        }
+    }
+    (lo, hi)
+}
+
+/// Inserts a non-empty array (glTF forbids empty ones).
+fn put(obj: &mut Map<String, Value>, key: &str, items: Vec<Value>) {
+    if !items.is_empty() {
+        obj.insert(key.into(), Value::Array(items));
+    }
+}
+
+fn name_into(obj: &mut Value, name: &Option<String>) {
+    if let Some(n) = name {
+        obj["name"] = json!(n);
+    }
+}
+
+fn scene_json(scene: &Scene) -> Value {
+    let mut s = json!({});
+    if !scene.roots.is_empty() {
+        s["nodes"] = json!(scene.roots);
+    }
+    let spheres: Vec<Value> = scene
+        .spheres
+        .iter()
+        .map(|s| opt_material(json!({"center": s.center.to_array(), "radius": s.radius}), s.material))
+        .collect();
+    let planes: Vec<Value> = scene
+        .planes
+        .iter()
+        .map(|p| opt_material(json!({"normal": p.normal.to_array(), "offset": p.offset}), p.material))
+        .collect();
+    if !spheres.is_empty() || !planes.is_empty() {
+        let mut k = Map::new();
+        put(&mut k, "spheres", spheres);
+        put(&mut k, "planes", planes);
+        s["extras"] = json!({"kinema": k});
+    }
+    s
+}
+
+fn opt_material(mut v: Value, material: Option<usize>) -> Value {
+    if let Some(m) = material {
+        v["material"] = json!(m);
+    }
+    v
+}
+
+fn node_json(n: &Node) -> Value {
+    let mut v = json!({});
+    name_into(&mut v, &n.name);
+    if !n.children.is_empty() {
+        v["children"] = json!(n.children);
+    }
+    match n.local {
+        // Always written, so a matrix node stays a matrix node.
+        LocalTransform::Matrix(m) => v["matrix"] = json!(m.to_cols_array()),
+        LocalTransform::Trs(t) => {
+            if t.translation != Vec3::ZERO {
+                v["translation"] = json!(t.translation.to_array());
+            }
+            if t.rotation != glam::Quat::IDENTITY {
+                v["rotation"] = json!(t.rotation.to_array());
+            }
+            if t.scale != Vec3::ONE {
+                v["scale"] = json!(t.scale.to_array());
+            }
+        }
+    }
+    for (key, value) in [("mesh", n.mesh), ("skin", n.skin), ("camera", n.camera)] {
+        if let Some(i) = value {
+            v[key] = json!(i);
+        }
+    }
+    if let Some(l) = n.light {
+        v["extensions"] = json!({"KHR_lights_punctual": {"light": l}});
+    }
+    if let Some(w) = &n.weights {
+        v["weights"] = json!(w);
+    }
+    v
+}
+
+fn mesh_json(w: &mut Writer, m: &Mesh) -> Value {
+    let prims: Vec<Value> = m.primitives.iter().map(|p| primitive_json(w, p)).collect();
+    let mut v = json!({"primitives": prims});
+    name_into(&mut v, &m.name);
+    if !m.weights.is_empty() {
+        v["weights"] = json!(m.weights);
+    }
+    v
+}
+
+fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
+    let mut attrs = Map::new();
+    attrs.insert("POSITION".into(), json!(w.vec3s(&p.positions, true)));
+    if !p.normals.is_empty() {
+        attrs.insert("NORMAL".into(), json!(w.vec3s(&p.normals, false)));
+    }
+    if !p.uvs.is_empty() {
+        let flat: Vec<f32> = p.uvs.iter().flat_map(|t| t.to_array()).collect();
+        attrs.insert("TEXCOORD_0".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
+    }
+    if !p.joints.is_empty() && !p.weights.is_empty() {
+        let bytes: Vec<u8> = p.joints.iter().flatten().flat_map(|j| j.to_le_bytes()).collect();
+        attrs.insert("JOINTS_0".into(), json!(w.uints(&bytes, UNSIGNED_SHORT, p.joints.len(), "VEC4", ARRAY_BUFFER)));
+        let flat: Vec<f32> = p.weights.iter().flatten().copied().collect();
+        attrs.insert("WEIGHTS_0".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
+    }
+    let bytes: Vec<u8> = p.indices.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+    let indices = w.uints(&bytes, UNSIGNED_INT, p.indices.len() * 3, "SCALAR", ELEMENT_ARRAY_BUFFER);
+    let mut v = json!({"attributes": attrs, "indices": indices});
+    if let Some(m) = p.material {
+        v["material"] = json!(m);
+    }
+    let targets: Vec<Value> = p
+        .targets
+        .iter()
+        .map(|t| {
+            let mut o = Map::new();
+            if !t.positions.is_empty() {
+                o.insert("POSITION".into(), json!(w.vec3s(&t.positions, true)));
+            }
+            if !t.normals.is_empty() {
+                o.insert("NORMAL".into(), json!(w.vec3s(&t.normals, false)));
+            }
+            Value::Object(o)
+        })
+        .collect();
+    if !targets.is_empty() {
+        v["targets"] = json!(targets);
+    }
+    v
+}
+
+fn skin_json(w: &mut Writer, s: &Skin) -> Value {
+    let flat: Vec<f32> = s.inverse_bind.iter().flat_map(|m| m.to_cols_array()).collect();
+    let ibm = w.floats(&flat, "MAT4", 16, false, None);
+    let mut v = json!({"joints": s.joints, "inverseBindMatrices": ibm});
+    name_into(&mut v, &s.name);
+    if let Some(k) = s.skeleton {
+        v["skeleton"] = json!(k);
+    }
+    v
+}
+
+fn clip_json(w: &mut Writer, c: &Clip) -> Value {
+    let mut samplers = Vec::with_capacity(c.channels.len());
+    let mut channels = Vec::with_capacity(c.channels.len());
+    for (i, ch) in c.channels.iter().enumerate() {
+        let s = &ch.sampler;
+        let input = w.floats(&s.times, "SCALAR", 1, true, None);
+        let output = match &s.values {
+            Keyframes::Translation(v) | Keyframes::Scale(v) => {
+                let flat: Vec<f32> = v.iter().flat_map(|x| x.to_array()).collect();
+                w.floats(&flat, "VEC3", 3, false, None)
+            }
+            Keyframes::Rotation(v) => {
+                let flat: Vec<f32> = v.iter().flat_map(|x| x.to_array()).collect();
+                w.floats(&flat, "VEC4", 4, false, None)
+            }
+            Keyframes::Weights { values, .. } => w.floats(values, "SCALAR", 1, false, None),
+        };
+        samplers.push(json!({"input": input, "output": output, "interpolation": s.interpolation.name()}));
+        channels.push(json!({"sampler": i, "target": {"node": ch.node, "path": s.values.path()}}));
+    }
+    json!({"name": c.name, "channels": channels, "samplers": samplers})
+}
+
+fn texinfo(t: &TextureRef) -> Value {
+    if t.tex_coord == 0 {
+        json!({"index": t.texture})
+    } else {
+        json!({"index": t.texture, "texCoord": t.tex_coord})
+    }
+}
+
+fn material_json(used: &mut std::collections::BTreeSet<&'static str>, m: &Material) -> Value {
+    let mut pbr = json!({"baseColorFactor": m.base_color.to_array(), "metallicFactor": m.metallic, "roughnessFactor": m.roughness});
+    if let Some(t) = &m.base_color_texture {
+        pbr["baseColorTexture"] = texinfo(t);
+    }
+    if let Some(t) = &m.metallic_roughness_texture {
+        pbr["metallicRoughnessTexture"] = texinfo(t);
+    }
+    let mut v = json!({"pbrMetallicRoughness": pbr});
+    name_into(&mut v, &m.name);
+    if let Some(t) = &m.normal_texture {
+        v["normalTexture"] = texinfo(t);
+    }
+    if m.emissive != Vec3::ZERO {
+        v["emissiveFactor"] = json!(m.emissive.to_array());
+    }
+    if let Some(t) = &m.emissive_texture {
+        v["emissiveTexture"] = texinfo(t);
+    }
+    match m.alpha_mode {
+        AlphaMode::Opaque => {}
+        AlphaMode::Mask => {
+            v["alphaMode"] = json!("MASK");
+            v["alphaCutoff"] = json!(m.alpha_cutoff);
+        }
+        AlphaMode::Blend => v["alphaMode"] = json!("BLEND"),
+    }
+    if m.double_sided {
+        v["doubleSided"] = json!(true);
+    }
+    let ext = material_extensions(used, m);
+    if !ext.is_empty() {
+        v["extensions"] = Value::Object(ext);
+    }
+    v
+}
+
+fn material_extensions(used: &mut std::collections::BTreeSet<&'static str>, m: &Material) -> Map<String, Value> {
+    let mut ext = Map::new();
+    let mut add = |name: &'static str, value: Value| {
+        used.insert(name);
+        ext.insert(name.into(), value);
+    };
+    if m.emissive_strength != 1.0 {
+        add("KHR_materials_emissive_strength", json!({"emissiveStrength": m.emissive_strength}));
+    }
+    if m.transmission != 0.0 {
+        add("KHR_materials_transmission", json!({"transmissionFactor": m.transmission}));
+    }
+    if m.ior != 1.5 {
+        add("KHR_materials_ior", json!({"ior": m.ior}));
+    }
+    let volume_default = m.thickness == 0.0 && m.attenuation_distance.is_infinite() && m.attenuation_color == Vec3::ONE;
+    if !volume_default {
+        let mut vol = json!({"thicknessFactor": m.thickness, "attenuationColor": m.attenuation_color.to_array()});
+        if m.attenuation_distance.is_finite() {
+            vol["attenuationDistance"] = json!(m.attenuation_distance);
+        }
+        add("KHR_materials_volume", vol);
+    }
+    ext
+}
+
+/// Images (PNG in buffer views), one sampler and one texture per texture.
+fn textures_json(w: &mut Writer, root: &mut Map<String, Value>, textures: &[Texture]) {
+    let (mut images, mut samplers, mut texs) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, t) in textures.iter().enumerate() {
+        let view = w.view(&png(t), None);
+        images.push(json!({"bufferView": view, "mimeType": "image/png"}));
+        samplers.push(json!({"wrapS": wrap(t.wrap_s), "wrapT": wrap(t.wrap_t)}));
+        let mut tex = json!({"source": i, "sampler": i});
+        name_into(&mut tex, &t.name);
+        texs.push(tex);
+    }
+    put(root, "images", images);
+    put(root, "samplers", samplers);
+    put(root, "textures", texs);
+}
+
+fn wrap(w: Wrap) -> u32 {
+    match w {
+        Wrap::Repeat => 10497,
+        Wrap::MirroredRepeat => 33648,
+        Wrap::ClampToEdge => 33071,
+    }
+}
+
+/// RGBA8 texels as PNG bytes; a texture whose size does not match its
+/// texels becomes a 1x1 opaque white image.
+fn png(t: &Texture) -> Vec<u8> {
+    use image::ImageEncoder;
+    let ok = t.rgba8.len() as u64 == u64::from(t.width) * u64::from(t.height) * 4 && t.width > 0 && t.height > 0;
+    let (w, h, px): (u32, u32, &[u8]) = if ok { (t.width, t.height, &t.rgba8) } else { (1, 1, &[255, 255, 255, 255]) };
+    let mut out = Vec::new();
+    let enc = image::codecs::png::PngEncoder::new(&mut out);
+    // Encoding into memory fails only on inconsistent sizes, checked above.
+    if enc.write_image(px, w, h, image::ExtendedColorType::Rgba8).is_err() {
+        out.clear();
+    }
+    out
+}
+
+fn light_json(l: &Light) -> Value {
+    let mut v = json!({"color": l.color.to_array(), "intensity": l.intensity});
+    name_into(&mut v, &l.name);
+    match l.kind {
+        LightKind::Point => v["type"] = json!("point"),
+        LightKind::Directional => v["type"] = json!("directional"),
+        LightKind::Spot { inner_cone, outer_cone } => {
+            v["type"] = json!("spot");
+            v["spot"] = json!({"innerConeAngle": inner_cone, "outerConeAngle": outer_cone});
+        }
+    }
+    if let Some(r) = l.range {
+        v["range"] = json!(r);
+    }
+    if l.radius != 0.0 {
+        v["extras"] = json!({"radius": l.radius});
+    }
+    v
+}
+
+fn camera_json(c: &Camera) -> Value {
+    let mut v = match c.projection {
+        Projection::Perspective { yfov, aspect_ratio, znear, zfar } => {
+            let mut p = json!({"yfov": yfov, "znear": znear});
+            if let Some(a) = aspect_ratio {
+                p["aspectRatio"] = json!(a);
+            }
+            if let Some(f) = zfar {
+                p["zfar"] = json!(f);
+            }
+            json!({"type": "perspective", "perspective": p})
+        }
+        Projection::Orthographic { xmag, ymag, znear, zfar } => {
+            json!({"type": "orthographic", "orthographic": {"xmag": xmag, "ymag": ymag, "znear": znear, "zfar": zfar}})
+        }
+    };
+    name_into(&mut v, &c.name);
+    let mut extras = Map::new();
+    if c.aperture != 0.0 {
+        extras.insert("aperture".into(), json!(c.aperture));
+    }
+    if let Some(d) = c.focus_distance {
+        extras.insert("focus_distance".into(), json!(d));
+    }
+    if !extras.is_empty() {
+        v["extras"] = Value::Object(extras);
+    }
+    v
+}
+
+/// The GLB container: header, JSON chunk (space padded), BIN chunk.
+fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut text = serde_json::to_vec(json).unwrap_or_default();
+    text.resize(text.len().next_multiple_of(4), b' ');
+    let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
+    let total = 12 + 8 + text.len() + bin_chunk;
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    if !bin.is_empty() {
+        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(bin);
+    }
+    out
+}
