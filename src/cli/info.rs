@@ -3,7 +3,7 @@
 use super::load_scene;
 use anyhow::Context;
 use clap::Args;
-use kinema_anim::{AnimationSet, ClipSelection, MotionPlan};
+use kinema_anim::{AnimationSet, MotionPlan};
 use kinema_scene::{Interpolation, Scene};
 use serde::Serialize;
 use std::collections::BTreeSet;
@@ -141,10 +141,7 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let scene = load_scene(args.file.as_deref())?;
     let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
-    let clip = match &args.clip {
-        None => ClipSelection::All,
-        Some(c) => ClipSelection::One(scene.find_clip(c).with_context(|| format!("{}: no clip named {c}", scene.name))?),
-    };
+    let clip = super::bake::select_clip(&scene, args.clip.as_deref())?;
     let plan = MotionPlan::new(&scene, &anims, clip);
     let info = describe(&scene, &plan);
     if args.json {

@@ -157,6 +157,25 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
     Ok(scene)
 }
 
+/// gltf-json's validator indexes `accessors` with the POSITION attribute
+/// unchecked (found by fuzzing): check those indices first.
+fn check_position_indices(src: &Source, root: &gltf::json::Root) -> Res<()> {
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(acc) = prim.attributes.get(&Checked::Valid(gltf::Semantic::Positions)) {
+                if acc.value() >= root.accessors.len() {
+                    return Err(src.err(
+                        &format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
+                        Problem::InvalidReference(format!("accessors[{}] does not exist", acc.value())),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
     for (i, ext) in root.extensions_required.iter().enumerate() {
         if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
@@ -169,6 +188,7 @@ fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
 /// Runs the gltf crate's structural validation and reports the first error.
 fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     use gltf::json::validation::{Error as VError, Validate};
+    check_position_indices(src, root)?;
     let mut errors: Vec<(String, VError)> = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push((path().to_string(), error)));
     // Unknown optional extensions are fine; everything else is an error.
