@@ -176,6 +176,25 @@ fn check_position_indices(src: &Source, root: &gltf::json::Root) -> Res<()> {
     Ok(())
 }
 
+/// gltf-json does not validate animation channels (found by fuzzing): an
+/// unknown target path or node index would panic later. Check them here.
+fn check_channels(src: &Source, root: &gltf::json::Root) -> Res<()> {
+    use gltf::json::validation::Checked;
+    for (a, anim) in root.animations.iter().enumerate() {
+        for (c, ch) in anim.channels.iter().enumerate() {
+            let element = format!("animations[{a}].channels[{c}].target");
+            if matches!(ch.target.path, Checked::Invalid) {
+                return Err(src.err(&element, Problem::Invalid("unknown target path".into())));
+            }
+            if ch.target.node.value() >= root.nodes.len() {
+                let msg = format!("node {} does not exist ({} nodes)", ch.target.node.value(), root.nodes.len());
+                return Err(src.err(&element, Problem::InvalidReference(msg)));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
     for (i, ext) in root.extensions_required.iter().enumerate() {
         if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
@@ -189,6 +208,7 @@ fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
 fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     use gltf::json::validation::{Error as VError, Validate};
     check_position_indices(src, root)?;
+    check_channels(src, root)?;
     let mut errors: Vec<(String, VError)> = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push((path().to_string(), error)));
     // Unknown optional extensions are fine; everything else is an error.
