@@ -1,1 +1,41 @@
-//! kinema-anim
+//! kinema-anim: glTF animation for Kinema — typed clip curves, playback,
+//! poses, morph targets and skinning, motion classification and baking.
+//!
+//! One frame, as data:
+//! ```no_run
+//! use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Player, Pose};
+//! use kinema_scene::{import_file, ImportOptions};
+//!
+//! let scene = import_file("Fox.glb".as_ref(), &ImportOptions::default()).unwrap();
+//! let anims = AnimationSet::new(&scene).unwrap();            // typed curves, once
+//! let clip = ClipSelection::One(0);
+//! let plan = MotionPlan::new(&scene, &anims, clip);          // once per clip
+//! let mut pose = Pose::rest(&scene);
+//! let mut deformed = Deformed::new(&scene, &plan);
+//! let mut player = Player::new(clip);
+//! for _frame in 0..3 {
+//!     player.advance(1.0 / 60.0, anims.duration(clip));
+//!     let t = player.local_time(anims.duration(clip));
+//!     evaluate(&scene, &anims, clip, t, &mut pose);           // no allocation
+//!     deform(&scene, &pose, &plan, &mut deformed);            // no allocation
+//! }
+//! ```
+//!
+//! Units: seconds for time, the scene's units (metres) for positions.
+
+pub mod bake;
+pub mod clips;
+pub mod curve;
+pub mod deform;
+pub mod generated;
+pub mod motion;
+pub mod player;
+pub mod pose;
+
+pub use bake::bake;
+pub use clips::{AnimError, AnimationSet, ClipCurves, ClipSet, NodeTrack, Track};
+pub use curve::{slerp_shortest, Animatable, Curve, CurveError};
+pub use deform::{deform, deform_primitive, Deformed, DeformedMesh, DeformedPrimitive};
+pub use motion::{InstanceMotion, Motion, MotionCounts, MotionPlan, Space};
+pub use player::{ClipSelection, Player, Repeat};
+pub use pose::{evaluate, Pose};

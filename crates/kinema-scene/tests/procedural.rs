@@ -42,7 +42,11 @@ fn default_scene_has_every_kind_of_content() {
     assert_eq!(s.planes.len(), 1);
     assert_eq!(s.spheres.len(), 2);
     let glass = s.spheres.iter().filter_map(|sp| sp.material).any(|m| s.materials[m].transmission == 1.0);
-    let mirror = s.spheres.iter().filter_map(|sp| sp.material).any(|m| s.materials[m].roughness == 0.0 && s.materials[m].metallic == 1.0);
+    let mirror = s
+        .spheres
+        .iter()
+        .filter_map(|sp| sp.material)
+        .any(|m| s.materials[m].roughness == 0.0 && s.materials[m].metallic == 1.0);
     assert!(glass && mirror);
     assert_eq!(s.skins.len(), 1);
     assert_eq!(s.skins[0].joints.len(), 8);
@@ -99,4 +103,14 @@ fn shapes_are_closed() {
         assert!(edges.values().all(|&c| c == 2), "open or non-manifold edge");
     }
     assert_eq!(icosphere(1.0, 2).indices.len(), 320);
+}
+
+#[test]
+fn analytic_primitives_survive_export_and_import() {
+    let s = default_scene();
+    let bytes = kinema_scene::export::write_glb(&s);
+    let back = kinema_scene::import_slice(&bytes, "default.glb", None, &kinema_scene::ImportOptions::default())
+        .expect("own export imports");
+    assert_eq!(back.spheres, s.spheres);
+    assert_eq!(back.planes, s.planes);
 }

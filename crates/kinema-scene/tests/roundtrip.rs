@@ -35,7 +35,8 @@ fn content(s: &Scene) -> String {
 
 fn reimport(scene: &Scene) -> Scene {
     let bytes = write_glb(scene);
-    let mut back = import_slice(&bytes, "roundtrip.glb", None, &ImportOptions::default()).expect("exported GLB imports");
+    let mut back =
+        import_slice(&bytes, "roundtrip.glb", None, &ImportOptions::default()).expect("exported GLB imports");
     // Spheres and planes travel in scene extras.
     let json = glb_json(&bytes);
     let extras = json["scenes"][0]["extras"].clone();
@@ -91,4 +92,122 @@ fn export_is_deterministic_and_well_formed() {
     assert_eq!(a.len() % 4, 0);
     let json = glb_json(&a);
     assert_eq!(json["asset"]["version"], "2.0");
+}
+
+/// One of everything the writer handles, including what no shared asset
+/// has: STEP and CUBICSPLINE samplers, a matrix node, a spot light, an
+/// orthographic camera, every material extension, a texture, morph
+/// normals, node weights.
+fn kitchen_sink() -> Scene {
+    use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
+    use kinema_scene::*;
+    let mut s = procedural::default_scene();
+    let prim = Primitive {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        normals: vec![Vec3::Z; 3],
+        uvs: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+        indices: vec![[0, 1, 2]],
+        targets: vec![MorphTarget { positions: vec![Vec3::Z * 0.5; 3], normals: vec![Vec3::X * 0.25; 3] }],
+        material: Some(s.materials.len()),
+        ..Default::default()
+    };
+    s.textures.push(Texture {
+        name: Some("checker".into()),
+        width: 2,
+        height: 2,
+        rgba8: vec![255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 128],
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::MirroredRepeat,
+    });
+    let tex = Some(TextureRef { texture: s.textures.len() - 1, tex_coord: 0 });
+    s.materials.push(Material {
+        name: Some("everything".into()),
+        base_color: Vec4::new(0.5, 0.25, 1.0, 0.75),
+        base_color_texture: tex,
+        metallic_roughness_texture: tex,
+        normal_texture: tex,
+        emissive: Vec3::new(1.0, 0.5, 0.0),
+        emissive_strength: 4.0,
+        emissive_texture: tex,
+        transmission: 0.9,
+        ior: 1.33,
+        thickness: 0.2,
+        attenuation_distance: 2.5,
+        attenuation_color: Vec3::new(0.2, 0.9, 0.3),
+        alpha_mode: AlphaMode::Mask,
+        alpha_cutoff: 0.3,
+        double_sided: true,
+        ..Material::default()
+    });
+    s.meshes.push(Mesh { name: Some("sink".into()), primitives: vec![prim], weights: vec![0.25] });
+    let mut node = Node::new("sink");
+    node.mesh = Some(s.meshes.len() - 1);
+    node.weights = Some(vec![0.75]);
+    let sink = s.nodes.len();
+    s.nodes.push(node);
+    let mut m = Node::new("matrix");
+    m.local = LocalTransform::Matrix(Mat4::from_scale_rotation_translation(
+        Vec3::new(1.0, 2.0, 3.0),
+        Quat::from_rotation_y(0.5),
+        Vec3::X,
+    ));
+    m.children = vec![sink];
+    s.nodes[sink].parent = Some(s.nodes.len());
+    s.roots.push(s.nodes.len());
+    s.nodes.push(m);
+    s.lights.push(Light {
+        name: Some("spot".into()),
+        kind: LightKind::Spot { inner_cone: 0.2, outer_cone: 0.6 },
+        color: Vec3::new(1.0, 0.9, 0.8),
+        intensity: 12.0,
+        range: Some(30.0),
+        radius: 0.05,
+    });
+    s.cameras.push(Camera {
+        name: Some("ortho".into()),
+        projection: Projection::Orthographic { xmag: 2.0, ymag: 1.5, znear: 0.1, zfar: 50.0 },
+        aperture: 0.01,
+        focus_distance: Some(4.0),
+    });
+    let mut holder = Node::new("spot and ortho");
+    holder.light = Some(s.lights.len() - 1);
+    holder.camera = Some(s.cameras.len() - 1);
+    s.roots.push(s.nodes.len());
+    s.nodes.push(holder);
+    let sampler = |interpolation, values| Sampler { interpolation, times: vec![0.0, 0.5, 2.0], values };
+    let cubic_t: Vec<Vec3> = (0..9).map(|i| Vec3::splat(i as f32 * 0.1)).collect();
+    let cubic_w: Vec<f32> = (0..9).map(|i| i as f32 * 0.1).collect();
+    s.clips.push(Clip {
+        name: "sink clip".into(),
+        channels: vec![
+            Channel {
+                node: sink,
+                sampler: sampler(Interpolation::Step, Keyframes::Scale(vec![Vec3::ONE, Vec3::splat(2.0), Vec3::ONE])),
+            },
+            Channel { node: sink, sampler: sampler(Interpolation::CubicSpline, Keyframes::Translation(cubic_t)) },
+            Channel {
+                node: sink,
+                sampler: sampler(Interpolation::CubicSpline, Keyframes::Weights { count: 1, values: cubic_w }),
+            },
+        ],
+        duration: 2.0,
+    });
+    s
+}
+
+#[test]
+fn everything_the_writer_handles_round_trips_exactly() {
+    let scene = kitchen_sink();
+    let once = reimport(&scene);
+    let twice = reimport(&once);
+    let (a, b) = (content(&once), content(&twice));
+    assert!(a == b, "changed:\n{}", first_difference(&a, &b));
+    // And equal to what was built, field by field where the model has PartialEq.
+    assert_eq!(once.materials, scene.materials);
+    assert_eq!(once.textures, scene.textures);
+    assert_eq!(once.lights, scene.lights);
+    assert_eq!(once.cameras, scene.cameras);
+    assert_eq!(format!("{:?}", once.clips), format!("{:?}", scene.clips));
+    assert_eq!(format!("{:?}", once.meshes), format!("{:?}", scene.meshes));
+    assert_eq!(format!("{:?}", once.nodes), format!("{:?}", scene.nodes));
 }

@@ -153,6 +153,7 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
         ..Default::default()
     };
     nodes::check_attachments(ctx, &scene)?;
+    read_analytic(ctx, &mut scene);
     scene.warnings = ctx.warnings.take();
     Ok(scene)
 }
@@ -193,6 +194,29 @@ fn check_channels(src: &Source, root: &gltf::json::Root) -> Res<()> {
         }
     }
     Ok(())
+}
+
+/// Analytic spheres and planes that Kinema's writer stores in the chosen
+/// scene's `extras.kinema` (glTF has no such primitives). Bad entries are
+/// skipped; material indices out of range fall back to the default.
+fn read_analytic(ctx: &Ctx, scene: &mut Scene) {
+    let Some(chosen) = ctx.doc.default_scene().or_else(|| ctx.doc.scenes().next()) else { return };
+    let Some(raw) = chosen.extras().as_ref() else { return };
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(raw.get()) else { return };
+    let (mut spheres, mut planes) = crate::export::read_kinema_extras(&value);
+    let materials = scene.materials.len();
+    let element = format!("scenes[{}].extras.kinema", chosen.index());
+    for m in spheres.iter_mut().map(|s| &mut s.material).chain(planes.iter_mut().map(|p| &mut p.material)) {
+        if m.is_some_and(|i| i >= materials) {
+            ctx.warn(&element, format!("material {m:?} does not exist; default used"));
+            *m = None;
+        }
+    }
+    for p in &mut planes {
+        p.normal = p.normal.normalize();
+    }
+    scene.spheres = spheres;
+    scene.planes = planes;
 }
 
 fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {

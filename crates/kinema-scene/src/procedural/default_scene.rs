@@ -104,8 +104,14 @@ fn skin_along_y(prim: &mut Primitive, seg: f32, joints: usize) {
         let j1 = (j0 + 1).min(joints - 1);
         let f = x - j0 as f32;
         let f = f * f * (3.0 - 2.0 * f);
-        prim.joints.push([j0 as u16, j1 as u16, 0, 0]);
-        prim.weights.push(if j0 == j1 { [1.0, 0.0, 0.0, 0.0] } else { [1.0 - f, f, 0.0, 0.0] });
+        // Slots with zero weight name joint 0, as the glTF validator prefers.
+        if j0 == j1 || f <= 0.0 {
+            prim.joints.push([j0 as u16, 0, 0, 0]);
+            prim.weights.push([1.0, 0.0, 0.0, 0.0]);
+        } else {
+            prim.joints.push([j0 as u16, j1 as u16, 0, 0]);
+            prim.weights.push([1.0 - f, f, 0.0, 0.0]);
+        }
     }
 }
 

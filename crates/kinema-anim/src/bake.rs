@@ -1,0 +1,108 @@
+//! Baking: a scene posed at one time, written out as a static scene.
+
+use crate::clips::AnimationSet;
+use crate::deform::{deform_primitive, DeformedPrimitive};
+use crate::motion::MotionPlan;
+use crate::pose::{evaluate, Pose};
+use crate::ClipSelection;
+use glam::{Mat3, Mat4, Vec3};
+use kinema_scene::{LocalTransform, Mesh, Node, Primitive, Scene};
+
+/// `scene` posed at `t` seconds of `clip`, as a static scene.
+///
+/// Every mesh instance (in [`Scene::mesh_instances`] order, so node order,
+/// then primitive order) becomes one mesh on one root node with an
+/// identity transform, its vertices in world space after morphing and
+/// skinning, vertex and triangle order kept. UVs, indices and materials
+/// are kept; joints, weights and morph targets are dropped. Materials,
+/// textures, lights, cameras, spheres and planes are copied; each light and
+/// camera gets a root node with its posed world matrix. No skins, no clips.
+///
+/// Degenerate cases: a clip index out of range bakes the rest pose; a
+/// singular instance matrix keeps the stored normals for that instance.
+#[must_use]
+pub fn bake(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32) -> Scene {
+    let mut pose = Pose::rest(scene);
+    evaluate(scene, anims, clip, t, &mut pose);
+    let plan = MotionPlan::new(scene, anims, clip);
+    let mut out = Scene {
+        name: format!("{} at {t} s", scene.name),
+        materials: scene.materials.clone(),
+        textures: scene.textures.clone(),
+        lights: scene.lights.clone(),
+        cameras: scene.cameras.clone(),
+        spheres: scene.spheres.clone(),
+        planes: scene.planes.clone(),
+        ..Default::default()
+    };
+    for inst in &plan.instances {
+        let src = &scene.meshes[inst.mesh];
+        let joints = if inst.skinned { inst.skin.map(|s| pose.joint_matrices[s].as_slice()) } else { None };
+        let weights = &pose.morph_weights[inst.node];
+        let world = if inst.skinned { Mat4::IDENTITY } else { pose.world[inst.node] };
+        let primitives = src.primitives.iter().map(|p| posed_primitive(p, weights, joints, world)).collect();
+        let mesh = out.meshes.len();
+        out.meshes.push(Mesh { name: src.name.clone(), primitives, weights: Vec::new() });
+        let mut node = Node::new(scene.nodes[inst.node].name.clone().unwrap_or_else(|| format!("node {}", inst.node)));
+        node.mesh = Some(mesh);
+        push_root(&mut out, node);
+    }
+    for (i, n) in scene.nodes.iter().enumerate() {
+        if n.camera.is_none() && n.light.is_none() {
+            continue;
+        }
+        let mut node = Node::new(n.name.clone().unwrap_or_else(|| format!("node {i}")));
+        node.local = LocalTransform::Matrix(pose.world[i]);
+        node.camera = n.camera;
+        node.light = n.light;
+        push_root(&mut out, node);
+    }
+    out
+}
+
+fn push_root(scene: &mut Scene, node: Node) {
+    scene.roots.push(scene.nodes.len());
+    scene.nodes.push(node);
+}
+
+/// One primitive morphed, skinned, then placed by `world` (identity for
+/// skinned meshes).
+fn posed_primitive(p: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, world: Mat4) -> Primitive {
+    let mut d = DeformedPrimitive {
+        positions: p.positions.clone(),
+        normals: if p.normals.len() == p.positions.len() {
+            p.normals.clone()
+        } else {
+            vec![Vec3::Y; p.positions.len()]
+        },
+    };
+    deform_primitive(p, weights, joints, &mut d);
+    if world != Mat4::IDENTITY {
+        let normal_m = normal_matrix(world);
+        for v in &mut d.positions {
+            *v = world.transform_point3(*v);
+        }
+        if let Some(nm) = normal_m {
+            for n in &mut d.normals {
+                *n = (nm * *n).try_normalize().unwrap_or(*n);
+            }
+        }
+    }
+    Primitive {
+        positions: d.positions,
+        normals: d.normals,
+        uvs: p.uvs.clone(),
+        indices: p.indices.clone(),
+        joints: Vec::new(),
+        weights: Vec::new(),
+        targets: Vec::new(),
+        material: p.material,
+    }
+}
+
+/// The inverse transpose of the 3x3 part; `None` when singular.
+fn normal_matrix(m: Mat4) -> Option<Mat3> {
+    let m3 = Mat3::from_mat4(m);
+    let det = m3.determinant();
+    (det.abs() > 1e-30 && det.is_finite()).then(|| m3.inverse().transpose())
+}

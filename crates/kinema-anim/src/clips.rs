@@ -1,0 +1,169 @@
+//! Immutable clips: every glTF sampler of a scene converted once into a
+//! typed [`Curve`], by one generic conversion.
+
+use crate::curve::{Animatable, Curve, CurveError};
+use glam::{Quat, Vec3};
+use kinema_scene::{Keyframes, Sampler, Scene};
+
+/// Why a scene's animations were refused.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum AnimError {
+    #[error("clips[{clip}].channels[{channel}]: {source}")]
+    Curve { clip: usize, channel: usize, source: CurveError },
+    #[error("clips[{clip}].channels[{channel}]: targets nodes[{node}] but the scene has {nodes} nodes")]
+    BadNode { clip: usize, channel: usize, node: usize, nodes: usize },
+    #[error("clips[{clip}].channels[{channel}]: weights with {count} values per key")]
+    BadWeights { clip: usize, channel: usize, count: usize },
+}
+
+/// A typed curve and the node property it drives.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Track {
+    Translation(Curve<Vec3>),
+    Rotation(Curve<Quat>),
+    Scale(Curve<Vec3>),
+    /// One value per morph target.
+    Weights(Curve<f32>),
+}
+
+impl Track {
+    /// The glTF path name of the property.
+    #[must_use]
+    pub fn path(&self) -> &'static str {
+        match self {
+            Track::Translation(_) => "translation",
+            Track::Rotation(_) => "rotation",
+            Track::Scale(_) => "scale",
+            Track::Weights(_) => "weights",
+        }
+    }
+
+    /// The time of the last key, seconds.
+    #[must_use]
+    pub fn end_time(&self) -> f32 {
+        match self {
+            Track::Translation(c) | Track::Scale(c) => c.end_time(),
+            Track::Rotation(c) => c.end_time(),
+            Track::Weights(c) => c.end_time(),
+        }
+    }
+
+    /// True for translation, rotation and scale.
+    #[must_use]
+    pub fn is_transform(&self) -> bool {
+        !matches!(self, Track::Weights(_))
+    }
+}
+
+/// One animated property of one node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeTrack {
+    pub node: usize,
+    pub track: Track,
+}
+
+/// A clip's typed curves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClipCurves {
+    pub name: String,
+    /// In the file's channel order; a later track for the same property wins.
+    pub tracks: Vec<NodeTrack>,
+    /// Seconds: the last key over all tracks (0 for an empty clip).
+    pub duration: f32,
+}
+
+/// Every clip of a scene as typed curves, built once at load.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AnimationSet {
+    pub clips: Vec<ClipCurves>,
+}
+
+/// The older name used in the design notes.
+pub type ClipSet = AnimationSet;
+
+impl AnimationSet {
+    /// Converts every clip of `scene`, validating each sampler again (so
+    /// procedural scenes are checked as strictly as imported files).
+    ///
+    /// # Errors
+    /// [`AnimError`] naming the clip and channel: a curve that fails
+    /// [`Curve::new`], a channel targeting a missing node, or weights with
+    /// zero values per key.
+    pub fn new(scene: &Scene) -> Result<Self, AnimError> {
+        let mut clips = Vec::with_capacity(scene.clips.len());
+        for (ci, clip) in scene.clips.iter().enumerate() {
+            let mut tracks = Vec::with_capacity(clip.channels.len());
+            for (chi, ch) in clip.channels.iter().enumerate() {
+                if ch.node >= scene.nodes.len() {
+                    return Err(AnimError::BadNode { clip: ci, channel: chi, node: ch.node, nodes: scene.nodes.len() });
+                }
+                let track = track_from_sampler(&ch.sampler).map_err(|e| e.at(ci, chi))?;
+                tracks.push(NodeTrack { node: ch.node, track });
+            }
+            let duration = tracks.iter().map(|t| t.track.end_time()).fold(0.0f32, f32::max);
+            clips.push(ClipCurves { name: clip.name.clone(), tracks, duration });
+        }
+        Ok(AnimationSet { clips })
+    }
+
+    /// The index of the clip named `name`, or `name` parsed as an index.
+    #[must_use]
+    pub fn find(&self, name_or_index: &str) -> Option<usize> {
+        self.clips
+            .iter()
+            .position(|c| c.name == name_or_index)
+            .or_else(|| name_or_index.parse::<usize>().ok().filter(|&i| i < self.clips.len()))
+    }
+
+    /// The clips a selection plays (none for an index out of range).
+    pub fn selected(&self, clip: crate::ClipSelection) -> impl Iterator<Item = &ClipCurves> {
+        let range = match clip {
+            crate::ClipSelection::One(i) if i < self.clips.len() => i..i + 1,
+            crate::ClipSelection::One(_) => 0..0,
+            crate::ClipSelection::All => 0..self.clips.len(),
+        };
+        self.clips[range].iter()
+    }
+
+    /// Seconds: the selected clip's duration, or the longest for `All`;
+    /// 0 for no clips or an index out of range.
+    #[must_use]
+    pub fn duration(&self, clip: crate::ClipSelection) -> f32 {
+        self.selected(clip).map(|c| c.duration).fold(0.0, f32::max)
+    }
+}
+
+/// A failed conversion, before it is placed in its clip and channel.
+enum TrackError {
+    Curve(CurveError),
+    Weights(usize),
+}
+
+impl TrackError {
+    fn at(self, clip: usize, channel: usize) -> AnimError {
+        match self {
+            TrackError::Curve(source) => AnimError::Curve { clip, channel, source },
+            TrackError::Weights(count) => AnimError::BadWeights { clip, channel, count },
+        }
+    }
+}
+
+/// The one generic conversion: a sampler's times and typed values to a curve.
+fn curve<T: Animatable>(sampler: &Sampler, values: &[T], width: usize) -> Result<Curve<T>, TrackError> {
+    Curve::new(sampler.interpolation, sampler.times.clone(), values.to_vec(), width).map_err(TrackError::Curve)
+}
+
+/// Picks the typed values of a sampler and converts them with [`curve`].
+fn track_from_sampler(s: &Sampler) -> Result<Track, TrackError> {
+    Ok(match &s.values {
+        Keyframes::Translation(v) => Track::Translation(curve(s, v, 1)?),
+        Keyframes::Rotation(v) => Track::Rotation(curve(s, v, 1)?),
+        Keyframes::Scale(v) => Track::Scale(curve(s, v, 1)?),
+        Keyframes::Weights { count, values } => {
+            if *count == 0 {
+                return Err(TrackError::Weights(0));
+            }
+            Track::Weights(curve(s, values, *count)?)
+        }
+    })
+}

@@ -1,0 +1,269 @@
+//! Per-frame deformation: morph targets, then linear blend skinning, of
+//! positions and normals, into caller-owned buffers.
+//!
+//! **Spaces.** Positions and normals of a *skinned* instance
+//! ([`crate::Space::World`]) are in world space: the skin's joint matrices
+//! place them and the mesh node's own transform is ignored, as glTF
+//! requires; draw them with an identity instance transform. Those of a
+//! *morphed-only* instance ([`crate::Space::Object`]) are in the mesh's
+//! object space; their instance transform is `pose.world[node]`.
+//!
+//! **Normals** are transformed by the cofactor matrix of the blended 3x3
+//! part, which is the inverse transpose times the determinant; the sign
+//! of the determinant is applied and the result renormalised, so this
+//! equals the inverse-transpose rule without a division. A degenerate
+//! blend (zero determinant or zero-length result) keeps the morphed,
+//! unskinned normal.
+
+use crate::motion::{InstanceMotion, MotionPlan, Space};
+use crate::pose::Pose;
+use glam::{Mat4, Vec3, Vec3A, Vec4};
+use kinema_scene::{Primitive, Scene};
+use rayon::prelude::*;
+
+/// Vertices per work item; primitives with at least [`PARALLEL_MIN`] vertices
+/// are split into chunks of this size across rayon's pool.
+const CHUNK: usize = 4096;
+/// Primitives with at least this many vertices are deformed in parallel.
+pub const PARALLEL_MIN: usize = 16_384;
+
+/// Posed positions and normals of one primitive (vertex order kept).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DeformedPrimitive {
+    pub positions: Vec<Vec3>,
+    /// Unit normals.
+    pub normals: Vec<Vec3>,
+}
+
+/// Posed geometry of one mesh instance, primitive by primitive.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DeformedMesh {
+    pub primitives: Vec<DeformedPrimitive>,
+    /// World space for skinned meshes, object space otherwise.
+    pub space: Space,
+}
+
+/// Deformation output for every instance of a [`MotionPlan`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Deformed {
+    /// Indexed like `plan.instances`; `Some` for instances that deform
+    /// (rewritten by every [`deform`]) or are posed once (written by the
+    /// first [`deform`] only), `None` where the stored mesh is the geometry.
+    pub meshes: Vec<Option<DeformedMesh>>,
+    /// Per instance: posed at least once.
+    posed: Vec<bool>,
+}
+
+impl Deformed {
+    /// Buffers for every instance that needs posed geometry, initialised to
+    /// the stored (bind) positions and normals. This is the only allocation.
+    #[must_use]
+    pub fn new(scene: &Scene, plan: &MotionPlan) -> Self {
+        let meshes = plan
+            .instances
+            .iter()
+            .map(|inst| {
+                (inst.has_posed_geometry()).then(|| DeformedMesh {
+                    primitives: scene.meshes[inst.mesh].primitives.iter().map(buffers_for).collect(),
+                    space: inst.space(),
+                })
+            })
+            .collect();
+        Deformed { meshes, posed: vec![false; plan.instances.len()] }
+    }
+
+    /// Vertices held over all instances.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.meshes.iter().flatten().flat_map(|m| &m.primitives).map(|p| p.positions.len()).sum()
+    }
+}
+
+fn buffers_for(p: &Primitive) -> DeformedPrimitive {
+    let n = p.positions.len();
+    let normals = if p.normals.len() == n { p.normals.clone() } else { vec![Vec3::Y; n] };
+    DeformedPrimitive { positions: p.positions.clone(), normals }
+}
+
+/// Morphs then skins every deforming instance of `plan` (and, on the first
+/// call, every posed-once instance) from `pose` into `out`. Allocates
+/// nothing. With two or more instances to pose and at least
+/// [`PARALLEL_MIN`] vertices among them, instances run in parallel; a
+/// primitive of at least [`PARALLEL_MIN`] vertices is itself split into
+/// chunks. Both use rayon's current pool.
+///
+/// `out` must come from [`Deformed::new`] for the same scene and plan;
+/// instances whose buffers do not match the mesh are skipped (no panic).
+pub fn deform(scene: &Scene, pose: &Pose, plan: &MotionPlan, out: &mut Deformed) {
+    let mut busy = 0;
+    let mut vertices = 0;
+    for ((dm, posed), inst) in out.meshes.iter().zip(&out.posed).zip(&plan.instances) {
+        if let Some(dm) = dm {
+            if inst.motion.is_deforming() || !posed {
+                busy += 1;
+                vertices += dm.primitives.iter().map(|p| p.positions.len()).sum::<usize>();
+            }
+        }
+    }
+    let work = out.meshes.iter_mut().zip(out.posed.iter_mut()).zip(&plan.instances);
+    if busy >= 2 && vertices >= PARALLEL_MIN {
+        let work = out.meshes.par_iter_mut().zip(out.posed.par_iter_mut()).zip(plan.instances.par_iter());
+        work.for_each(|((dm, posed), inst)| deform_instance(scene, pose, inst, dm.as_mut(), posed));
+    } else {
+        work.for_each(|((dm, posed), inst)| deform_instance(scene, pose, inst, dm.as_mut(), posed));
+    }
+}
+
+/// Poses one instance's buffers, if it has any and needs it this frame.
+fn deform_instance(scene: &Scene, pose: &Pose, inst: &InstanceMotion, dm: Option<&mut DeformedMesh>, posed: &mut bool) {
+    let Some(dm) = dm else { return };
+    if !inst.motion.is_deforming() && *posed {
+        return;
+    }
+    let weights = pose.morph_weights.get(inst.node).map_or(&[][..], Vec::as_slice);
+    let joints = if inst.skinned { inst.skin.and_then(|s| pose.joint_matrices.get(s)) } else { None };
+    for (prim, dp) in scene.meshes[inst.mesh].primitives.iter().zip(&mut dm.primitives) {
+        deform_primitive(prim, weights, joints.map(Vec::as_slice), dp);
+    }
+    *posed = true;
+}
+
+/// Inputs of one primitive's deformation.
+struct Job<'a> {
+    prim: &'a Primitive,
+    weights: &'a [f32],
+    /// Joint matrices when the primitive is skinned.
+    joints: Option<&'a [Mat4]>,
+}
+
+/// Deforms one primitive into `out`: `positions + sum(weights[k] *
+/// target k)` (likewise normals), then, when `joints` is given and the
+/// primitive has JOINTS_0/WEIGHTS_0, linear blend skinning by those joint
+/// matrices (world_from_bind, so the result is in world space). Weights
+/// beyond `weights.len()` count as 0; with no joints the result stays in
+/// object space. Vertex order is kept. Never panics: when `out` is not
+/// sized like the primitive it is left untouched. Runs in parallel chunks
+/// for at least [`PARALLEL_MIN`] vertices; allocates nothing.
+pub fn deform_primitive(prim: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, out: &mut DeformedPrimitive) {
+    let n = prim.positions.len();
+    if out.positions.len() != n || out.normals.len() != n {
+        return;
+    }
+    let skinned = prim.joints.len() == n && prim.weights.len() == n;
+    let job = Job { prim, weights, joints: joints.filter(|_| skinned) };
+    let (pos, nrm) = (&mut out.positions[..], &mut out.normals[..]);
+    if n >= PARALLEL_MIN {
+        pos.par_chunks_mut(CHUNK)
+            .zip(nrm.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (p, nm))| job.run(c * CHUNK, p, nm));
+    } else {
+        for (c, (p, nm)) in pos.chunks_mut(CHUNK).zip(nrm.chunks_mut(CHUNK)).enumerate() {
+            job.run(c * CHUNK, p, nm);
+        }
+    }
+}
+
+impl Job<'_> {
+    fn morphing(&self) -> bool {
+        self.prim.targets.iter().zip(self.weights).any(|(_, &w)| w != 0.0)
+    }
+
+    /// Deforms vertices `start..start + pos.len()`.
+    fn run(&self, start: usize, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        let r = start..start + pos.len();
+        let prim = self.prim;
+        let src_n = prim.normals.get(r.clone());
+        match (self.joints, self.morphing(), src_n) {
+            // The hot path: skin straight from the stored attributes.
+            (Some(m), false, Some(sn)) => {
+                skin(m, (&prim.positions[r.clone()], sn), (&prim.joints[r.clone()], &prim.weights[r]), pos, nrm)
+            }
+            (Some(m), morph, _) => {
+                self.base(start, pos, nrm, morph);
+                skin_in_place(m, &prim.joints[r.clone()], &prim.weights[r], pos, nrm);
+            }
+            (None, morph, _) => {
+                self.base(start, pos, nrm, morph);
+                if morph {
+                    nrm.iter_mut().for_each(|n| *n = n.try_normalize().unwrap_or(*n));
+                }
+            }
+        }
+    }
+
+    /// The stored positions and normals (+Y where the primitive has none),
+    /// plus weighted target displacements when `morph`.
+    fn base(&self, start: usize, pos: &mut [Vec3], nrm: &mut [Vec3], morph: bool) {
+        let end = start + pos.len();
+        pos.copy_from_slice(&self.prim.positions[start..end]);
+        match self.prim.normals.get(start..end) {
+            Some(src) => nrm.copy_from_slice(src),
+            None => nrm.fill(Vec3::Y),
+        }
+        if !morph {
+            return;
+        }
+        for (t, &w) in self.prim.targets.iter().zip(self.weights) {
+            if w == 0.0 {
+                continue;
+            }
+            if let Some(d) = t.positions.get(start..end) {
+                pos.iter_mut().zip(d).for_each(|(p, &d)| *p += d * w);
+            }
+            if let Some(d) = t.normals.get(start..end) {
+                nrm.iter_mut().zip(d).for_each(|(n, &d)| *n += d * w);
+            }
+        }
+    }
+}
+
+/// The weighted sum of four joint matrices (3x4 part), as columns.
+#[inline(always)]
+fn blend(mats: &[Mat4], j: [u16; 4], w: [f32; 4]) -> [Vec4; 4] {
+    let mut cols = [Vec4::ZERO; 4];
+    for k in 0..4 {
+        // Import refuses out-of-range joints; here they contribute nothing.
+        let Some(m) = mats.get(j[k] as usize) else { continue };
+        let wk = w[k];
+        cols[0] += m.x_axis * wk;
+        cols[1] += m.y_axis * wk;
+        cols[2] += m.z_axis * wk;
+        cols[3] += m.w_axis * wk;
+    }
+    cols
+}
+
+/// One vertex through the blended matrix: the point, and the normal by the
+/// sign-corrected cofactor (inverse-transpose) rule, renormalised.
+#[inline(always)]
+fn skin_vertex(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let (x, y, z) = (Vec3A::from_vec4(cols[0]), Vec3A::from_vec4(cols[1]), Vec3A::from_vec4(cols[2]));
+    let t = Vec3A::from_vec4(cols[3]);
+    let pos = x * p.x + y * p.y + z * p.z + t;
+    let (yz, zx, xy) = (y.cross(z), z.cross(x), x.cross(y));
+    let det = x.dot(yz);
+    let nn = (yz * n.x + zx * n.y + xy * n.z) * det.signum();
+    let len2 = nn.length_squared();
+    let normal = if len2 > 1e-30 && len2.is_finite() { nn * len2.sqrt().recip() } else { Vec3A::from(n) };
+    (Vec3::from(pos), Vec3::from(normal))
+}
+
+/// Skins from the stored attributes into `pos`/`nrm`.
+fn skin(mats: &[Mat4], src: (&[Vec3], &[Vec3]), attrs: (&[[u16; 4]], &[[f32; 4]]), pos: &mut [Vec3], nrm: &mut [Vec3]) {
+    let inputs = src.0.iter().zip(src.1).zip(attrs.0).zip(attrs.1);
+    for ((po, no), (((&p, &n), &j), &w)) in pos.iter_mut().zip(nrm.iter_mut()).zip(inputs) {
+        let cols = blend(mats, j, w);
+        (*po, *no) = skin_vertex(&cols, p, n);
+    }
+}
+
+/// Skins the (morphed) values already in `pos`/`nrm` in place.
+fn skin_in_place(mats: &[Mat4], joints: &[[u16; 4]], weights: &[[f32; 4]], pos: &mut [Vec3], nrm: &mut [Vec3]) {
+    for (((p, n), &j), &w) in pos.iter_mut().zip(nrm.iter_mut()).zip(joints).zip(weights) {
+        let cols = blend(mats, j, w);
+        let (np, nn) = skin_vertex(&cols, *p, *n);
+        *p = np;
+        *n = nn;
+    }
+}

@@ -1,0 +1,167 @@
+//! A scene posed at one time: local TRS, world matrices, joint matrices and
+//! morph weights, evaluated into caller-owned buffers.
+
+use crate::clips::{AnimationSet, Track};
+use crate::ClipSelection;
+use glam::Mat4;
+use kinema_scene::{LocalTransform, Scene, Trs};
+
+/// Every node's pose at one time. Buffers are sized once by
+/// [`Pose::rest`] and overwritten by [`evaluate`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pose {
+    /// Local transform per node (rest values where no channel targets it).
+    pub local: Vec<Trs>,
+    /// world_from_local per node.
+    pub world: Vec<Mat4>,
+    /// Per skin, per joint: `world[joint] * inverse_bind[joint]`
+    /// (world_from_bind: takes bind-space mesh positions to world space).
+    pub joint_matrices: Vec<Vec<Mat4>>,
+    /// Per node: morph weights of its mesh (`mesh.morph_target_count()`
+    /// entries), empty for nodes without a mesh.
+    pub morph_weights: Vec<Vec<f32>>,
+    /// Nodes with each parent before its children.
+    order: Vec<usize>,
+    /// Per node: a transform channel wrote `local` this frame.
+    animated: Vec<bool>,
+    /// Rest TRS per node (matrix locals decomposed once).
+    rest_local: Vec<Trs>,
+}
+
+impl Pose {
+    /// The rest pose of `scene` (no clip applied). Nodes in a cycle (which
+    /// import refuses) are left out of the traversal and keep identity
+    /// world matrices.
+    #[must_use]
+    pub fn rest(scene: &Scene) -> Pose {
+        let n = scene.nodes.len();
+        let rest_local: Vec<Trs> = scene.nodes.iter().map(|node| node.local.trs()).collect();
+        let mut pose = Pose {
+            local: rest_local.clone(),
+            world: vec![Mat4::IDENTITY; n],
+            joint_matrices: scene.skins.iter().map(|s| vec![Mat4::IDENTITY; s.joints.len()]).collect(),
+            morph_weights: scene
+                .nodes
+                .iter()
+                .map(|node| node.mesh.and_then(|m| scene.meshes.get(m)).map_or(0, |m| m.morph_target_count()))
+                .map(|count| vec![0.0; count])
+                .collect(),
+            order: parents_first(scene),
+            animated: vec![false; n],
+            rest_local,
+        };
+        rest_weights(scene, &mut pose);
+        update_world(scene, &mut pose);
+        update_joints(scene, &mut pose);
+        pose
+    }
+
+    /// True when the buffers fit `scene` (same node, skin and joint counts).
+    #[must_use]
+    pub fn fits(&self, scene: &Scene) -> bool {
+        self.local.len() == scene.nodes.len()
+            && self.rest_local.len() == scene.nodes.len()
+            && self.order.len() <= scene.nodes.len()
+            && self.joint_matrices.len() == scene.skins.len()
+            && self.joint_matrices.iter().zip(&scene.skins).all(|(m, s)| m.len() == s.joints.len())
+    }
+}
+
+/// Every node of the scene, parents first: roots (parentless nodes) in
+/// index order, each followed depth-first by its subtree.
+fn parents_first(scene: &Scene) -> Vec<usize> {
+    let n = scene.nodes.len();
+    let mut order = Vec::with_capacity(n);
+    let mut seen = vec![false; n];
+    let mut stack = Vec::new();
+    for root in (0..n).filter(|&i| scene.nodes[i].parent.is_none()) {
+        stack.push(root);
+        while let Some(i) = stack.pop() {
+            if i >= n || std::mem::replace(&mut seen[i], true) {
+                continue;
+            }
+            order.push(i);
+            stack.extend(scene.nodes[i].children.iter().rev().copied());
+        }
+    }
+    order
+}
+
+/// Poses `scene` at `t` seconds of the selected clip(s) into `pose`.
+///
+/// Nodes no track targets keep their rest TRS (a `matrix` node keeps its
+/// exact matrix). Morph weights: animated > node `weights` > mesh
+/// `weights` > 0; an animated curve with fewer values than targets sets
+/// only the first ones. Then world matrices (parents first) and joint
+/// matrices. `t` is clip time (see [`crate::Player::local_time`]); before
+/// or after the keys each curve holds its first or last value.
+///
+/// Allocates only when `pose` does not fit `scene` (it is then rebuilt
+/// with [`Pose::rest`]); otherwise it only overwrites buffers.
+pub fn evaluate(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32, pose: &mut Pose) {
+    if !pose.fits(scene) {
+        *pose = Pose::rest(scene);
+    }
+    pose.local.copy_from_slice(&pose.rest_local);
+    pose.animated.fill(false);
+    rest_weights(scene, pose);
+    for clip in anims.selected(clip) {
+        for nt in &clip.tracks {
+            apply_track(&nt.track, nt.node, t, pose);
+        }
+    }
+    update_world(scene, pose);
+    update_joints(scene, pose);
+}
+
+fn apply_track(track: &Track, node: usize, t: f32, pose: &mut Pose) {
+    let Some(local) = pose.local.get_mut(node) else { return };
+    match track {
+        Track::Translation(c) => local.translation = c.sample(t),
+        Track::Rotation(c) => local.rotation = c.sample(t),
+        Track::Scale(c) => local.scale = c.sample(t),
+        Track::Weights(c) => {
+            c.sample_into(t, &mut pose.morph_weights[node]);
+            return;
+        }
+    }
+    pose.animated[node] = true;
+}
+
+/// Node weights override mesh defaults; missing entries are 0.
+fn rest_weights(scene: &Scene, pose: &mut Pose) {
+    for (i, node) in scene.nodes.iter().enumerate() {
+        let w = &mut pose.morph_weights[i];
+        if w.is_empty() {
+            continue;
+        }
+        let mesh_defaults = node.mesh.and_then(|m| scene.meshes.get(m)).map_or(&[][..], |m| &m.weights[..]);
+        let defaults = node.weights.as_deref().unwrap_or(mesh_defaults);
+        for (k, v) in w.iter_mut().enumerate() {
+            *v = defaults.get(k).copied().unwrap_or(0.0);
+        }
+    }
+}
+
+fn update_world(scene: &Scene, pose: &mut Pose) {
+    for &i in &pose.order {
+        let node = &scene.nodes[i];
+        let local = match node.local {
+            LocalTransform::Matrix(m) if !pose.animated[i] => m,
+            _ => pose.local[i].matrix(),
+        };
+        pose.world[i] = match node.parent {
+            Some(p) => pose.world[p] * local,
+            None => local,
+        };
+    }
+}
+
+fn update_joints(scene: &Scene, pose: &mut Pose) {
+    for (s, skin) in scene.skins.iter().enumerate() {
+        for (j, (&joint, ibm)) in skin.joints.iter().zip(&skin.inverse_bind).enumerate() {
+            let world = pose.world.get(joint).copied().unwrap_or(Mat4::IDENTITY);
+            pose.joint_matrices[s][j] = world * *ibm;
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! After the first frame, evaluate + deform allocate nothing.
+
+mod common;
+
+use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System.alloc` with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn frames_allocate(scene: &kinema_scene::Scene, clip: ClipSelection) -> usize {
+    let anims = AnimationSet::new(scene).unwrap();
+    let plan = MotionPlan::new(scene, &anims, clip);
+    let mut pose = Pose::rest(scene);
+    let mut out = Deformed::new(scene, &plan);
+    // Warm up: rayon initialises each worker thread lazily (thread-local
+    // state, allocated once) the first time it runs a job.
+    rayon::broadcast(|_| drop(std::thread::current()));
+    for f in 0..5 {
+        evaluate(scene, &anims, clip, 0.1 * f as f32, &mut pose);
+        deform(scene, &pose, &plan, &mut out);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for f in 0..20 {
+        evaluate(scene, &anims, clip, f as f32 * 0.07, &mut pose);
+        deform(scene, &pose, &plan, &mut out);
+    }
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+// One test only, so no other test thread allocates while counting.
+#[test]
+fn per_frame_work_does_not_allocate() {
+    for rel in ["CesiumMan/CesiumMan.glb", "Fox/Fox.glb", "AnimatedMorphCube/AnimatedMorphCube.gltf"] {
+        let scene = common::load(rel);
+        assert_eq!(frames_allocate(&scene, ClipSelection::All), 0, "{rel}");
+    }
+    // Large enough to run in parallel on rayon's pool.
+    let tube = kinema_anim::generated::skinned_tube(128, 400, 64);
+    assert!(tube.vertex_count() >= kinema_anim::deform::PARALLEL_MIN);
+    assert_eq!(frames_allocate(&tube, ClipSelection::One(0)), 0, "parallel tube");
+    // Many instances: parallel over instances.
+    let mut many = kinema_anim::generated::skinned_tube(16, 64, 16);
+    let node = many.mesh_instances()[0].node;
+    for _ in 0..23 {
+        let n = many.nodes[node].clone();
+        many.roots.push(many.nodes.len());
+        many.nodes.push(n);
+    }
+    assert_eq!(frames_allocate(&many, ClipSelection::One(0)), 0, "24 instances");
+}
