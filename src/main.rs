@@ -4,6 +4,7 @@
 //! go to stderr as one line plus the cause chain, with a non-zero exit.
 
 mod cli;
+mod view;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -146,9 +146,11 @@ fn unsupported_required_extension() {
         d["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
         d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
     });
-    expect_error(&path, "extensionsRequired[0]", |p| {
-        matches!(p, Problem::UnsupportedExtension(e) if e == "KHR_draco_mesh_compression")
-    });
+    expect_error(
+        &path,
+        "extensionsRequired[0]",
+        |p| matches!(p, Problem::UnsupportedExtension(e) if e == "KHR_draco_mesh_compression"),
+    );
 }
 
 #[test]
@@ -236,7 +238,7 @@ fn fixable_oddities_become_warnings() {
         let mut b = triangle_buffer();
         // Weights of vertex 0 sum to 0.5; rotation key 1 has length 2.
         b[108..112].copy_from_slice(&0.5f32.to_le_bytes());
-        b[68..84].copy_from_slice(&f32_bytes(&[0.0, 1.4142135, 0.0, 1.4142135]));
+        b[68..84].copy_from_slice(&f32_bytes(&[0.0, std::f32::consts::SQRT_2, 0.0, std::f32::consts::SQRT_2]));
         set_buffer(d, &b);
         d["nodes"][1]["rotation"] = json!([0.0, 0.0, 0.0, 2.0]);
     });

@@ -1,0 +1,68 @@
+//! The embedded default scene at 640x360, Whitted, 1 spp, animated: each frame evaluates
+//! the clip, deforms the tentacle, updates the BLASes (refit, `auto` policy) and TLAS, and
+//! traces. Prints frames/s and the per-stage breakdown.
+//!
+//! `cargo bench -p kinema-trace --bench trace_default [-- FRAMES [WIDTHxHEIGHT [POLICY [MODE]]]]`
+
+use kinema_trace::{
+    ClipSelection, Film, Pipeline, RenderMode, RenderSettings, StatsSummary, UpdatePolicy, WorldConfig,
+};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let frames: u32 = args.first().and_then(|s| s.parse().ok()).unwrap_or(240);
+    let (w, h) = args
+        .get(1)
+        .and_then(|s| s.split_once('x'))
+        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+        .unwrap_or((640u32, 360u32));
+    let policy: UpdatePolicy = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(UpdatePolicy::Auto);
+    let mode: RenderMode = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(RenderMode::Whitted);
+    let scene = kinema_scene::procedural::default_scene();
+    let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).expect("default scene");
+    let settings = RenderSettings { mode, ..Default::default() };
+    let mut film = Film::new(w, h);
+    let camera = p.default_camera(w as f32 / h as f32);
+    // Warm up: first update (rebuilds), caches, thread pool.
+    for i in 0..10 {
+        let mut f = p.update(i as f32 / 30.0, &policy);
+        film.clear();
+        p.render(&camera, &settings, &mut film, &mut f);
+    }
+    let mut summary = StatsSummary::default();
+    let cpu0 = process_cpu_s();
+    let start = Instant::now();
+    for i in 0..frames {
+        let mut f = p.update(i as f32 / 30.0, &policy);
+        film.clear();
+        p.render(&camera, &settings, &mut film, &mut f);
+        summary.add(&f);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let cpu = process_cpu_s().zip(cpu0).map(|(b, a)| b - a);
+    println!(
+        "default scene {w}x{h} {mode} 1 spp, policy {policy}, {} threads, {frames} frames",
+        rayon::current_num_threads()
+    );
+    println!("{summary}");
+    println!("wall clock: {:.1} frames/s ({:.3} ms/frame)", f64::from(frames) / wall, wall * 1e3 / f64::from(frames));
+    if let Some(cpu) = cpu {
+        let threads = rayon::current_num_threads() as f64;
+        println!(
+            "CPU time: {:.3} ms/frame over all threads; {:.1} frames/s if {threads} cores were this process's alone",
+            cpu * 1e3 / f64::from(frames),
+            f64::from(frames) / (cpu / threads)
+        );
+    }
+}
+
+/// User + system CPU seconds of this process (Linux `/proc/self/stat`; `None` elsewhere).
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    // USER_HZ is 100 on every Linux this runs on.
+    Some(ticks / 100.0)
+}

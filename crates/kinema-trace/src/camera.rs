@@ -1,0 +1,191 @@
+//! A thin-lens perspective camera: placed by hand, by a glTF camera node, or framed from
+//! the scene bounds.
+
+use crate::sampling::concentric_disk;
+use glam::{Mat4, Vec2, Vec3};
+use kinema_bvh::{Aabb, Ray};
+use kinema_scene::{Projection, Scene};
+
+/// A perspective camera with an optional thin lens (depth of field).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position, world space.
+    pub position: Vec3,
+    /// The point looked at.
+    pub target: Vec3,
+    /// Approximate up direction (need not be orthogonal to the view direction).
+    pub up: Vec3,
+    /// Vertical field of view, radians (clamped to `[1e-3, 3.1]` when tracing).
+    pub vfov: f32,
+    /// Lens radius, metres; 0 is a pinhole (everything sharp).
+    pub aperture: f32,
+    /// Distance to the plane in focus, metres (along the view direction).
+    pub focus_distance: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera::look_at(Vec3::new(0.0, 1.0, 5.0), Vec3::ZERO, 45f32.to_radians())
+    }
+}
+
+/// The camera's precomputed frame for generating rays.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraRays {
+    origin: Vec3,
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    half_h: f32,
+    half_w: f32,
+    aperture: f32,
+    focus: f32,
+}
+
+impl Camera {
+    /// A pinhole camera at `position` looking at `target`, +Y up, vertical FOV `vfov` (radians),
+    /// focused on the target.
+    #[must_use]
+    pub fn look_at(position: Vec3, target: Vec3, vfov: f32) -> Self {
+        let focus_distance = (target - position).length().max(1e-3);
+        Camera { position, target, up: Vec3::Y, vfov, aperture: 0.0, focus_distance }
+    }
+
+    /// The camera of glTF camera `index` placed by its node's world matrix in `world_from_node`
+    /// (pass `pose.world` to animate it). The node looks down its -Z with +Y up; the target is
+    /// placed at the focus distance. Orthographic cameras become perspective ones with a
+    /// 45° field of view. `None` when no node carries camera `index`.
+    #[must_use]
+    pub fn from_scene(scene: &Scene, index: usize, world_from_node: &[Mat4]) -> Option<Camera> {
+        let cam = scene.cameras.get(index)?;
+        let node = scene.nodes.iter().position(|n| n.camera == Some(index))?;
+        let m = world_from_node.get(node).copied().unwrap_or(Mat4::IDENTITY);
+        let position = m.transform_point3(Vec3::ZERO);
+        let forward = m.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z);
+        let up = m.transform_vector3(Vec3::Y).normalize_or(Vec3::Y);
+        let vfov = match cam.projection {
+            Projection::Perspective { yfov, .. } if yfov.is_finite() && yfov > 0.0 => yfov,
+            _ => 45f32.to_radians(),
+        };
+        let focus = cam.focus_distance.filter(|f| f.is_finite() && *f > 0.0).unwrap_or_else(|| {
+            let c = scene.rest_bounds().center();
+            (c - position).dot(forward).max(0.1)
+        });
+        let aperture = if cam.aperture.is_finite() { cam.aperture.max(0.0) } else { 0.0 };
+        Some(Camera { position, target: position + forward * focus, up, vfov, aperture, focus_distance: focus })
+    }
+
+    /// A camera that frames `bounds` (for example [`crate::World::bounds`]) from a little
+    /// above, looking across the box's longer horizontal side, at vertical FOV `vfov` and image
+    /// `aspect` (width / height), close enough that all eight corners are in view. An empty or
+    /// non-finite box frames the unit cube at the origin.
+    #[must_use]
+    pub fn frame(bounds: Aabb, vfov: f32, aspect: f32) -> Camera {
+        let b = if bounds.is_empty() || !bounds.min.is_finite() || !bounds.max.is_finite() {
+            Aabb::new(Vec3::splat(-0.5), Vec3::splat(0.5))
+        } else {
+            bounds
+        };
+        let center = b.center();
+        let ext = b.extent();
+        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+        let vfov = if vfov.is_finite() { vfov.clamp(0.05, 3.0) } else { 0.7 };
+        let back = if ext.z > ext.x * 1.2 { Vec3::new(1.0, 0.35, 0.0) } else { Vec3::new(0.0, 0.35, 1.0) };
+        let back = back.normalize();
+        let right = Vec3::Y.cross(back).normalize();
+        let up = back.cross(right);
+        let (tan_v, tan_h) = ((vfov * 0.5).tan(), (vfov * 0.5).tan() * aspect);
+        let mut dist = 1e-3f32;
+        for c in b.corners() {
+            let r = c - center;
+            let depth = r.dot(back);
+            dist = dist.max(depth + r.dot(right).abs() / tan_h).max(depth + r.dot(up).abs() / tan_v);
+        }
+        Camera::look_at(center + back * dist * 1.08, center, vfov)
+    }
+
+    /// The precomputed ray generator for an image of `aspect` (width / height). A degenerate
+    /// camera (target at the position, up along the view) is repaired with defaults.
+    #[must_use]
+    pub fn rays(&self, aspect: f32) -> CameraRays {
+        let forward = (self.target - self.position).normalize_or(Vec3::NEG_Z);
+        let mut right = forward.cross(self.up).normalize_or_zero();
+        if right == Vec3::ZERO {
+            right = forward.cross(if forward.y.abs() < 0.9 { Vec3::Y } else { Vec3::Z }).normalize();
+        }
+        let up = right.cross(forward);
+        let vfov = if self.vfov.is_finite() { self.vfov.clamp(1e-3, 3.1) } else { 0.8 };
+        let half_h = (vfov * 0.5).tan();
+        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+        let focus =
+            if self.focus_distance.is_finite() && self.focus_distance > 0.0 { self.focus_distance } else { 1.0 };
+        let aperture = if self.aperture.is_finite() { self.aperture.max(0.0) } else { 0.0 };
+        CameraRays { origin: self.position, forward, right, up, half_h, half_w: half_h * aspect, aperture, focus }
+    }
+}
+
+impl CameraRays {
+    /// The ray through image point `ndc` (`[0,1]²`, x right, y down) with lens sample `lens`
+    /// (`[0,1]²`, ignored for a pinhole). Directions are unit length, so `t` is in metres.
+    #[inline]
+    #[must_use]
+    pub fn ray(&self, ndc: Vec2, lens: Vec2) -> Ray {
+        let sx = (2.0 * ndc.x - 1.0) * self.half_w;
+        let sy = (1.0 - 2.0 * ndc.y) * self.half_h;
+        let dir = (self.forward + self.right * sx + self.up * sy).normalize();
+        if self.aperture <= 0.0 {
+            return Ray::new(self.origin, dir);
+        }
+        let focus_point = self.origin + dir * (self.focus / dir.dot(self.forward));
+        let d = concentric_disk(lens) * self.aperture;
+        let origin = self.origin + self.right * d.x + self.up * d.y;
+        Ray::new(origin, (focus_point - origin).normalize())
+    }
+
+    /// True for a thin lens (aperture > 0): rays need a lens sample.
+    #[must_use]
+    pub fn has_lens(&self) -> bool {
+        self.aperture > 0.0
+    }
+
+    /// Unit view direction.
+    #[must_use]
+    pub fn forward(&self) -> Vec3 {
+        self.forward
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn centre_ray_looks_at_target() {
+        let cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0);
+        let r = cam.rays(16.0 / 9.0).ray(Vec2::splat(0.5), Vec2::ZERO);
+        assert!((r.dir - Vec3::NEG_Z).length() < 1e-6);
+        let top = cam.rays(1.0).ray(Vec2::new(0.5, 0.0), Vec2::ZERO);
+        assert!((top.dir.y / -top.dir.z - 0.5f32.tan()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn thin_lens_rays_meet_on_the_focus_plane() {
+        let mut cam = Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0);
+        cam.aperture = 0.2;
+        let rays = cam.rays(1.0);
+        let a = rays.ray(Vec2::new(0.3, 0.6), Vec2::new(0.1, 0.9));
+        let b = rays.ray(Vec2::new(0.3, 0.6), Vec2::new(0.8, 0.2));
+        let pa = a.at((0.0 - a.origin.z) / a.dir.z);
+        let pb = b.at((0.0 - b.origin.z) / b.dir.z);
+        assert!((pa - pb).length() < 1e-4 && a.origin != b.origin);
+    }
+
+    #[test]
+    fn degenerate_inputs_do_not_panic() {
+        let cam = Camera { up: Vec3::NEG_Z, ..Camera::look_at(Vec3::ZERO, Vec3::NEG_Z, f32::NAN) };
+        let r = cam.rays(0.0).ray(Vec2::splat(0.5), Vec2::ZERO);
+        assert!(r.dir.is_finite());
+        let framed = Camera::frame(Aabb::EMPTY, 0.8, 1.5);
+        assert!(framed.position.is_finite());
+    }
+}

@@ -1,0 +1,90 @@
+//! One mesh's triangles as the renderer shades them: every primitive concatenated into one
+//! vertex and index list, with a material per triangle.
+
+use glam::{Vec2, Vec3};
+use kinema_anim::DeformedMesh;
+use kinema_scene::Mesh;
+
+/// Marks a triangle that uses the default material.
+pub(crate) const DEFAULT_MATERIAL: u32 = u32::MAX;
+
+/// Concatenated primitives of one mesh (object space, or world space for skinned meshes).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct MeshGeom {
+    pub positions: Vec<Vec3>,
+    /// Unit vertex normals, or empty when some primitive has none (shading then falls back to
+    /// the geometric normal).
+    pub normals: Vec<Vec3>,
+    /// Texture coordinates (zero where a primitive has none).
+    pub uvs: Vec<Vec2>,
+    /// Triangles, indices into the concatenated vertices; the BLAS's primitive order.
+    pub indices: Vec<[u32; 3]>,
+    /// Material index per triangle, or [`DEFAULT_MATERIAL`].
+    pub tri_material: Vec<u32>,
+    /// First vertex of each primitive in the concatenated list.
+    pub prim_vertex_start: Vec<usize>,
+}
+
+impl MeshGeom {
+    /// Concatenates `mesh`'s primitives; material indices past `material_count` fall back to
+    /// the default material.
+    pub fn from_mesh(mesh: &Mesh, material_count: usize) -> Self {
+        let mut g = MeshGeom::default();
+        let all_normals = mesh.primitives.iter().all(|p| p.normals.len() == p.positions.len());
+        for p in &mesh.primitives {
+            let base = g.positions.len();
+            g.prim_vertex_start.push(base);
+            g.positions.extend_from_slice(&p.positions);
+            if all_normals {
+                g.normals.extend_from_slice(&p.normals);
+            }
+            if p.uvs.len() == p.positions.len() {
+                g.uvs.extend_from_slice(&p.uvs);
+            } else {
+                g.uvs.resize(g.positions.len(), Vec2::ZERO);
+            }
+            let material = p.material.filter(|&m| m < material_count).map_or(DEFAULT_MATERIAL, |m| m as u32);
+            let base = base as u32;
+            // Saturating: an index past the end stays out of range, and the BVH build rejects it.
+            g.indices.extend(p.indices.iter().map(|t| t.map(|i| i.saturating_add(base))));
+            g.tri_material.resize(g.indices.len(), material);
+        }
+        g
+    }
+
+    /// Copies deformed positions and normals in; returns false (and changes nothing) when
+    /// the deformed mesh's primitive or vertex counts differ from this mesh's.
+    pub fn set_deformed(&mut self, dm: &DeformedMesh) -> bool {
+        if dm.primitives.len() != self.prim_vertex_start.len() {
+            return false;
+        }
+        let fits = dm.primitives.iter().enumerate().all(|(i, p)| {
+            let start = self.prim_vertex_start[i];
+            let end = self.prim_vertex_start.get(i + 1).copied().unwrap_or(self.positions.len());
+            p.positions.len() == end - start && p.normals.len() == p.positions.len()
+        });
+        if !fits {
+            return false;
+        }
+        let with_normals = self.normals.len() == self.positions.len();
+        for (i, p) in dm.primitives.iter().enumerate() {
+            let start = self.prim_vertex_start[i];
+            self.positions[start..start + p.positions.len()].copy_from_slice(&p.positions);
+            if with_normals {
+                self.normals[start..start + p.normals.len()].copy_from_slice(&p.normals);
+            }
+        }
+        true
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// The three vertices of triangle `prim`.
+    #[inline]
+    pub fn triangle(&self, prim: usize) -> [Vec3; 3] {
+        self.indices[prim].map(|i| self.positions[i as usize])
+    }
+}

@@ -1,0 +1,333 @@
+//! The dynamic world: one BLAS per mesh (shared by the instances of static and rigid meshes,
+//! one per deforming instance), spheres in a BLAS of their own, infinite planes tested beside
+//! a TLAS over all instances, the posed lights, and copies of the materials and textures.
+
+mod geometry;
+mod policy;
+mod query;
+mod surface;
+mod update;
+
+pub(crate) use geometry::{MeshGeom, DEFAULT_MATERIAL};
+pub use policy::{BlasAction, PolicyParseError, UpdatePolicy, AUTO_FALLBACK};
+pub use query::{Target, WorldHit};
+pub use surface::Surface;
+pub use update::{BlasRecord, UpdateStats};
+
+use crate::lights::Lights;
+use crate::TraceError;
+use glam::{Affine3A, Mat4};
+use kinema_anim::MotionPlan;
+use kinema_bvh::{Aabb, Blas, BuildConfig, Instance, Preset, Tlas, TriangleTest};
+use kinema_scene::{Material, Plane, Scene, Sphere, Texture};
+use policy::PolicyState;
+use std::time::Instant;
+
+/// How a [`World`] builds and traces its BVHs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldConfig {
+    /// Builder settings for every BLAS (the TLAS uses its own).
+    pub build: BuildConfig,
+    /// Ray/triangle test for every query.
+    pub triangle_test: TriangleTest,
+    /// Add a directional light when the scene has no lights.
+    pub default_light: bool,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig { build: BuildConfig::balanced(), triangle_test: TriangleTest::Watertight, default_light: true }
+    }
+}
+
+impl WorldConfig {
+    /// The default configuration with a named builder preset.
+    #[must_use]
+    pub fn with_preset(preset: Preset) -> Self {
+        WorldConfig { build: BuildConfig::preset(preset), ..Default::default() }
+    }
+}
+
+/// What a BLAS holds.
+#[derive(Clone, Debug)]
+pub(crate) enum BlasKind {
+    /// Triangles of mesh `mesh`, shaded from `geoms[geom]`; `deform` is the motion-plan
+    /// instance whose deformed vertices it follows (None: static or rigid, shared).
+    /// `animated` is false for geometry posed once at load (static skin or morph weights).
+    Mesh { geom: usize, deform: Option<usize>, animated: bool },
+    /// All of the scene's analytic spheres.
+    Spheres,
+}
+
+/// Bookkeeping for one BLAS.
+#[derive(Clone, Debug)]
+pub(crate) struct BlasMeta {
+    pub name: String,
+    pub kind: BlasKind,
+    pub policy: PolicyState,
+}
+
+/// One TLAS instance and what shades it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Slot {
+    /// The placing node (None for the sphere instance).
+    pub node: Option<usize>,
+    /// Geometry index (None for the sphere instance).
+    pub geom: Option<usize>,
+    /// Vertices are already in world space (skinned): the transform stays identity.
+    pub world_space: bool,
+}
+
+/// The traced scene at one moment: BLASes, TLAS, planes, posed lights, materials, textures.
+///
+/// Made once per scene and motion plan with [`World::new`]; each frame
+/// [`World::update`] moves it to a new pose. Queries ([`World::intersect`],
+/// [`World::occluded`]) take `&self` and may run on many threads at once.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub(crate) blases: Vec<Blas>,
+    pub(crate) meta: Vec<BlasMeta>,
+    pub(crate) geoms: Vec<MeshGeom>,
+    pub(crate) slots: Vec<Slot>,
+    pub(crate) instances: Vec<Instance>,
+    pub(crate) tlas: Tlas,
+    pub(crate) spheres: Vec<Sphere>,
+    pub(crate) planes: Vec<Plane>,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) textures: Vec<Texture>,
+    pub(crate) default_material: Material,
+    pub(crate) lights: Lights,
+    pub(crate) config: WorldConfig,
+    pub(crate) last_trace_ms: Option<f64>,
+    /// True once any trace time was recorded (the `Auto` policy's cost model is usable).
+    pub(crate) calibrated: bool,
+    pub(crate) bounds: Aabb,
+}
+
+fn affine(m: &Mat4) -> Affine3A {
+    Affine3A::from_mat4(*m)
+}
+
+impl World {
+    /// Builds the world of `scene` at its rest pose, for the instances of `plan` (which must
+    /// have been made from this scene). Deforming instances get their own BLAS over the rest
+    /// positions; the first [`World::update`] rebuilds them over the posed vertices.
+    ///
+    /// # Errors
+    /// [`TraceError::PlanMismatch`] when `plan` does not fit `scene`; [`TraceError::Bvh`] when
+    /// a mesh cannot be built (non-finite data, too many triangles).
+    pub fn new(scene: &Scene, plan: &MotionPlan, config: &WorldConfig) -> Result<World, TraceError> {
+        check_plan(scene, plan)?;
+        let mut w = World {
+            blases: Vec::new(),
+            meta: Vec::new(),
+            geoms: Vec::new(),
+            slots: Vec::new(),
+            instances: Vec::new(),
+            tlas: Tlas::default(),
+            spheres: scene.spheres.clone(),
+            planes: scene.planes.iter().filter(|p| p.normal.is_finite() && p.offset.is_finite()).copied().collect(),
+            materials: scene.materials.clone(),
+            textures: scene.textures.clone(),
+            default_material: Material::default(),
+            lights: Lights::new(scene, config.default_light),
+            config: *config,
+            last_trace_ms: None,
+            calibrated: false,
+            bounds: Aabb::EMPTY,
+        };
+        let rest = scene.rest_world_matrices();
+        let mut shared: Vec<Option<usize>> = vec![None; scene.meshes.len()];
+        for (i, inst) in plan.instances.iter().enumerate() {
+            let own = inst.has_posed_geometry();
+            let blas = match (own, shared[inst.mesh]) {
+                (false, Some(b)) => b,
+                _ => {
+                    let b = w.add_mesh_blas(scene, inst.mesh, own.then_some((i, inst.motion.is_deforming())))?;
+                    if !own {
+                        shared[inst.mesh] = Some(b);
+                    }
+                    b
+                }
+            };
+            let geom = match w.meta[blas].kind {
+                BlasKind::Mesh { geom, .. } => geom,
+                BlasKind::Spheres => unreachable!("mesh BLAS"),
+            };
+            w.slots.push(Slot { node: Some(inst.node), geom: Some(geom), world_space: inst.skinned });
+            let m = if inst.skinned { Affine3A::IDENTITY } else { affine(&rest[inst.node]) };
+            w.instances.push(Instance::new(blas as u32, m));
+        }
+        w.add_spheres()?;
+        w.rebuild_tlas();
+        w.pose_lights(&rest);
+        Ok(w)
+    }
+
+    /// Adds a BLAS over `mesh`'s rest positions; `deform` is `(plan instance, animated)` for
+    /// an instance with posed geometry of its own.
+    fn add_mesh_blas(
+        &mut self,
+        scene: &Scene,
+        mesh: usize,
+        deform: Option<(usize, bool)>,
+    ) -> Result<usize, TraceError> {
+        let m = &scene.meshes[mesh];
+        let geom = MeshGeom::from_mesh(m, scene.materials.len());
+        let name = m.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
+        let start = Instant::now();
+        let blas = Blas::build(&geom.positions, &geom.indices, &self.config.build)
+            .map_err(|source| TraceError::Bvh { what: name.clone(), source })?;
+        let policy = PolicyState {
+            sah: blas.sah_cost(),
+            sah_at_rebuild: blas.sah_cost(),
+            rebuild_ms: start.elapsed().as_secs_f64() * 1e3,
+            fresh: deform.is_some(),
+            ..Default::default()
+        };
+        let name = match deform {
+            Some((i, _)) => format!("{name} #{i}"),
+            None => name,
+        };
+        self.geoms.push(geom);
+        let kind = BlasKind::Mesh {
+            geom: self.geoms.len() - 1,
+            deform: deform.map(|d| d.0),
+            animated: deform.is_some_and(|d| d.1),
+        };
+        self.meta.push(BlasMeta { name, kind, policy });
+        self.blases.push(blas);
+        Ok(self.blases.len() - 1)
+    }
+
+    fn add_spheres(&mut self) -> Result<(), TraceError> {
+        if self.spheres.is_empty() {
+            return Ok(());
+        }
+        let s: Vec<_> = self.spheres.iter().map(|s| (s.center, s.radius)).collect();
+        let blas = Blas::build_spheres(&s, &self.config.build)
+            .map_err(|source| TraceError::Bvh { what: "the spheres".into(), source })?;
+        let sah = blas.sah_cost();
+        let policy = PolicyState { sah, sah_at_rebuild: sah, ..Default::default() };
+        self.meta.push(BlasMeta { name: "spheres".into(), kind: BlasKind::Spheres, policy });
+        self.blases.push(blas);
+        self.slots.push(Slot { node: None, geom: None, world_space: true });
+        self.instances.push(Instance::new(self.blases.len() as u32 - 1, Affine3A::IDENTITY));
+        Ok(())
+    }
+
+    /// Places the lights (and emissive triangles) by the node matrices `world_from_node`.
+    pub(crate) fn pose_lights(&mut self, world_from_node: &[Mat4]) {
+        let mut lights = std::mem::take(&mut self.lights);
+        lights.pose(world_from_node, self);
+        self.lights = lights;
+    }
+
+    /// Rebuilds the TLAS over the current instances and refreshes the world bounds.
+    pub(crate) fn rebuild_tlas(&mut self) {
+        self.tlas = Tlas::build(&self.instances, &self.blases);
+        self.bounds = self.tlas.bounds();
+    }
+
+    /// The configuration the world was made with.
+    #[must_use]
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// World-space box of everything but the planes (empty for a scene of planes only).
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Number of BLASes (meshes shared by static/rigid instances count once).
+    #[must_use]
+    pub fn blas_count(&self) -> usize {
+        self.blases.len()
+    }
+
+    /// Number of TLAS instances (mesh instances, plus one for the spheres if any).
+    #[must_use]
+    pub fn instance_count(&self) -> usize {
+        self.instances.len()
+    }
+
+    /// Triangles over all BLASes (a shared mesh counted once).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.geoms.iter().map(MeshGeom::triangle_count).sum()
+    }
+
+    /// The BLASes, in the order of [`UpdateStats::blas`].
+    #[must_use]
+    pub fn blases(&self) -> &[Blas] {
+        &self.blases
+    }
+
+    /// The TLAS instances (`Hit::inst` indexes this).
+    #[must_use]
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    /// The TLAS.
+    #[must_use]
+    pub fn tlas(&self) -> &Tlas {
+        &self.tlas
+    }
+
+    /// Tells the `Auto` policy how long the last frame's tracing took (ms). Without it, `Auto`
+    /// falls back to `SahThreshold(AUTO_FALLBACK)`. Negative or non-finite values are ignored.
+    pub fn record_trace_ms(&mut self, ms: f64) {
+        if ms.is_finite() && ms >= 0.0 {
+            self.last_trace_ms = Some(ms);
+            self.calibrated = true;
+        }
+    }
+
+    /// `(instance, triangle)` of every triangle whose material emits light.
+    pub(crate) fn emissive_triangles(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for (i, slot) in self.slots.iter().enumerate() {
+            let Some(g) = slot.geom.and_then(|g| self.geoms.get(g)) else { continue };
+            for (t, &m) in g.tri_material.iter().enumerate() {
+                let mat = self.material(m);
+                if (mat.emissive * mat.emissive_strength).max_element() > 0.0 {
+                    out.push((i as u32, t as u32));
+                }
+            }
+        }
+        out
+    }
+
+    /// The world-space vertices of triangle `prim` of instance `inst`.
+    pub(crate) fn world_triangle(&self, inst: usize, prim: usize) -> [glam::Vec3; 3] {
+        let g = &self.geoms[self.slots[inst].geom.unwrap_or(0)];
+        let m = &self.instances[inst].world_from_object;
+        g.triangle(prim).map(|v| m.transform_point3(v))
+    }
+
+    /// The material of index `m` (or the default one for [`DEFAULT_MATERIAL`] / out of range).
+    #[inline]
+    pub(crate) fn material(&self, m: u32) -> &Material {
+        self.materials.get(m as usize).unwrap_or(&self.default_material)
+    }
+}
+
+fn check_plan(scene: &Scene, plan: &MotionPlan) -> Result<(), TraceError> {
+    let insts = scene.mesh_instances();
+    if insts.len() != plan.instances.len() {
+        return Err(TraceError::PlanMismatch(format!(
+            "{} mesh instances in the scene, {} in the plan",
+            insts.len(),
+            plan.instances.len()
+        )));
+    }
+    for (a, b) in insts.iter().zip(&plan.instances) {
+        if a.node != b.node || a.mesh != b.mesh || b.mesh >= scene.meshes.len() {
+            return Err(TraceError::PlanMismatch(format!("instance of node {} differs", b.node)));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,177 @@
+//! How a deforming BLAS follows its mesh each frame: refit, rebuild, or decide.
+
+use std::fmt;
+use std::str::FromStr;
+
+/// The per-frame update policy for deforming BLASes (static and rigid meshes are never
+/// touched). Parsed from `refit`, `rebuild`, `every:N`, `sah:R`, `auto`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum UpdatePolicy {
+    /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
+    Rebuild,
+    /// Refit every frame, never rebuild: cheapest update, the tree degrades as the mesh moves.
+    Refit,
+    /// Refit, and rebuild every `n`th update since the last rebuild (`n = 0` or `1`: rebuild
+    /// every frame).
+    RefitRebuildEvery(u32),
+    /// Refit, and rebuild when the SAH cost measured after the previous update exceeds
+    /// `ratio` times the cost right after the last rebuild (decided one frame late, so no
+    /// refit is wasted). A ratio below 1 rebuilds every frame.
+    SahThreshold(f32),
+    /// Rebuild a mesh when the trace time it has lost to its degraded tree since the last
+    /// rebuild exceeds what a rebuild costs over a refit; see [`crate::World::update`] for the
+    /// cost model.
+    #[default]
+    Auto,
+}
+
+/// A policy string that does not parse.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown update policy {0:?} (expected refit, rebuild, every:N, sah:R or auto)")]
+pub struct PolicyParseError(pub String);
+
+impl FromStr for UpdatePolicy {
+    type Err = PolicyParseError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let t = s.trim().to_ascii_lowercase();
+        let err = || PolicyParseError(s.to_string());
+        match t.as_str() {
+            "refit" => return Ok(UpdatePolicy::Refit),
+            "rebuild" => return Ok(UpdatePolicy::Rebuild),
+            "auto" => return Ok(UpdatePolicy::Auto),
+            _ => {}
+        }
+        if let Some(n) = t.strip_prefix("every:") {
+            return n.trim().parse::<u32>().map(UpdatePolicy::RefitRebuildEvery).map_err(|_| err());
+        }
+        if let Some(r) = t.strip_prefix("sah:") {
+            let r: f32 = r.trim().parse().map_err(|_| err())?;
+            return if r.is_finite() && r > 0.0 { Ok(UpdatePolicy::SahThreshold(r)) } else { Err(err()) };
+        }
+        Err(err())
+    }
+}
+
+impl fmt::Display for UpdatePolicy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            UpdatePolicy::Rebuild => f.write_str("rebuild"),
+            UpdatePolicy::Refit => f.write_str("refit"),
+            UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
+            UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
+            UpdatePolicy::Auto => f.write_str("auto"),
+        }
+    }
+}
+
+/// What an update did to one BLAS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BlasAction {
+    /// Static or rigid geometry: untouched.
+    Kept,
+    /// Boxes recomputed over the moved vertices.
+    Refit,
+    /// Built again from scratch.
+    Rebuild,
+    /// The deformed mesh did not match (vertex counts changed): left as it was.
+    Skipped,
+}
+
+impl BlasAction {
+    /// A short lower-case name for tables.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            BlasAction::Kept => "kept",
+            BlasAction::Refit => "refit",
+            BlasAction::Rebuild => "rebuild",
+            BlasAction::Skipped => "skipped",
+        }
+    }
+}
+
+/// Policy state kept per deforming BLAS between updates.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PolicyState {
+    /// SAH cost now (after the last update).
+    pub sah: f32,
+    /// SAH cost right after the last rebuild.
+    pub sah_at_rebuild: f32,
+    /// Refits since the last rebuild.
+    pub refits_since: u32,
+    /// Measured cost of the last rebuild, ms.
+    pub rebuild_ms: f64,
+    /// Measured cost of the last refit, ms (0 before the first).
+    pub refit_ms: f64,
+    /// Estimated trace time lost to degradation since the last rebuild, ms.
+    pub lost_ms: f64,
+    /// True until the first update has put the posed geometry in (always rebuilds then).
+    pub fresh: bool,
+}
+
+impl PolicyState {
+    /// SAH now over SAH after the last rebuild (1 when unknown).
+    pub fn ratio(&self) -> f32 {
+        if self.sah_at_rebuild > 0.0 && self.sah.is_finite() {
+            self.sah / self.sah_at_rebuild
+        } else {
+            1.0
+        }
+    }
+
+    /// True when `policy` asks for a rebuild this frame. `trace_known` says whether a trace
+    /// time has been recorded: without one `Auto` behaves as `SahThreshold(AUTO_FALLBACK)`.
+    pub fn wants_rebuild(&self, policy: &UpdatePolicy, trace_known: bool) -> bool {
+        if self.fresh {
+            return true;
+        }
+        match *policy {
+            UpdatePolicy::Rebuild => true,
+            UpdatePolicy::Refit => false,
+            UpdatePolicy::RefitRebuildEvery(n) => self.refits_since + 1 >= n.max(1),
+            UpdatePolicy::SahThreshold(r) => self.ratio() > r,
+            UpdatePolicy::Auto if !trace_known => self.ratio() > AUTO_FALLBACK,
+            UpdatePolicy::Auto => self.lost_ms > (self.rebuild_ms - self.refit_ms).max(0.0),
+        }
+    }
+}
+
+/// The SAH ratio at which `Auto` rebuilds while no trace time is known.
+pub const AUTO_FALLBACK: f32 = 1.5;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_and_print_round_trip() {
+        for s in ["refit", "rebuild", "every:8", "sah:1.5", "auto"] {
+            let p: UpdatePolicy = s.parse().unwrap();
+            assert_eq!(p.to_string(), s);
+        }
+        assert_eq!(" Every:3 ".parse::<UpdatePolicy>(), Ok(UpdatePolicy::RefitRebuildEvery(3)));
+        for bad in ["", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast"] {
+            assert!(bad.parse::<UpdatePolicy>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn decisions_follow_the_policy() {
+        let mut s = PolicyState { sah: 3.0, sah_at_rebuild: 2.0, refits_since: 3, ..Default::default() };
+        assert!(UpdatePolicy::Rebuild.eq(&UpdatePolicy::Rebuild) && s.wants_rebuild(&UpdatePolicy::Rebuild, true));
+        assert!(!s.wants_rebuild(&UpdatePolicy::Refit, true));
+        assert!(s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(4), true));
+        assert!(!s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(5), true));
+        assert!(s.wants_rebuild(&UpdatePolicy::SahThreshold(1.4), true));
+        assert!(!s.wants_rebuild(&UpdatePolicy::SahThreshold(1.6), true));
+        s.rebuild_ms = 2.0;
+        s.refit_ms = 0.5;
+        s.lost_ms = 1.0;
+        assert!(!s.wants_rebuild(&UpdatePolicy::Auto, true));
+        s.lost_ms = 1.6;
+        assert!(s.wants_rebuild(&UpdatePolicy::Auto, true));
+        s.fresh = true;
+        assert!(s.wants_rebuild(&UpdatePolicy::Refit, true));
+    }
+}

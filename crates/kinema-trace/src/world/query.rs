@@ -1,0 +1,117 @@
+//! Ray queries over the whole world: the TLAS, then the infinite planes beside it.
+
+use super::World;
+use kinema_bvh::{Hit, Ray, TraversalStats};
+
+/// What a ray hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// Triangle `prim` (the mesh's concatenated triangle index) of TLAS instance `inst`.
+    Triangle {
+        /// TLAS instance index.
+        inst: u32,
+        /// Triangle index within the instance's mesh.
+        prim: u32,
+    },
+    /// The scene's analytic sphere of this index.
+    Sphere(u32),
+    /// The scene's infinite plane of this index.
+    Plane(u32),
+}
+
+/// The closest hit of a ray: parameter, hit coordinates, and what was hit.
+///
+/// For triangles `u, v` are barycentrics; for spheres spherical coordinates; for planes 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldHit {
+    /// Ray parameter, in units of `|ray.dir|`.
+    pub t: f32,
+    /// First hit coordinate.
+    pub u: f32,
+    /// Second hit coordinate.
+    pub v: f32,
+    /// What was hit.
+    pub target: Target,
+}
+
+impl World {
+    /// Closest hit in `[ray.tmin, ray.tmax]`, or `None`. Ties between a plane and an instance
+    /// go to the instance. Deterministic: the same world pose gives bit-identical hits
+    /// whether its BLASes were refitted or rebuilt.
+    #[inline]
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray) -> Option<WorldHit> {
+        let mut hit = Hit::NONE;
+        self.tlas.intersect(&self.blases, ray, !0, self.config.triangle_test, &mut hit);
+        self.finish(ray, &hit)
+    }
+
+    /// [`World::intersect`], counting TLAS and BLAS nodes and primitives into `stats` (planes
+    /// are not counted).
+    #[must_use]
+    pub fn intersect_counted(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<WorldHit> {
+        let mut hit = Hit::NONE;
+        self.tlas.intersect_counted(&self.blases, ray, !0, self.config.triangle_test, &mut hit, stats);
+        self.finish(ray, &hit)
+    }
+
+    /// True when anything lies in `[ray.tmin, ray.tmax]` (for shadow rays: set `tmax` just
+    /// short of the light).
+    #[inline]
+    #[must_use]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.planes.iter().any(|p| plane_blocks(p, ray))
+            || self.tlas.occluded(&self.blases, ray, !0, self.config.triangle_test)
+    }
+
+    fn finish(&self, ray: &Ray, hit: &Hit) -> Option<WorldHit> {
+        let mut best = if hit.is_hit() { Some(self.target_of(hit)) } else { None };
+        let mut best_t = hit.t;
+        for (i, p) in self.planes.iter().enumerate() {
+            let r = Ray { tmax: ray.tmax.min(best_t), ..*ray };
+            if let Some(t) = plane_t(p, &r) {
+                if t < best_t {
+                    best_t = t;
+                    best = Some(WorldHit { t, u: 0.0, v: 0.0, target: Target::Plane(i as u32) });
+                }
+            }
+        }
+        best
+    }
+
+    fn target_of(&self, hit: &Hit) -> WorldHit {
+        let slot = self.slots.get(hit.inst as usize);
+        let target = match slot.and_then(|s| s.geom) {
+            Some(_) => Target::Triangle { inst: hit.inst, prim: hit.prim },
+            None => Target::Sphere(hit.prim),
+        };
+        WorldHit { t: hit.t, u: hit.u, v: hit.v, target }
+    }
+}
+
+/// True when `ray` meets `plane` within `[tmin, tmax]`: [`plane_t`] without the division
+/// (`t = num / denom` is in range exactly when `num` lies between `tmin * denom` and
+/// `tmax * denom`, ordered by the sign of `denom`).
+#[inline]
+fn plane_blocks(plane: &kinema_scene::Plane, ray: &Ray) -> bool {
+    let denom = plane.normal.dot(ray.dir);
+    let num = plane.offset - plane.normal.dot(ray.origin);
+    if denom > 0.0 {
+        num >= ray.tmin * denom && num <= ray.tmax * denom
+    } else if denom < 0.0 {
+        num <= ray.tmin * denom && num >= ray.tmax * denom
+    } else {
+        false
+    }
+}
+
+/// Ray parameter of the hit with `plane` in `[tmin, tmax]`; none for a parallel ray.
+#[inline]
+fn plane_t(plane: &kinema_scene::Plane, ray: &Ray) -> Option<f32> {
+    let denom = plane.normal.dot(ray.dir);
+    if denom == 0.0 {
+        return None;
+    }
+    let t = (plane.offset - plane.normal.dot(ray.origin)) / denom;
+    (t >= ray.tmin && t <= ray.tmax && t.is_finite()).then_some(t)
+}

@@ -1,0 +1,115 @@
+//! The full surface record at a hit, built only for the closest hit.
+
+use super::query::{Target, WorldHit};
+use super::{World, DEFAULT_MATERIAL};
+use glam::{Vec2, Vec3};
+use kinema_bvh::Ray;
+
+/// Relative size of the secondary-ray offset: origins move `OFFSET_REL * max(1, |p|_inf)`
+/// along the geometric normal, so the offset grows with the hit point's magnitude (float
+/// spacing grows with it too).
+pub const OFFSET_REL: f32 = 1.0 / 16384.0;
+
+/// Shading data at a hit point, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// The hit point.
+    pub p: Vec3,
+    /// Unit geometric normal, turned to agree with the shading normal (the "outside").
+    pub ng: Vec3,
+    /// Unit shading normal: interpolated (deformed) vertex normals, or `ng` where the mesh
+    /// has none or they degenerate.
+    pub ns: Vec3,
+    /// Texture coordinates (TEXCOORD_0; spherical for spheres; world x, z for planes).
+    pub uv: Vec2,
+    /// Hit coordinates as in [`WorldHit`].
+    pub bary: Vec2,
+    /// Material index, or `u32::MAX` for the default material.
+    pub material: u32,
+    /// True when the ray arrived from the side `ng` points to.
+    pub front: bool,
+    /// What was hit.
+    pub target: Target,
+}
+
+impl Surface {
+    /// An origin for a ray leaving the surface in direction `dir`: `p` moved off the surface
+    /// to `dir`'s side by the magnitude-scaled offset ([`OFFSET_REL`]).
+    #[inline]
+    #[must_use]
+    pub fn spawn(&self, dir: Vec3) -> Vec3 {
+        let eps = OFFSET_REL * self.p.abs().max_element().max(1.0);
+        if dir.dot(self.ng) >= 0.0 {
+            self.p + self.ng * eps
+        } else {
+            self.p - self.ng * eps
+        }
+    }
+
+    /// The shading normal on the side the ray came from.
+    #[inline]
+    #[must_use]
+    pub fn facing_ns(&self) -> Vec3 {
+        if self.front {
+            self.ns
+        } else {
+            -self.ns
+        }
+    }
+}
+
+impl World {
+    /// The surface record of `hit`, which must come from [`World::intersect`] on this world
+    /// with `ray`. Degenerate triangles get a normal facing the ray.
+    #[must_use]
+    pub fn surface(&self, ray: &Ray, hit: &WorldHit) -> Surface {
+        let bary = Vec2::new(hit.u, hit.v);
+        let (p, ng, ns, uv, material) = match hit.target {
+            Target::Triangle { inst, prim } => self.triangle_surface(inst as usize, prim as usize, bary),
+            Target::Sphere(i) => self.sphere_surface(i as usize, ray, hit.t, bary),
+            Target::Plane(i) => self.plane_surface(i as usize, ray, hit.t),
+        };
+        let ng = if ng.is_finite() && ng != Vec3::ZERO { ng } else { -ray.dir.normalize_or(Vec3::Z) };
+        let ns = if ns.is_finite() && ns != Vec3::ZERO { ns } else { ng };
+        let ng = if ng.dot(ns) < 0.0 { -ng } else { ng };
+        Surface { p, ng, ns, uv, bary, material, front: ray.dir.dot(ng) < 0.0, target: hit.target }
+    }
+
+    fn triangle_surface(&self, inst: usize, prim: usize, b: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
+        let Some(g) = self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g)) else {
+            return (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec2::ZERO, DEFAULT_MATERIAL);
+        };
+        let m = &self.instances[inst];
+        let idx = g.indices[prim].map(|i| i as usize);
+        let [v0, v1, v2] = idx.map(|i| g.positions[i]);
+        let w = 1.0 - b.x - b.y;
+        let p = m.world_from_object.transform_point3(v0 * w + v1 * b.x + v2 * b.y);
+        let normal_m = m.object_from_world.matrix3.transpose();
+        let ng = normal_m.mul_vec3((v1 - v0).cross(v2 - v0)).normalize_or_zero();
+        let ns = if g.normals.len() == g.positions.len() {
+            let n = g.normals[idx[0]] * w + g.normals[idx[1]] * b.x + g.normals[idx[2]] * b.y;
+            normal_m.mul_vec3(n).normalize_or_zero()
+        } else {
+            ng
+        };
+        let uv = g.uvs[idx[0]] * w + g.uvs[idx[1]] * b.x + g.uvs[idx[2]] * b.y;
+        (p, ng, ns, uv, g.tri_material[prim])
+    }
+
+    fn sphere_surface(&self, i: usize, ray: &Ray, t: f32, uv: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
+        let Some(s) = self.spheres.get(i) else {
+            return (ray.at(t), Vec3::ZERO, Vec3::ZERO, uv, DEFAULT_MATERIAL);
+        };
+        let n = (ray.at(t) - s.center).normalize_or_zero();
+        let material = s.material.filter(|&m| m < self.materials.len()).map_or(DEFAULT_MATERIAL, |m| m as u32);
+        (s.center + n * s.radius, n, n, uv, material)
+    }
+
+    fn plane_surface(&self, i: usize, ray: &Ray, t: f32) -> (Vec3, Vec3, Vec3, Vec2, u32) {
+        let pl = &self.planes[i];
+        let p = ray.at(t);
+        let p = p - pl.normal * (pl.normal.dot(p) - pl.offset);
+        let material = pl.material.filter(|&m| m < self.materials.len()).map_or(DEFAULT_MATERIAL, |m| m as u32);
+        (p, pl.normal, pl.normal, Vec2::new(p.x, p.z), material)
+    }
+}

@@ -1,0 +1,73 @@
+//! `kinema view`: command-line arguments of the interactive viewer.
+
+use anyhow::bail;
+use kinema_trace::RenderMode;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `kinema view`.
+#[derive(clap::Args, Debug, Default)]
+pub struct ViewArgs {
+    /// glTF / GLB file to open (default: the embedded demo scene).
+    pub file: Option<PathBuf>,
+    /// Write a PNG of the whole window (panel and render) after --frames
+    /// frames, then exit.
+    #[arg(long, value_name = "PATH")]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to play before exiting (default with --screenshot: 30).
+    #[arg(long, value_name = "N")]
+    pub frames: Option<u32>,
+    /// Initial window size in logical pixels.
+    #[arg(long, value_name = "WxH", default_value = "1280x800")]
+    pub size: String,
+    /// Initial render mode: whitted, path, normals, depth, barycentrics,
+    /// instances or heatmap.
+    #[arg(long, value_name = "MODE", value_parser = parse_mode)]
+    pub mode: Option<RenderMode>,
+    /// For tests: open PATH after half of --frames, as if dropped on the window.
+    #[arg(long, value_name = "PATH", hide = true)]
+    pub drop: Option<PathBuf>,
+}
+
+/// Runs the viewer.
+///
+/// # Errors
+/// A malformed --size, no display, no GPU, a scene that fails to load.
+pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
+    let size = if args.size.is_empty() { (1280, 800) } else { parse_size(&args.size)? };
+    let frames = args.frames.or(args.screenshot.as_ref().map(|_| 30));
+    let opts = crate::view::ViewOptions {
+        file: args.file.clone(),
+        screenshot: args.screenshot.clone(),
+        frames,
+        size,
+        drop: args.drop.clone(),
+        mode: args.mode,
+    };
+    crate::view::run(opts)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn parse_mode(s: &str) -> Result<RenderMode, String> {
+    s.parse()
+}
+
+fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+    let parsed = s.split_once(['x', 'X']).and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
+    match parsed {
+        Some((w, h)) if (200..=16384).contains(&w) && (200..=16384).contains(&h) => Ok((w, h)),
+        _ => bail!("--size must be WIDTHxHEIGHT with both in 200..=16384, got {s:?}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_size;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("1280x800").ok(), Some((1280, 800)));
+        assert!(parse_size("12x8").is_err());
+        assert!(parse_size("wide").is_err());
+    }
+}

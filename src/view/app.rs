@@ -1,0 +1,365 @@
+//! The winit application: owns the window, `pixels`, egui and the
+//! session, and runs one frame per redraw: UI pass, actions, trace, draw.
+
+use super::adaptive::{trace_size, Adaptive};
+use super::capture::{save_png, Capture};
+use super::framework::Framework;
+use super::gui::{Action, Gui, GuiOutput};
+use super::history::FrameTimes;
+use super::session::Session;
+use super::ViewOptions;
+use anyhow::Context as _;
+use pixels::{wgpu, Pixels, PixelsBuilder, SurfaceTexture};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::dpi::LogicalSize;
+use winit::event::{StartCause, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::window::{Window, WindowId};
+
+/// Playback step per frame in scripted runs (`--frames`), so they are
+/// reproducible whatever the machine's speed.
+const SCRIPT_DT: f32 = 1.0 / 30.0;
+/// Longest playback step of one interactive frame.
+const MAX_DT: f32 = 0.1;
+/// Scripted screenshot attempts on a surface that is not ready before giving up.
+const MAX_SKIPPED: u32 = 300;
+/// Redraw interval while idle (paused, image converged, no input).
+const IDLE_TICK: std::time::Duration = std::time::Duration::from_millis(250);
+
+/// Window, GPU surface and egui: everything that exists once resumed.
+struct Gfx {
+    window: Arc<Window>,
+    pixels: Pixels<'static>,
+    framework: Framework,
+}
+
+/// The viewer application.
+pub struct App {
+    opts: ViewOptions,
+    session: Session,
+    gui: Gui,
+    gfx: Option<Gfx>,
+    adaptive: Adaptive,
+    frames: u32,
+    /// Scripted screenshot attempts that found the surface not ready.
+    skipped: u32,
+    last_frame: Option<Instant>,
+    /// A fatal error that ended the event loop.
+    error: Option<anyhow::Error>,
+}
+
+impl App {
+    /// An app that will show `session` once the event loop resumes.
+    pub fn new(opts: ViewOptions, mut session: Session) -> Self {
+        if let Some(mode) = opts.mode {
+            session.render.mode = mode;
+        }
+        App {
+            opts,
+            session,
+            gui: Gui::default(),
+            gfx: None,
+            adaptive: Adaptive::default(),
+            frames: 0,
+            skipped: 0,
+            last_frame: None,
+            error: None,
+        }
+    }
+
+    /// The fatal error that ended the run, if any.
+    pub fn into_result(self) -> anyhow::Result<()> {
+        self.error.map_or(Ok(()), Err)
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    fn create_gfx(&self, event_loop: &ActiveEventLoop) -> anyhow::Result<Gfx> {
+        let (w, h) = self.opts.size;
+        let attrs = Window::default_attributes()
+            .with_title(format!("Kinema — {}", self.session.name()))
+            .with_inner_size(LogicalSize::new(f64::from(w), f64::from(h)))
+            .with_min_inner_size(LogicalSize::new(480.0, 320.0));
+        let window = Arc::new(event_loop.create_window(attrs).context("cannot open a window")?);
+        let size = window.inner_size();
+        let surface = SurfaceTexture::new(size.width.max(1), size.height.max(1), Arc::clone(&window));
+        let pixels = PixelsBuilder::new(16, 16, surface)
+            .texture_format(wgpu::TextureFormat::Rgba8Unorm)
+            .enable_vsync(!self.opts.scripted())
+            .build()
+            .context("cannot start the GPU (wgpu found no usable adapter); `kinema render` works without one")?;
+        let framework = Framework::new(event_loop, &window, &pixels);
+        Ok(Gfx { window, pixels, framework })
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let now = Instant::now();
+        let dt = match (self.opts.scripted(), self.last_frame) {
+            (true, _) => SCRIPT_DT,
+            (false, Some(last)) => (now - last).as_secs_f32().min(MAX_DT),
+            (false, None) => 0.0,
+        };
+        self.last_frame = Some(now);
+        if let Some(path) = self.opts.drop.clone().filter(|_| Some(self.frames) == self.opts.frames.map(|n| n / 2)) {
+            self.open(Some(&path));
+        }
+        let Some(gfx) = self.gfx.as_mut() else { return };
+        let ui_start = Instant::now();
+        let texture = gfx.framework.render_texture();
+        let (gui, session) = (&mut self.gui, &mut self.session);
+        let mut out = GuiOutput::default();
+        gfx.framework.run(&gfx.window, |ui| out = gui.ui(ui, session, texture));
+        let ui_ms = ms_since(ui_start);
+        for action in std::mem::take(&mut out.actions) {
+            self.apply(action);
+        }
+        let mut times = self.trace(&out, dt);
+        let present_start = Instant::now();
+        let shot = self.due_screenshot();
+        match self.present(shot.as_deref(), &out) {
+            Ok(drawn) => {
+                if shot.is_some() && !drawn {
+                    // The surface was not ready: take the screenshot next frame.
+                    self.skipped += 1;
+                    if self.skipped > MAX_SKIPPED {
+                        self.fail(event_loop, anyhow::anyhow!("the window surface never became ready"));
+                    }
+                    return;
+                }
+            }
+            Err(e) if shot.is_some() => return self.fail(event_loop, e),
+            Err(e) => self.gui.error = Some(format!("{e:#}")),
+        }
+        times.ui_present = ui_ms + ms_since(present_start);
+        self.session.record(times);
+        self.frames += 1;
+        if self.opts.frames.is_some_and(|n| self.frames >= n.max(1)) {
+            event_loop.exit();
+        }
+    }
+
+    /// Traces a frame sized to the render area and copies it to `pixels`.
+    fn trace(&mut self, out: &GuiOutput, dt: f32) -> FrameTimes {
+        let Some(gfx) = self.gfx.as_mut() else { return FrameTimes::default() };
+        let ppp = gfx.framework.pixels_per_point();
+        let area = out.render_rect.map_or([1.0, 1.0], |r| [r.width() * ppp, r.height() * ppp]);
+        if !self.session.render.adaptive {
+            self.adaptive.reset();
+        }
+        let (w, h) = trace_size(area, self.session.render.scale * self.adaptive.factor());
+        let times = self.session.frame(dt, w, h);
+        if self.session.render.adaptive {
+            self.adaptive.observe(times.trace);
+        }
+        if let Some(w) = self.session.warning.take() {
+            self.gui.error = Some(w);
+        }
+        let film = self.session.film();
+        let (iw, ih) = (film.width().max(1), film.height().max(1));
+        let extent = gfx.pixels.texture().size();
+        if (extent.width, extent.height) != (iw, ih) {
+            if let Err(e) = gfx.pixels.resize_buffer(iw, ih) {
+                self.gui.error = Some(format!("cannot resize the frame buffer to {iw}×{ih}: {e}"));
+                return times;
+            }
+            gfx.framework.refresh_render_texture(&gfx.pixels);
+        }
+        film.write_rgba8(&self.session.render.display(), gfx.pixels.frame_mut());
+        times
+    }
+
+    /// Draws the frame; with `shot`, also captures the window into it.
+    /// False when the surface was not ready and nothing was drawn.
+    fn present(&mut self, shot: Option<&Path>, out: &GuiOutput) -> anyhow::Result<bool> {
+        let Some(gfx) = self.gfx.as_mut() else { return Ok(false) };
+        let [w, h] = gfx.framework.size_in_pixels();
+        let capture = shot.map(|_| Capture::new(gfx.pixels.device(), w, h, gfx.pixels.render_texture_format()));
+        let framework = &mut gfx.framework;
+        let mut drawn = false;
+        gfx.pixels
+            .render_with(|encoder, target, context| {
+                framework.render(encoder, target, capture.as_ref().map(Capture::view), context);
+                if let Some(c) = &capture {
+                    c.copy(encoder);
+                }
+                drawn = true;
+                Ok(())
+            })
+            .context("cannot draw the window")?;
+        if !drawn {
+            return Ok(false);
+        }
+        if let (Some(path), Some(capture)) = (shot, capture) {
+            let image = capture.read(gfx.pixels.device())?;
+            save_png(&image, path)?;
+            let ppp = framework.pixels_per_point();
+            println!(
+                "screenshot: {} size={w}x{h} panel={} render={}",
+                path.display(),
+                rect_px(out.panel_rect, ppp),
+                rect_px(out.render_rect, ppp)
+            );
+        }
+        Ok(true)
+    }
+
+    /// The window screenshot path when this is the scripted frame for it.
+    fn due_screenshot(&self) -> Option<PathBuf> {
+        let last = self.opts.frames.unwrap_or(1).max(1);
+        self.opts.screenshot.clone().filter(|_| self.frames + 1 == last)
+    }
+
+    fn apply(&mut self, action: Action) {
+        match action {
+            Action::Open(path) => self.open(Some(&path)),
+            Action::OpenDefault => self.open(None),
+            Action::Screenshot => self.save_render(),
+            Action::FrameScene => self.session.frame_scene(),
+            Action::GltfCamera(i) => self.session.use_gltf_camera(i),
+            Action::Step(n) => self.session.step(n),
+            Action::SetClip(c) => {
+                if let Err(e) = self.session.set_clip(c) {
+                    self.gui.error = Some(format!("{e:#}"));
+                }
+            }
+        }
+    }
+
+    /// Replaces the session with `file`; on failure shows the error and
+    /// keeps the current scene.
+    fn open(&mut self, file: Option<&Path>) {
+        let result = match file {
+            Some(path) if !is_gltf(path) => Err(anyhow::anyhow!("{}: not a .gltf or .glb file", path.display())),
+            _ => Session::open(file),
+        };
+        match result {
+            Ok(mut session) => {
+                session.render = self.session.render;
+                session.bvh = self.session.bvh;
+                self.session = session;
+                self.gui.error = None;
+                self.gui.notice = Some(format!("opened {}", self.session.name()));
+                println!("kinema view: opened {}", self.session.name());
+                if let Some(gfx) = &self.gfx {
+                    gfx.window.set_title(&format!("Kinema — {}", self.session.name()));
+                }
+            }
+            Err(e) => {
+                eprintln!("kinema view: {e:#} (the current scene stays open)");
+                self.gui.error = Some(format!("{e:#}"));
+            }
+        }
+    }
+
+    /// P: writes the traced image (not the panel) next to the working folder.
+    fn save_render(&mut self) {
+        let film = self.session.film();
+        let rgba = film.to_rgba8(&self.session.render.display());
+        let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+        let path = PathBuf::from(format!("kinema-{stamp}-{}.png", self.frames));
+        let result = image::RgbaImage::from_raw(film.width(), film.height(), rgba)
+            .filter(|_| film.samples() > 0)
+            .context("the traced image has no pixels yet")
+            .and_then(|img| save_png(&img, &path));
+        match result {
+            Ok(()) => self.gui.notice = Some(format!("saved {}", path.display())),
+            Err(e) => self.gui.error = Some(format!("{e:#}")),
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        event_loop.set_control_flow(ControlFlow::Poll);
+        match self.create_gfx(event_loop) {
+            Ok(gfx) => {
+                gfx.window.request_redraw();
+                self.gfx = Some(gfx);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(gfx) = self.gfx.as_mut() else { return };
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            gfx.framework.on_window_event(&gfx.window, &event);
+            gfx.window.request_redraw();
+        }
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                if let Err(e) = gfx.pixels.resize_surface(size.width, size.height) {
+                    self.gui.error = Some(format!("cannot resize the window surface: {e}"));
+                }
+                gfx.framework.resize(size.width, size.height);
+            }
+            WindowEvent::ScaleFactorChanged { scale_factor, .. } => gfx.framework.set_scale_factor(scale_factor),
+            WindowEvent::DroppedFile(path) => self.open(Some(&path)),
+            WindowEvent::HoveredFile(path) => self.gui.notice = Some(format!("drop to open {}", path.display())),
+            WindowEvent::HoveredFileCancelled => self.gui.notice = None,
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {}
+        }
+    }
+
+    /// Redraws continuously while something changes; when the image is
+    /// still and converged, waits for input (or a slow tick) instead.
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(gfx) = &self.gfx else { return };
+        if self.opts.scripted() || !self.session.is_idle() {
+            event_loop.set_control_flow(ControlFlow::Poll);
+            gfx.window.request_redraw();
+        } else {
+            event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + IDLE_TICK));
+        }
+    }
+
+    fn new_events(&mut self, _event_loop: &ActiveEventLoop, cause: StartCause) {
+        if let (StartCause::ResumeTimeReached { .. }, Some(gfx)) = (cause, &self.gfx) {
+            gfx.window.request_redraw();
+        }
+    }
+}
+
+/// True for a path ending in `.gltf` or `.glb` (any case).
+fn is_gltf(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// `x0,y0,x1,y1` in physical pixels, or `none`.
+fn rect_px(rect: Option<egui::Rect>, ppp: f32) -> String {
+    rect.map_or_else(
+        || "none".to_owned(),
+        |r| format!("{:.0},{:.0},{:.0},{:.0}", r.min.x * ppp, r.min.y * ppp, r.max.x * ppp, r.max.y * ppp),
+    )
+}
+
+fn ms_since(start: Instant) -> f32 {
+    start.elapsed().as_secs_f32() * 1000.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_gltf;
+    use std::path::Path;
+
+    #[test]
+    fn only_gltf_and_glb_are_opened() {
+        assert!(is_gltf(Path::new("a/Fox.glb")));
+        assert!(is_gltf(Path::new("scene.GLTF")));
+        assert!(!is_gltf(Path::new("notes.txt")));
+        assert!(!is_gltf(Path::new("glb")));
+    }
+}

@@ -1,0 +1,73 @@
+//! The panel's BVH section: update policy and parameters, builder preset,
+//! the per-BLAS table and the SAH ratio plot.
+
+use super::plot;
+use super::Session;
+use crate::view::history::HISTORY_LEN;
+use crate::view::settings::{preset_label, PolicyKind};
+use kinema_trace::Preset;
+
+/// Rows shown in the per-BLAS table before "… and n more".
+const MAX_ROWS: usize = 24;
+
+/// BVH controls for `session.bvh`, and what the BLASes did last frame.
+pub fn show(ui: &mut egui::Ui, session: &mut Session) {
+    let b = &mut session.bvh;
+    egui::ComboBox::from_label("update policy").selected_text(b.policy.label()).show_ui(ui, |ui| {
+        for p in PolicyKind::ALL {
+            ui.selectable_value(&mut b.policy, p, p.label());
+        }
+    });
+    match b.policy {
+        PolicyKind::RefitRebuildEvery => {
+            ui.add(egui::Slider::new(&mut b.rebuild_every, 1..=120).text("rebuild every n frames"));
+        }
+        PolicyKind::SahThreshold => {
+            ui.add(egui::Slider::new(&mut b.sah_ratio, 1.01..=4.0).text("rebuild at SAH ratio"));
+        }
+        _ => {}
+    }
+    ui.horizontal(|ui| {
+        ui.label("builder preset");
+        for p in [Preset::Fast, Preset::Balanced, Preset::High] {
+            ui.selectable_value(&mut b.preset, p, preset_label(p));
+        }
+    });
+    table(ui, session);
+    let ratios: Vec<f32> = session.history.iter().map(|s| s.sah_ratio).collect();
+    ui.label("worst SAH ratio (now / after last rebuild)");
+    let (lo, hi) = plot::line(ui, &ratios, 1.0, 0.25, HISTORY_LEN, 60.0);
+    ui.small(format!("range {lo:.2} – {hi:.2}; dashed line = 1.0"));
+}
+
+fn table(ui: &mut egui::Ui, session: &Session) {
+    let rows = &session.last_update.blas;
+    if rows.is_empty() {
+        ui.label("No BLAS yet.");
+        return;
+    }
+    let (refits, rebuilds) = (session.last_update.refits, session.last_update.rebuilds);
+    ui.label(format!("{} BLAS · last update: {refits} refits, {rebuilds} rebuilds", rows.len()));
+    let grid = egui::Grid::new("blas_table").striped(true).num_columns(7).spacing([6.0, 2.0]);
+    egui::ScrollArea::horizontal().id_salt("blas_scroll").show(ui, |ui| {
+        grid.show(ui, |ui| {
+            for h in ["BLAS", "tris", "did", "ms", "SAH", "ratio", "refits"] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for r in rows.iter().take(MAX_ROWS) {
+                ui.label(&r.name);
+                ui.label(r.primitives.to_string());
+                ui.label(r.action.name());
+                ui.label(format!("{:.2}", r.ms));
+                ui.label(format!("{:.1}", r.sah)).on_hover_text(format!("after last rebuild: {:.2}", r.sah_at_rebuild));
+                ui.label(format!("{:.2}×", r.sah_ratio()));
+                ui.label(r.refits_since.to_string());
+                ui.end_row();
+            }
+        })
+    });
+    if rows.len() > MAX_ROWS {
+        ui.small(format!("… and {} more", rows.len() - MAX_ROWS));
+    }
+}

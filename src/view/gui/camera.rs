@@ -1,0 +1,41 @@
+//! The panel's camera section: glTF camera selector, framing and lens.
+
+use super::{Action, Session};
+
+/// Camera controls for `session.camera`.
+pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
+    ui.horizontal(|ui| {
+        let cameras = &session.pipeline.scene.cameras;
+        let selected = session.gltf_camera.and_then(|i| cameras.get(i).map(|c| camera_name(c.name.as_deref(), i)));
+        egui::ComboBox::from_id_salt("gltf_camera")
+            .selected_text(selected.unwrap_or_else(|| "free camera".to_owned()))
+            .show_ui(ui, |ui| {
+                for (i, cam) in cameras.iter().enumerate() {
+                    let name = camera_name(cam.name.as_deref(), i);
+                    if ui.selectable_label(session.gltf_camera == Some(i), name).clicked() {
+                        actions.push(Action::GltfCamera(i));
+                    }
+                }
+            });
+        if ui.button("Frame (F)").clicked() {
+            actions.push(Action::FrameScene);
+        }
+    });
+    let cam = &mut session.camera;
+    let mut fov = cam.fov_y.to_degrees();
+    if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("FOV (°)")).changed() {
+        cam.fov_y = fov.to_radians();
+    }
+    let wide = (cam.distance * 0.1).max(0.5);
+    ui.add(egui::Slider::new(&mut cam.aperture, 0.0..=wide).text("aperture (m)").logarithmic(true));
+    let far = (cam.distance * 4.0).max(100.0);
+    ui.add(egui::Slider::new(&mut cam.focus, 0.01..=far).text("focus (m)").logarithmic(true));
+    ui.small("Left drag: orbit · Middle/Shift+left: pan · Wheel: dolly · Right drag: look · WASD/QE: fly");
+}
+
+fn camera_name(name: Option<&str>, index: usize) -> String {
+    match name {
+        Some(n) if !n.is_empty() => format!("{index}: {n}"),
+        _ => format!("camera {index}"),
+    }
+}

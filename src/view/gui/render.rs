@@ -1,0 +1,34 @@
+//! The panel's render section: mode, resolution, samples, depth, exposure
+//! and the ray/triangle test.
+
+use super::Session;
+use crate::view::settings::{mode_label, test_label};
+use kinema_trace::{RenderMode, TriangleTest};
+
+/// Render controls for `session.render`, and what the last frame used.
+pub fn show(ui: &mut egui::Ui, session: &mut Session) {
+    let r = &mut session.render;
+    egui::ComboBox::from_label("mode").selected_text(mode_label(r.mode)).show_ui(ui, |ui| {
+        for mode in RenderMode::ALL {
+            ui.selectable_value(&mut r.mode, mode, mode_label(mode));
+        }
+    });
+    ui.add(egui::Slider::new(&mut r.scale, 0.1..=1.0).text("resolution scale"));
+    ui.checkbox(&mut r.adaptive, "adaptive (lower it while frames are slow)");
+    ui.add(egui::Slider::new(&mut r.spp, 1..=16).text("samples / pixel / frame"));
+    ui.add(egui::Slider::new(&mut r.max_depth, 0..=32).text("max depth"));
+    if r.mode == RenderMode::Heatmap {
+        ui.add(egui::Slider::new(&mut r.heatmap_scale, 8.0..=512.0).logarithmic(true).text("heat map: hottest cost"));
+    } else if !r.mode.is_debug() {
+        ui.add(egui::Slider::new(&mut r.exposure, -6.0..=6.0).text("exposure (stops)"));
+    }
+    egui::ComboBox::from_label("triangle test").selected_text(test_label(r.triangle_test)).show_ui(ui, |ui| {
+        for t in [TriangleTest::Watertight, TriangleTest::MollerTrumbore] {
+            ui.selectable_value(&mut r.triangle_test, t, test_label(t));
+        }
+    });
+    let film = session.film();
+    let cap = session.render.sample_cap();
+    let state = if film.samples() >= cap { "converged" } else { "refining" };
+    ui.label(format!("traced at {}×{} · {} spp ({state})", film.width(), film.height(), film.samples()));
+}

@@ -1,0 +1,76 @@
+//! `kinema view`: the interactive viewer. winit owns the loop, `pixels`
+//! the GPU surface, egui the panel; the [`session::Session`] drives the
+//! same animate → deform → update → trace pipeline as the CLI.
+//!
+//! Layout follows pixels' egui example: [`framework`] is egui plumbing,
+//! [`gui`] is UI state and widgets, [`session`] is the world.
+
+mod adaptive;
+mod app;
+mod camera;
+mod capture;
+mod framework;
+mod gui;
+mod history;
+mod session;
+mod settings;
+
+use anyhow::{bail, Context as _};
+use std::path::PathBuf;
+
+/// How to run the viewer.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewOptions {
+    /// Scene to open; the embedded default when `None`.
+    pub file: Option<PathBuf>,
+    /// Write a PNG of the whole window after [`ViewOptions::frames`]
+    /// frames, then exit.
+    pub screenshot: Option<PathBuf>,
+    /// Frames to run before exiting (`None`: until the window closes).
+    pub frames: Option<u32>,
+    /// Initial window size in logical pixels.
+    pub size: (u32, u32),
+    /// Scripted drag-and-drop: open this file after half of
+    /// [`ViewOptions::frames`], exactly as if it were dropped on the window.
+    pub drop: Option<PathBuf>,
+    /// Initial render mode (default: Whitted).
+    pub mode: Option<kinema_trace::RenderMode>,
+}
+
+impl ViewOptions {
+    /// True for scripted runs (`--frames` or `--screenshot`): fixed time
+    /// steps and no vsync.
+    #[must_use]
+    pub fn scripted(&self) -> bool {
+        self.frames.is_some() || self.screenshot.is_some()
+    }
+}
+
+/// Opens the viewer window and runs until it closes (or the scripted
+/// frames are done).
+///
+/// # Errors
+/// No display, no GPU adapter, a scene that fails to load, or a
+/// screenshot that cannot be written.
+pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
+    check_display()?;
+    let session = session::Session::open(opts.file.as_deref())?;
+    let event_loop = winit::event_loop::EventLoop::new().context(NO_DISPLAY)?;
+    let mut app = app::App::new(opts, session);
+    event_loop.run_app(&mut app).context("the window's event loop failed")?;
+    app.into_result()
+}
+
+const NO_DISPLAY: &str =
+    "`kinema view` needs a display (X11 or Wayland); for headless use, `kinema render` writes PNGs without one";
+
+/// Fails early, with a hint, when no display server is reachable.
+fn check_display() -> anyhow::Result<()> {
+    if cfg!(all(unix, not(target_os = "macos"))) {
+        let set = |v: &str| std::env::var_os(v).is_some_and(|s| !s.is_empty());
+        if !set("DISPLAY") && !set("WAYLAND_DISPLAY") {
+            bail!("no display: neither DISPLAY nor WAYLAND_DISPLAY is set. {NO_DISPLAY}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,182 @@
+//! What the panel controls, as plain values, and their mapping onto
+//! kinema-trace's render settings, display, update policy and world
+//! configuration.
+
+use kinema_trace::{Display, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, WorldConfig};
+
+/// Render settings chosen in the panel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderControls {
+    pub mode: RenderMode,
+    /// Fraction of the render area's pixels traced per axis (upscaled).
+    pub scale: f32,
+    /// Let the viewer lower the scale further when frames are slow.
+    pub adaptive: bool,
+    /// Samples per pixel added per frame.
+    pub spp: u32,
+    /// Longest path / deepest recursion, in bounces.
+    pub max_depth: u32,
+    /// Exposure in stops (not for the debug views).
+    pub exposure: f32,
+    /// Heat map: cost (nodes + primitives) shown as the hottest colour.
+    pub heatmap_scale: f32,
+    /// Ray/triangle test (a world setting: changing it rebuilds the BVHs).
+    pub triangle_test: TriangleTest,
+}
+
+impl Default for RenderControls {
+    fn default() -> Self {
+        RenderControls {
+            mode: RenderMode::Whitted,
+            scale: 0.5,
+            adaptive: true,
+            spp: 1,
+            max_depth: 6,
+            exposure: 0.0,
+            heatmap_scale: RenderSettings::default().heatmap_scale,
+            triangle_test: TriangleTest::Watertight,
+        }
+    }
+}
+
+impl RenderControls {
+    /// The tracer's settings for one frame.
+    #[must_use]
+    pub fn settings(&self) -> RenderSettings {
+        RenderSettings {
+            mode: self.mode,
+            spp: self.spp.max(1),
+            max_depth: self.max_depth,
+            heatmap_scale: self.heatmap_scale.max(1.0),
+            ..RenderSettings::default()
+        }
+    }
+
+    /// How the film becomes display pixels: raw values for debug views.
+    #[must_use]
+    pub fn display(&self) -> Display {
+        if self.mode.is_debug() {
+            Display { exposure: 0.0, tone_map: ToneMap::Raw }
+        } else {
+            Display { exposure: self.exposure, tone_map: ToneMap::Aces }
+        }
+    }
+
+    /// Samples per pixel after which a still image stops being refined:
+    /// path tracing converges slowly, Whitted only needs anti-aliasing,
+    /// debug views are done after one sample.
+    #[must_use]
+    pub fn sample_cap(&self) -> u32 {
+        match self.mode {
+            RenderMode::Path => 4096,
+            RenderMode::Whitted => 16,
+            _ => 1,
+        }
+    }
+}
+
+/// Menu label of a render mode.
+#[must_use]
+pub fn mode_label(mode: RenderMode) -> &'static str {
+    match mode {
+        RenderMode::Whitted => "Whitted",
+        RenderMode::Path => "Path tracing",
+        RenderMode::Normals => "Debug: normals",
+        RenderMode::Depth => "Debug: depth",
+        RenderMode::Barycentrics => "Debug: barycentrics",
+        RenderMode::Instances => "Debug: instance ids",
+        RenderMode::Heatmap => "Debug: BVH heat map",
+    }
+}
+
+/// Which BLAS update policy the world runs (its parameters live in
+/// [`BvhControls`], so switching back and forth keeps them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PolicyKind {
+    Rebuild,
+    Refit,
+    RefitRebuildEvery,
+    SahThreshold,
+    #[default]
+    Auto,
+}
+
+impl PolicyKind {
+    /// Every policy, in menu order.
+    pub const ALL: [PolicyKind; 5] = [
+        PolicyKind::Rebuild,
+        PolicyKind::Refit,
+        PolicyKind::RefitRebuildEvery,
+        PolicyKind::SahThreshold,
+        PolicyKind::Auto,
+    ];
+
+    /// Menu label.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            PolicyKind::Rebuild => "Rebuild every frame",
+            PolicyKind::Refit => "Refit only",
+            PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
+            PolicyKind::SahThreshold => "SAH threshold",
+            PolicyKind::Auto => "Automatic (cost model)",
+        }
+    }
+}
+
+/// BVH settings chosen in the panel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BvhControls {
+    pub policy: PolicyKind,
+    /// For [`PolicyKind::RefitRebuildEvery`]: updates between rebuilds.
+    pub rebuild_every: u32,
+    /// For [`PolicyKind::SahThreshold`]: SAH ratio that triggers a rebuild.
+    pub sah_ratio: f32,
+    /// Builder preset (changing it rebuilds the BVHs).
+    pub preset: Preset,
+}
+
+impl Default for BvhControls {
+    fn default() -> Self {
+        BvhControls { policy: PolicyKind::Auto, rebuild_every: 10, sah_ratio: 1.5, preset: Preset::default() }
+    }
+}
+
+impl BvhControls {
+    /// The world's update policy.
+    #[must_use]
+    pub fn policy(&self) -> UpdatePolicy {
+        match self.policy {
+            PolicyKind::Rebuild => UpdatePolicy::Rebuild,
+            PolicyKind::Refit => UpdatePolicy::Refit,
+            PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
+            PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
+            PolicyKind::Auto => UpdatePolicy::Auto,
+        }
+    }
+
+    /// The world configuration for this preset and `test`.
+    #[must_use]
+    pub fn config(&self, test: TriangleTest) -> WorldConfig {
+        WorldConfig { triangle_test: test, ..WorldConfig::with_preset(self.preset) }
+    }
+}
+
+/// Menu label of a builder preset.
+#[must_use]
+pub fn preset_label(p: Preset) -> &'static str {
+    match p {
+        Preset::Fast => "fast",
+        Preset::Balanced => "balanced",
+        Preset::High => "high",
+    }
+}
+
+/// Menu label of a triangle test.
+#[must_use]
+pub fn test_label(t: TriangleTest) -> &'static str {
+    match t {
+        TriangleTest::Watertight => "watertight",
+        TriangleTest::MollerTrumbore => "Möller–Trumbore (fast)",
+    }
+}
