@@ -21,7 +21,8 @@ fn import_crashers_no_longer_panic() {
     let cases = inputs("import_gltf");
     assert!(!cases.is_empty(), "regression inputs missing");
     for (name, bytes) in cases {
-        let result = std::panic::catch_unwind(|| import_slice(&bytes, &name, None, &ImportOptions::default()).map(|_| ()));
+        let result =
+            std::panic::catch_unwind(|| import_slice(&bytes, &name, None, &ImportOptions::default()).map(|_| ()));
         assert!(result.is_ok(), "{name} panics the importer");
     }
 }

@@ -56,7 +56,8 @@ fn gltf_assets_match_the_manifest() {
         assert_eq!(info["primitives"].as_u64(), number_before(features, " prims,"), "{ctx}");
         assert_eq!(info["triangles"].as_u64(), number_before(features, " tris"), "{ctx}");
         assert_eq!(json_len(&info, "clips"), number_before(features, " anim").unwrap_or(0), "{ctx}");
-        let channels: u64 = info["clips"].as_array().expect("clips").iter().map(|c| c["channels"].as_u64().unwrap_or(0)).sum();
+        let channels: u64 =
+            info["clips"].as_array().expect("clips").iter().map(|c| c["channels"].as_u64().unwrap_or(0)).sum();
         assert_eq!(channels, number_before(features, " ch").unwrap_or(0), "{ctx}");
         match number_before(features, ")").filter(|_| features.starts_with("skins")) {
             Some(joints) => assert_eq!(info["skins"][0]["joints"].as_u64(), Some(joints), "{ctx}"),
@@ -137,7 +138,18 @@ fn bench_meshes_match_the_manifest() {
             assert!((min - lo).abs() < 1.5e-3 && (max - hi).abs() < 1.5e-3, "{file} axis {axis}: {min}..{max}");
         }
         if let Some(v) = number_before(&row[0], " vertices") {
-            let indexed = info_json(&dir.join(row[0].split("(").nth(1).expect("indexed").split_whitespace().next().expect("name").trim_end_matches(':')));
+            let indexed = info_json(
+                &dir.join(
+                    row[0]
+                        .split("(")
+                        .nth(1)
+                        .expect("indexed")
+                        .split_whitespace()
+                        .next()
+                        .expect("name")
+                        .trim_end_matches(':'),
+                ),
+            );
             assert_eq!(indexed["vertices"].as_u64(), Some(v));
             assert_eq!(indexed["triangles"].as_u64(), Some(tris));
         }

@@ -1,6 +1,5 @@
 //! Loading a scene from a file, or the embedded default.
 
-use anyhow::Context;
 use kinema_scene::{import_file, procedural, ImportOptions, Scene};
 use std::path::Path;
 
@@ -11,8 +10,6 @@ use std::path::Path;
 pub fn load_scene(file: Option<&Path>) -> anyhow::Result<Scene> {
     match file {
         None => Ok(procedural::default_scene()),
-        Some(path) => {
-            import_file(path, &ImportOptions::default()).with_context(|| format!("cannot load {}", path.display()))
-        }
+        Some(path) => Ok(import_file(path, &ImportOptions::default())?),
     }
 }

@@ -1,0 +1,266 @@
+//! Bottom-level BVH over one mesh (triangles) or one set of spheres: build, refit, rebuild.
+
+use crate::build::Node2;
+use crate::build::{build_binary, PrimRef};
+use crate::refit::refit;
+use crate::tri4::{Tri4, NO_PRIM};
+use crate::wide::{collapse, Wide, MAX_PRIMS};
+use crate::{Aabb, BuildConfig, BvhError};
+use glam::{Vec3, Vec4};
+use rayon::prelude::*;
+
+/// The primitives of a BLAS, in BVH order.
+#[derive(Clone, Debug)]
+pub(crate) enum Prims {
+    /// Triangle packets in BVH order, and the caller's index buffer (caller's order).
+    Triangles { packets: Vec<Tri4>, indices: Vec<[u32; 3]>, vertex_count: usize },
+    /// Spheres as `(centre, radius)`.
+    Spheres(Vec<Vec4>),
+}
+
+/// A bottom-level BVH: a 8-wide tree over its own copy of the geometry in BVH order, plus the
+/// map from BVH order to the caller's primitive order. It keeps no reference to caller data.
+#[derive(Clone, Debug)]
+pub struct Blas {
+    pub(crate) wide: Wide,
+    pub(crate) prims: Prims,
+    /// `prim_ids[slot]` = the caller's index of the primitive stored at `slot` (for triangles
+    /// slot = 4 * packet + lane, `u32::MAX` for padding lanes).
+    pub(crate) prim_ids: Vec<u32>,
+    /// Number of primitives.
+    pub(crate) count: usize,
+    pub(crate) config: BuildConfig,
+}
+
+fn check_finite(positions: &[Vec3]) -> Result<(), BvhError> {
+    match positions.iter().position(|p| !p.is_finite()) {
+        Some(index) => Err(BvhError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
+fn check_count(count: usize) -> Result<(), BvhError> {
+    if count > MAX_PRIMS {
+        return Err(BvhError::TooManyPrimitives { count, limit: MAX_PRIMS });
+    }
+    Ok(())
+}
+
+fn check_indices(indices: &[[u32; 3]], vertex_count: usize) -> Result<(), BvhError> {
+    for (triangle, t) in indices.iter().enumerate() {
+        if let Some(&index) = t.iter().find(|&&i| i as usize >= vertex_count) {
+            return Err(BvhError::IndexOutOfRange { triangle, index, vertex_count });
+        }
+    }
+    Ok(())
+}
+
+fn gather(positions: &[Vec3], idx: &[u32; 3]) -> [Vec3; 3] {
+    idx.map(|i| positions[i as usize])
+}
+
+impl Blas {
+    /// Builds a BLAS over triangles `indices` into `positions` (any units).
+    ///
+    /// Triangles keep the vertex order of `indices`; zero-area triangles are kept and never
+    /// hit. No triangles gives an empty BLAS that no ray hits.
+    ///
+    /// # Errors
+    /// [`BvhError::NonFinite`] for a NaN/infinite position (checked before building),
+    /// [`BvhError::IndexOutOfRange`], [`BvhError::TooManyPrimitives`] past 2^27 - 16.
+    pub fn build(positions: &[Vec3], indices: &[[u32; 3]], config: &BuildConfig) -> Result<Blas, BvhError> {
+        check_count(indices.len())?;
+        check_finite(positions)?;
+        check_indices(indices, positions.len())?;
+        let boxes = indices.iter().map(|t| Aabb::from_points(&gather(positions, t))).collect();
+        let mut refs = prim_refs(boxes);
+        let mut bin = build_binary(&mut refs, config, 4);
+        let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
+        let prim_ids = packets.iter().flat_map(|p| p.ids).collect();
+        let prims = Prims::Triangles { packets, indices: indices.to_vec(), vertex_count: positions.len() };
+        Ok(Blas { wide: collapse(&bin), prims, prim_ids, count: indices.len(), config: *config })
+    }
+
+    /// Builds a BLAS over spheres `(centre, radius)`; a zero radius is allowed (never hit
+    /// except exactly through the centre).
+    ///
+    /// # Errors
+    /// [`BvhError::NonFinite`], [`BvhError::NegativeRadius`], [`BvhError::TooManyPrimitives`].
+    pub fn build_spheres(spheres: &[(Vec3, f32)], config: &BuildConfig) -> Result<Blas, BvhError> {
+        let s = check_spheres(spheres)?;
+        let (wide, prim_ids) = build_tree(s.iter().map(|&s| sphere_box(s)).collect(), config);
+        let sorted = prim_ids.iter().map(|&i| s[i as usize]).collect();
+        Ok(Blas { wide, prims: Prims::Spheres(sorted), prim_ids, count: s.len(), config: *config })
+    }
+
+    /// Moves the vertices to `positions` (same length and index buffer as at build) and
+    /// recomputes every box of the traced 8-wide tree in one bottom-up sweep; the topology is
+    /// kept, so quality can degrade (see [`Blas::sah_cost`]). Parallel for large meshes.
+    ///
+    /// # Errors
+    /// [`BvhError::CountMismatch`] for a different vertex count, [`BvhError::NonFinite`],
+    /// [`BvhError::WrongPrimitiveKind`] on a sphere BLAS. On error the BLAS is unchanged.
+    pub fn refit(&mut self, positions: &[Vec3]) -> Result<(), BvhError> {
+        let par = self.prim_count() >= self.config.parallel_threshold.max(1) && self.config.parallel_threshold > 0;
+        let Prims::Triangles { packets, indices, vertex_count } = &mut self.prims else {
+            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
+        };
+        if positions.len() != *vertex_count {
+            return Err(BvhError::CountMismatch { expected: *vertex_count, got: positions.len() });
+        }
+        check_finite(positions)?;
+        let scatter = |p: &mut Tri4| {
+            for l in 0..4 {
+                let id = p.ids[l];
+                if id != NO_PRIM {
+                    p.set(l, gather(positions, &indices[id as usize]), id);
+                }
+            }
+        };
+        if par {
+            packets.par_iter_mut().with_min_len(256).for_each(scatter);
+        } else {
+            packets.iter_mut().for_each(scatter);
+        }
+        let packets = &*packets;
+        refit(&mut self.wide, |i| packets[i].bounds(), par);
+        Ok(())
+    }
+
+    /// Moves sphere `i` to `spheres[i]` and refits, as [`Blas::refit`] does for triangles.
+    ///
+    /// # Errors
+    /// [`BvhError::CountMismatch`], [`BvhError::NonFinite`], [`BvhError::NegativeRadius`],
+    /// [`BvhError::WrongPrimitiveKind`] on a triangle BLAS.
+    pub fn refit_spheres(&mut self, spheres: &[(Vec3, f32)]) -> Result<(), BvhError> {
+        let n = self.prim_count();
+        let Prims::Spheres(dst) = &mut self.prims else {
+            return Err(BvhError::WrongPrimitiveKind { requested: "spheres", actual: "triangles" });
+        };
+        if spheres.len() != n {
+            return Err(BvhError::CountMismatch { expected: n, got: spheres.len() });
+        }
+        let s = check_spheres(spheres)?;
+        for (d, &id) in dst.iter_mut().zip(&self.prim_ids) {
+            *d = s[id as usize];
+        }
+        let dst = &*dst;
+        refit(&mut self.wide, |i| sphere_box(dst[i]), false);
+        Ok(())
+    }
+
+    /// Rebuilds from scratch over `positions` with the index buffer given at build.
+    ///
+    /// # Errors
+    /// As [`Blas::refit`]; on error the BLAS is unchanged.
+    pub fn rebuild(&mut self, positions: &[Vec3], config: &BuildConfig) -> Result<(), BvhError> {
+        let Prims::Triangles { indices, vertex_count, .. } = &self.prims else {
+            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
+        };
+        if positions.len() != *vertex_count {
+            return Err(BvhError::CountMismatch { expected: *vertex_count, got: positions.len() });
+        }
+        *self = Blas::build(positions, indices, config)?;
+        Ok(())
+    }
+
+    /// The box of everything in the BLAS (object space); [`Aabb::EMPTY`] when empty.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.wide.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds())
+    }
+
+    /// Number of 8-wide nodes.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        self.wide.nodes.len()
+    }
+
+    /// Number of primitives (triangles or spheres).
+    #[must_use]
+    pub fn prim_count(&self) -> usize {
+        self.count
+    }
+
+    /// Depth of the 8-wide tree (0 when empty, 1 for a root only).
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        self.wide.levels.len().saturating_sub(1)
+    }
+
+    /// The caller's primitive index for each BVH storage slot (the build's order map). For
+    /// triangles slot `4 * packet + lane` of the 4-triangle leaf packets, `u32::MAX` for
+    /// padding lanes; for spheres one slot per sphere.
+    #[must_use]
+    pub fn primitive_order(&self) -> &[u32] {
+        &self.prim_ids
+    }
+
+    /// True for a sphere BLAS.
+    #[must_use]
+    pub fn is_spheres(&self) -> bool {
+        matches!(self.prims, Prims::Spheres(_))
+    }
+
+    /// The configuration of the last build.
+    #[must_use]
+    pub fn config(&self) -> &BuildConfig {
+        &self.config
+    }
+}
+
+fn sphere_box(s: Vec4) -> Aabb {
+    let c = s.truncate();
+    Aabb::new(c - Vec3::splat(s.w), c + Vec3::splat(s.w))
+}
+
+fn check_spheres(spheres: &[(Vec3, f32)]) -> Result<Vec<Vec4>, BvhError> {
+    check_count(spheres.len())?;
+    spheres
+        .iter()
+        .enumerate()
+        .map(|(index, &(c, r))| {
+            if !c.is_finite() || !r.is_finite() {
+                Err(BvhError::NonFinite { index })
+            } else if r < 0.0 {
+                Err(BvhError::NegativeRadius { index })
+            } else {
+                Ok(c.extend(r))
+            }
+        })
+        .collect()
+}
+
+fn prim_refs(boxes: Vec<Aabb>) -> Vec<PrimRef> {
+    boxes.iter().enumerate().map(|(i, b)| PrimRef::new(*b, i as u32)).collect()
+}
+
+/// Builds the binary tree over `boxes` (one primitive per leaf slot) and collapses it;
+/// returns the tree and the order map.
+pub(crate) fn build_tree(boxes: Vec<Aabb>, config: &BuildConfig) -> (Wide, Vec<u32>) {
+    let mut refs = prim_refs(boxes);
+    let bin = build_binary(&mut refs, config, 1);
+    (collapse(&bin), refs.iter().map(|r| r.id).collect())
+}
+
+/// Packs each binary leaf's triangles into packets of four (in leaf order) and points the
+/// leaf at its packet range instead of its reference range.
+fn packetize(bin: &mut [Node2], refs: &[PrimRef], tri: impl Fn(u32) -> [Vec3; 3]) -> Vec<Tri4> {
+    let mut leaves: Vec<usize> = (0..bin.len()).filter(|&i| bin[i].is_leaf()).collect();
+    leaves.sort_unstable_by_key(|&i| bin[i].first);
+    let mut packets = Vec::with_capacity(refs.len() / 2 + 1);
+    for i in leaves {
+        let (first, count) = (bin[i].first as usize, bin[i].count as usize);
+        let start = packets.len();
+        for chunk in refs[first..first + count].chunks(4) {
+            let mut p = Tri4::empty();
+            for (lane, r) in chunk.iter().enumerate() {
+                p.set(lane, tri(r.id), r.id);
+            }
+            packets.push(p);
+        }
+        bin[i].first = start as u32;
+        bin[i].count = (packets.len() - start) as u32;
+    }
+    packets
+}

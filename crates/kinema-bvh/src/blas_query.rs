@@ -1,0 +1,72 @@
+//! Ray queries on a BLAS.
+
+use crate::leaves::{SphereLeaves, TriLeaves};
+use crate::prep::RayPrep;
+use crate::ray::{NoStats, StatsSink};
+use crate::traverse::{any, closest};
+use crate::{blas::Prims, Blas, Hit, Ray, TraversalStats, TriangleTest};
+
+impl Blas {
+    /// Closest hit of `ray` within `[ray.tmin, min(ray.tmax, hit.t)]`; updates `hit` (with
+    /// `inst = 0` and `prim` in the caller's order) and returns true when it found a closer
+    /// one. Ties in `t` go to the smaller primitive index. An empty BLAS never hits.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, hit: &mut Hit, test: TriangleTest) -> bool {
+        self.closest_prep(&RayPrep::new(ray), ray.tmax, 0, hit, test, &mut NoStats)
+    }
+
+    /// [`Blas::intersect`] that also counts nodes visited and primitives tested into `stats`
+    /// (and one ray).
+    pub fn intersect_counted(&self, ray: &Ray, hit: &mut Hit, test: TriangleTest, stats: &mut TraversalStats) -> bool {
+        stats.rays += 1;
+        self.closest_prep(&RayPrep::new(ray), ray.tmax, 0, hit, test, stats)
+    }
+
+    /// True when anything is hit within `[ray.tmin, ray.tmax]` (stops at the first hit).
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, test: TriangleTest) -> bool {
+        self.any_prep(&RayPrep::new(ray), ray.tmax, test, &mut NoStats)
+    }
+
+    /// [`Blas::occluded`] with counters.
+    pub fn occluded_counted(&self, ray: &Ray, test: TriangleTest, stats: &mut TraversalStats) -> bool {
+        stats.rays += 1;
+        self.any_prep(&RayPrep::new(ray), ray.tmax, test, stats)
+    }
+
+    #[inline(always)]
+    pub(crate) fn closest_prep<S: StatsSink>(
+        &self,
+        r: &RayPrep,
+        tmax: f32,
+        inst: u32,
+        hit: &mut Hit,
+        test: TriangleTest,
+        s: &mut S,
+    ) -> bool {
+        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
+        match (&self.prims, test) {
+            (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
+                closest(nodes, &TriLeaves::<true> { packets, inst }, r, tmax, hit, s)
+            }
+            (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
+                closest(nodes, &TriLeaves::<false> { packets, inst }, r, tmax, hit, s)
+            }
+            (Prims::Spheres(spheres), _) => closest(nodes, &SphereLeaves { spheres, ids, inst }, r, tmax, hit, s),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn any_prep<S: StatsSink>(&self, r: &RayPrep, tmax: f32, test: TriangleTest, s: &mut S) -> bool {
+        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
+        match (&self.prims, test) {
+            (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
+                any(nodes, &TriLeaves::<true> { packets, inst: 0 }, r, tmax, s)
+            }
+            (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
+                any(nodes, &TriLeaves::<false> { packets, inst: 0 }, r, tmax, s)
+            }
+            (Prims::Spheres(spheres), _) => any(nodes, &SphereLeaves { spheres, ids, inst: 0 }, r, tmax, s),
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! Leaf tests of a BLAS: triangles (two tests) and spheres.
+
+use crate::prep::RayPrep;
+use crate::ray::StatsSink;
+use crate::sphere::intersect_sphere;
+use crate::traverse::Leaves;
+use crate::tri::moller_trumbore;
+use crate::tri4::{watertight4, Hit4, Tri4};
+use crate::Hit;
+use glam::Vec4;
+
+/// Triangle packets in BVH order; `WT` picks the watertight test over Möller–Trumbore.
+pub(crate) struct TriLeaves<'a, const WT: bool> {
+    pub packets: &'a [Tri4],
+    pub inst: u32,
+}
+
+/// Spheres `(centre, radius)` in BVH order.
+pub(crate) struct SphereLeaves<'a> {
+    pub spheres: &'a [Vec4],
+    pub ids: &'a [u32],
+    pub inst: u32,
+}
+
+#[inline(always)]
+fn record(t: (f32, f32, f32), prim: u32, inst: u32, hit: &mut Hit) -> bool {
+    if Hit::closer_than(t.0, inst, prim, hit) {
+        *hit = Hit { t: t.0, u: t.1, v: t.2, prim, inst };
+        true
+    } else {
+        false
+    }
+}
+
+impl<const WT: bool> TriLeaves<'_, WT> {
+    /// The lanes of packet `i` hit within `[tmin, tmax]`.
+    #[inline(always)]
+    fn test(&self, i: usize, r: &RayPrep, tmax: f32) -> Hit4 {
+        let p = &self.packets[i];
+        if WT {
+            return watertight4(r, p, tmax);
+        }
+        let mut h = Hit4 { mask: 0, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
+        let mut lanes = p.valid();
+        while lanes != 0 {
+            let l = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
+            if let Some((t, u, v)) = moller_trumbore(r, p.get(l), tmax) {
+                (h.t[l], h.u[l], h.v[l]) = (t, u, v);
+                h.mask |= 1 << l;
+            }
+        }
+        h
+    }
+}
+
+impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
+    #[inline(always)]
+    fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
+        s.prims(self.packets[i].valid().count_ones());
+        let h = self.test(i, r, tmax);
+        let mut found = false;
+        let mut m = h.mask;
+        while m != 0 {
+            let l = m.trailing_zeros() as usize;
+            m &= m - 1;
+            found |= record((h.t[l], h.u[l], h.v[l]), self.packets[i].ids[l], self.inst, hit);
+        }
+        found
+    }
+
+    #[inline(always)]
+    fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        s.prims(self.packets[i].valid().count_ones());
+        self.test(i, r, tmax).mask != 0
+    }
+}
+
+impl Leaves for SphereLeaves<'_> {
+    #[inline(always)]
+    fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
+        s.prims(1);
+        match intersect_sphere(r, self.spheres[i], tmax) {
+            Some(t) => record(t, self.ids[i], self.inst, hit),
+            None => false,
+        }
+    }
+
+    #[inline(always)]
+    fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        s.prims(1);
+        intersect_sphere(r, self.spheres[i], tmax).is_some()
+    }
+}

@@ -1,0 +1,123 @@
+//! Tree quality: the SAH cost and structural validation of the traced layout.
+
+use crate::blas::Prims;
+use crate::wide::{is_leaf, leaf_range, Wide, EMPTY, W};
+use crate::{Aabb, Blas};
+
+impl Blas {
+    /// SAH cost of the traced 8-wide tree:
+    ///
+    /// `( Ct * sum over nodes A(node) + Ci * sum over leaf slots A(slot) * count(slot) ) / A(root)`
+    ///
+    /// where `count` is the number of 4-triangle packets of a triangle leaf (tested together
+    /// with SIMD) or of spheres in a sphere leaf,
+    /// `A` is surface area, `Ct`, `Ci` are the build's `traversal_cost` and
+    /// `intersection_cost`. Lower is better; compare a refitted tree with its rebuild to see how
+    /// far it has degraded. 0 for an empty BLAS; a root of zero area (all primitives in one
+    /// point) is normalised by 1 instead.
+    #[must_use]
+    pub fn sah_cost(&self) -> f32 {
+        sah(&self.wide, self.config.traversal_cost, self.config.intersection_cost)
+    }
+
+    /// Checks the invariants of the traced tree: every child after its parent and referenced
+    /// once, every slot box equal to the union of what it holds (tight, hence containing it),
+    /// unused slots empty, every primitive slot referenced by exactly one leaf, and the order
+    /// map a permutation. Returns the first violation found. Costs O(nodes + primitives).
+    ///
+    /// # Errors
+    /// A description of the first broken invariant.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.prim_count();
+        let boxes: Vec<Aabb> = match &self.prims {
+            Prims::Triangles { packets, .. } => packets.iter().map(|p| p.bounds()).collect(),
+            Prims::Spheres(s) => s.iter().map(|s| Aabb::new(s.truncate() - s.w, s.truncate() + s.w)).collect(),
+        };
+        validate_wide(&self.wide, &boxes)?;
+        let mut seen = vec![false; n];
+        for &id in self.prim_ids.iter().filter(|&&id| id != u32::MAX) {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(format!("order map holds {id} twice or out of range")),
+            }
+        }
+        if let Some(missing) = seen.iter().position(|s| !s) {
+            return Err(format!("primitive {missing} is stored nowhere"));
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn sah(w: &Wide, ct: f32, ci: f32) -> f32 {
+    let Some(root) = w.nodes.first() else { return 0.0 };
+    let mut cost = 0.0f64;
+    for n in &w.nodes {
+        cost += f64::from(ct) * f64::from(n.bounds().half_area());
+        for i in 0..W {
+            if n.child[i] != EMPTY && is_leaf(n.child[i]) {
+                let count = leaf_range(n.child[i]).1 as f64;
+                cost += f64::from(ci) * f64::from(n.slot_box(i).half_area()) * count;
+            }
+        }
+    }
+    let a = f64::from(root.bounds().half_area());
+    (cost / if a > 0.0 { a } else { 1.0 }) as f32
+}
+
+/// Validates nodes and boxes against per-slot primitive boxes `boxes`.
+pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), String> {
+    if w.nodes.is_empty() {
+        return if boxes.is_empty() { Ok(()) } else { Err("no nodes but primitives".into()) };
+    }
+    let mut parent_seen = vec![false; w.nodes.len()];
+    let mut covered = vec![false; boxes.len()];
+    parent_seen[0] = true;
+    for (ni, n) in w.nodes.iter().enumerate() {
+        for i in 0..W {
+            let c = n.child[i];
+            let sb = n.slot_box(i);
+            let want = if c == EMPTY {
+                if !sb.is_empty() {
+                    return Err(format!("node {ni} slot {i}: unused slot with a box"));
+                }
+                continue;
+            } else if is_leaf(c) {
+                let (first, count) = leaf_range(c);
+                let mut b = Aabb::EMPTY;
+                for p in first..first + count {
+                    match (covered.get_mut(p), boxes.get(p)) {
+                        (Some(s), Some(pb)) if !*s => {
+                            *s = true;
+                            b = b.union(*pb);
+                        }
+                        _ => return Err(format!("node {ni} slot {i}: primitive {p} twice or out of range")),
+                    }
+                }
+                b
+            } else {
+                let ci = c as usize;
+                if ci <= ni || ci >= w.nodes.len() || parent_seen[ci] {
+                    return Err(format!("node {ni} slot {i}: bad or repeated child {ci}"));
+                }
+                parent_seen[ci] = true;
+                w.nodes[ci].bounds()
+            };
+            if sb != want {
+                return Err(format!("node {ni} slot {i}: box {sb:?} is not the tight box {want:?}"));
+            }
+        }
+    }
+    if let Some(p) = covered.iter().position(|c| !c) {
+        return Err(format!("primitive slot {p} is in no leaf"));
+    }
+    if let Some(n) = parent_seen.iter().position(|c| !c) {
+        return Err(format!("node {n} has no parent"));
+    }
+    let levels_ok = w.levels.first() == Some(&0)
+        && w.levels.last() == Some(&(w.nodes.len() as u32))
+        && w.levels.windows(2).all(|l| l[0] < l[1]);
+    if !levels_ok {
+        return Err(format!("bad level table {:?}", w.levels));
+    }
+    Ok(())
+}

@@ -1,0 +1,159 @@
+//! Leaf packets of four triangles (SoA) and the 4-wide watertight test.
+//!
+//! Every triangle test in the crate, scalar or not, runs this same lane-wise arithmetic, so a
+//! triangle's `t, u, v` do not depend on which packet or lane it sits in: refitted and rebuilt
+//! trees, and brute force, agree bit for bit.
+
+use crate::prep::RayPrep;
+use crate::Aabb;
+use glam::{Vec3, Vec4};
+
+/// Lane id of an unused lane.
+pub(crate) const NO_PRIM: u32 = u32::MAX;
+
+/// Four triangles: `v[vertex][axis]` holds that coordinate of each lane's vertex, `ids` the
+/// caller's triangle index per lane ([`NO_PRIM`] for padding).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub(crate) struct Tri4 {
+    pub v: [[Vec4; 3]; 3],
+    pub ids: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<Tri4>() == 160);
+
+impl Tri4 {
+    /// A packet of padding lanes.
+    pub fn empty() -> Self {
+        Self { v: [[Vec4::ZERO; 3]; 3], ids: [NO_PRIM; 4] }
+    }
+
+    /// Stores triangle `id` with vertices `t` in `lane`.
+    #[inline]
+    pub fn set(&mut self, lane: usize, t: [Vec3; 3], id: u32) {
+        for (vert, p) in t.iter().enumerate() {
+            for axis in 0..3 {
+                self.v[vert][axis][lane] = p[axis];
+            }
+        }
+        self.ids[lane] = id;
+    }
+
+    /// The vertices of `lane`.
+    #[inline]
+    pub fn get(&self, lane: usize) -> [Vec3; 3] {
+        std::array::from_fn(|k| Vec3::new(self.v[k][0][lane], self.v[k][1][lane], self.v[k][2][lane]))
+    }
+
+    /// Bit `i` set when lane `i` holds a triangle.
+    #[inline(always)]
+    pub fn valid(&self) -> u32 {
+        (self.ids[0] != NO_PRIM) as u32
+            | ((self.ids[1] != NO_PRIM) as u32) << 1
+            | ((self.ids[2] != NO_PRIM) as u32) << 2
+            | ((self.ids[3] != NO_PRIM) as u32) << 3
+    }
+
+    /// Box of the used lanes.
+    pub fn bounds(&self) -> Aabb {
+        (0..4)
+            .filter(|&l| self.ids[l] != NO_PRIM)
+            .fold(Aabb::EMPTY, |b, l| self.get(l).iter().fold(b, |b, &p| b.grow(p)))
+    }
+}
+
+/// Result of a packet test: lanes hit (bit mask) and their `t, u, v`.
+pub(crate) struct Hit4 {
+    pub mask: u32,
+    pub t: [f32; 4],
+    pub u: [f32; 4],
+    pub v: [f32; 4],
+}
+
+/// Sheared 2D position of one vertex per lane, and its scaled z.
+#[inline(always)]
+fn shear(r: &RayPrep, v: &[Vec4; 3]) -> (Vec4, Vec4, Vec4) {
+    let [kx, ky, kz] = r.k;
+    let x = v[kx] - Vec4::splat(r.org_k[0]);
+    let y = v[ky] - Vec4::splat(r.org_k[1]);
+    let z = v[kz] - Vec4::splat(r.org_k[2]);
+    (x - Vec4::splat(r.shear[0]) * z, y - Vec4::splat(r.shear[1]) * z, Vec4::splat(r.shear[2]) * z)
+}
+
+/// `ax * by - ay * bx` per lane; used lanes (`valid`) that round to exactly 0 are redone in
+/// f64 (exact sign). Padding lanes are all-zero triangles, so they would always take that path.
+#[inline(always)]
+fn edge(ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4, valid: u32) -> Vec4 {
+    let e = ax * by - ay * bx;
+    if e.cmpeq(Vec4::ZERO).bitmask() & valid != 0 {
+        let mut out = e.to_array();
+        for (l, o) in out.iter_mut().enumerate() {
+            if *o == 0.0 {
+                let p = f64::from(ax[l]) * f64::from(by[l]) - f64::from(ay[l]) * f64::from(bx[l]);
+                *o = p as f32;
+            }
+        }
+        return Vec4::from_array(out);
+    }
+    e
+}
+
+/// Watertight test (Woop, Benthin, Wald 2013) of the ray against the packet's used lanes;
+/// hits have `t` in `[r.tmin, tmax]`.
+#[inline(always)]
+pub(crate) fn watertight4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
+    let (ax, ay, az) = shear(r, &p.v[0]);
+    let (bx, by, bz) = shear(r, &p.v[1]);
+    let (cx, cy, cz) = shear(r, &p.v[2]);
+    let valid = p.valid();
+    let u = edge(cx, cy, bx, by, valid);
+    let v = edge(ax, ay, cx, cy, valid);
+    let w = edge(bx, by, ax, ay, valid);
+    let z = Vec4::ZERO;
+    let neg = u.cmplt(z) | v.cmplt(z) | w.cmplt(z);
+    let pos = u.cmpgt(z) | v.cmpgt(z) | w.cmpgt(z);
+    let det = u + v + w;
+    let mut mask = !(neg & pos).bitmask() & !det.cmpeq(z).bitmask() & valid;
+    if mask == 0 {
+        return Hit4 { mask, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
+    }
+    let tt = u * az + v * bz + w * cz;
+    let rcp = Vec4::ONE / det;
+    let t = tt * rcp;
+    mask &= (t.cmpge(Vec4::splat(r.tmin)) & t.cmple(Vec4::splat(tmax))).bitmask();
+    Hit4 { mask, t: t.to_array(), u: (v * rcp).to_array(), v: (w * rcp).to_array() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Ray;
+
+    #[test]
+    fn lanes_are_independent_of_position() {
+        let t = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.1, 0.0), Vec3::new(0.2, 1.0, 0.3)];
+        let r = RayPrep::new(&Ray::new(Vec3::new(0.3, 0.3, 2.0), Vec3::new(0.01, -0.02, -1.0)));
+        let mut first = None;
+        for lane in 0..4 {
+            let mut p = Tri4::empty();
+            p.set(lane, t, 7);
+            let h = watertight4(&r, &p, f32::INFINITY);
+            assert_eq!(h.mask, 1 << lane);
+            let got = (h.t[lane].to_bits(), h.u[lane].to_bits(), h.v[lane].to_bits());
+            assert_eq!(*first.get_or_insert(got), got);
+        }
+    }
+
+    #[test]
+    fn padding_lanes_never_hit_and_bounds_skip_them() {
+        let p = Tri4::empty();
+        let r = RayPrep::new(&Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::NEG_Z));
+        assert_eq!(watertight4(&r, &p, f32::INFINITY).mask, 0);
+        assert!(p.bounds().is_empty());
+        let mut q = Tri4::empty();
+        q.set(2, [Vec3::ZERO, Vec3::X, Vec3::Y], 0);
+        assert_eq!(q.bounds(), Aabb::new(Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)));
+        assert_eq!(q.valid(), 0b100);
+        assert_eq!(q.get(2)[1], Vec3::X);
+    }
+}

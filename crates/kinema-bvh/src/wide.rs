@@ -1,0 +1,179 @@
+//! The traced layout: an 8-wide BVH of flat 256-byte nodes in breadth-first order, collapsed
+//! from a binary tree. Children always follow their parent, so refit is one reverse sweep.
+//! Each node's eight boxes are tested as two independent 4-lane SSE halves.
+
+use crate::build::Node2;
+use crate::Aabb;
+use glam::{Vec3, Vec4};
+use std::collections::VecDeque;
+
+/// Largest leaf (primitives per child slot) the child encoding holds.
+pub(crate) const MAX_LEAF: usize = 16;
+/// Largest primitive count the child encoding addresses.
+pub(crate) const MAX_PRIMS: usize = (1 << 27) - MAX_LEAF;
+/// Child slot flag: the slot is a leaf.
+pub(crate) const LEAF_BIT: u32 = 1 << 31;
+/// An unused child slot (its box is empty, so no ray ever enters it).
+pub(crate) const EMPTY: u32 = u32::MAX;
+
+/// Children per node.
+pub(crate) const W: usize = 8;
+
+/// Eight child boxes as SoA rows `[min x, max x, min y, max y, min z, max z]`, each row two
+/// 4-lane halves, and eight child references: an interior child is a node index; a leaf is
+/// `LEAF_BIT | (count-1) << 27 | first`; an unused slot is [`EMPTY`] with an empty box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct WNode {
+    pub b: [[Vec4; 2]; 6],
+    pub child: [u32; W],
+    pad: [u32; W],
+}
+
+const _: () = assert!(std::mem::size_of::<WNode>() == 256);
+const _: () = assert!(std::mem::align_of::<WNode>() == 64);
+
+/// Encodes a leaf child reference.
+#[inline]
+pub(crate) fn leaf_ref(first: u32, count: u32) -> u32 {
+    debug_assert!(count >= 1 && count as usize <= MAX_LEAF && (first as usize) < MAX_PRIMS);
+    LEAF_BIT | (count - 1) << 27 | first
+}
+
+/// Decodes a leaf reference into `(first, count)`.
+#[inline(always)]
+pub(crate) fn leaf_range(r: u32) -> (usize, usize) {
+    ((r & ((1 << 27) - 1)) as usize, ((r >> 27) & 15) as usize + 1)
+}
+
+#[inline(always)]
+pub(crate) fn is_leaf(r: u32) -> bool {
+    r & LEAF_BIT != 0
+}
+
+impl WNode {
+    /// A node with only empty slots.
+    pub fn empty() -> Self {
+        let inf = [Vec4::splat(f32::INFINITY); 2];
+        let ninf = [Vec4::splat(f32::NEG_INFINITY); 2];
+        Self { b: [inf, ninf, inf, ninf, inf, ninf], child: [EMPTY; W], pad: [0; W] }
+    }
+
+    /// The box of slot `i`.
+    #[inline]
+    pub fn slot_box(&self, i: usize) -> Aabb {
+        let (h, l) = (i / 4, i % 4);
+        let g = |row: usize| self.b[row][h][l];
+        Aabb::new(Vec3::new(g(0), g(2), g(4)), Vec3::new(g(1), g(3), g(5)))
+    }
+
+    /// Sets the box of slot `i`.
+    #[inline]
+    pub fn set_slot_box(&mut self, i: usize, a: Aabb) {
+        let (h, l) = (i / 4, i % 4);
+        let v = [a.min.x, a.max.x, a.min.y, a.max.y, a.min.z, a.max.z];
+        for (row, x) in v.into_iter().enumerate() {
+            self.b[row][h][l] = x;
+        }
+    }
+
+    /// Union of the slot boxes.
+    #[inline]
+    pub fn bounds(&self) -> Aabb {
+        let lo = |row: usize| self.b[row][0].min(self.b[row][1]).min_element();
+        let hi = |row: usize| self.b[row][0].max(self.b[row][1]).max_element();
+        Aabb::new(Vec3::new(lo(0), lo(2), lo(4)), Vec3::new(hi(1), hi(3), hi(5)))
+    }
+}
+
+/// A collapsed tree: nodes in BFS order and the start index of each depth level.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Wide {
+    pub nodes: Vec<WNode>,
+    /// `levels[d]..levels[d + 1]` are the nodes at depth `d`; the last entry is `nodes.len()`.
+    pub levels: Vec<u32>,
+}
+
+/// Collapses a binary tree (root 0) to 8-wide: each wide node takes its binary node's children
+/// and repeatedly opens the interior child of largest area until it has eight.
+pub(crate) fn collapse(bin: &[Node2]) -> Wide {
+    let mut w = Wide::default();
+    if bin.is_empty() {
+        return w;
+    }
+    let mut queue = VecDeque::from([(0usize, 0u32)]);
+    let mut next = 1u32;
+    while let Some((b, depth)) = queue.pop_front() {
+        if w.levels.len() <= depth as usize {
+            w.levels.push(w.nodes.len() as u32);
+        }
+        let kids = gather(bin, b);
+        let mut node = WNode::empty();
+        for (i, &k) in kids.iter().enumerate() {
+            let n = &bin[k];
+            node.set_slot_box(i, n.bounds);
+            node.child[i] = if n.is_leaf() {
+                leaf_ref(n.first, n.count)
+            } else {
+                queue.push_back((k, depth + 1));
+                next += 1;
+                next - 1
+            };
+        }
+        w.nodes.push(node);
+    }
+    w.levels.push(w.nodes.len() as u32);
+    w
+}
+
+/// Up to `W` binary nodes that become the children of the wide node made from `b`.
+fn gather(bin: &[Node2], b: usize) -> Vec<usize> {
+    if bin[b].is_leaf() {
+        return vec![b];
+    }
+    let mut kids = vec![bin[b].left as usize, bin[b].right as usize];
+    while kids.len() < W {
+        let open = kids
+            .iter()
+            .enumerate()
+            .filter(|(_, &k)| !bin[k].is_leaf())
+            .max_by(|a, b| bin[*a.1].bounds.half_area().total_cmp(&bin[*b.1].bounds.half_area()));
+        let Some((i, &k)) = open else { break };
+        kids[i] = bin[k].left as usize;
+        kids.push(bin[k].right as usize);
+    }
+    kids
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn leaf_encoding_round_trips() {
+        for (f, c) in [(0, 1), (5, 16), (MAX_PRIMS as u32 - 1, 3)] {
+            let r = leaf_ref(f, c);
+            assert!(is_leaf(r) && r != EMPTY);
+            assert_eq!(leaf_range(r), (f as usize, c as usize));
+        }
+        assert!(!is_leaf(12345));
+    }
+
+    #[test]
+    fn slot_boxes_round_trip() {
+        let mut n = WNode::empty();
+        let a = Aabb::new(Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0));
+        n.set_slot_box(6, a);
+        assert_eq!(n.slot_box(6), a);
+        assert!(n.slot_box(5).is_empty());
+        assert_eq!(n.bounds(), a);
+    }
+
+    #[test]
+    fn empty_node_has_empty_slots() {
+        let n = WNode::empty();
+        for i in 0..W {
+            assert!(n.slot_box(i).is_empty());
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! TLAS against brute force over every instance and triangle.
+
+mod common;
+use common::*;
+use glam::{Affine3A, Quat, Vec3};
+use kinema_bvh::{intersect_triangle, Blas, BuildConfig, Hit, Instance, Ray, Tlas, TriangleTest};
+use proptest::prelude::*;
+
+struct Mesh {
+    pos: Vec<Vec3>,
+    idx: Vec<[u32; 3]>,
+}
+
+fn brute(meshes: &[Mesh], insts: &[Instance], ray: &Ray, mask: u32) -> (Hit, bool) {
+    let mut hit = Hit::NONE;
+    let mut any = false;
+    for (i, inst) in insts.iter().enumerate() {
+        if inst.mask & mask == 0 || inst.world_from_object.matrix3.determinant() == 0.0 {
+            continue;
+        }
+        let m = &inst.object_from_world;
+        let r = Ray::with_range(m.transform_point3(ray.origin), m.transform_vector3(ray.dir), ray.tmin, ray.tmax);
+        let mesh = &meshes[inst.blas as usize];
+        brute_closest(&mesh.pos, &mesh.idx, &r, TriangleTest::Watertight, i as u32, &mut hit);
+        any |= mesh
+            .idx
+            .iter()
+            .any(|t| intersect_triangle(&r, t.map(|k| mesh.pos[k as usize]), TriangleTest::Watertight).is_some());
+    }
+    (hit, any)
+}
+
+fn random_instances(rng: &mut Prng, n: usize, blases: u32) -> Vec<Instance> {
+    (0..n)
+        .map(|i| {
+            let q = Quat::from_axis_angle(rng.unit(), rng.range(0.0, 6.3));
+            let s = Vec3::new(rng.range(0.2, 1.0), rng.range(0.2, 1.0), rng.range(0.2, 1.0));
+            let m = Affine3A::from_scale_rotation_translation(s, q, rng.vec(-3.0, 3.0));
+            Instance::new(rng.u32() % blases, m).with_mask(1 << (i % 3))
+        })
+        .collect()
+}
+
+fn check(seed: u32, n_inst: usize) {
+    let mut rng = Prng(seed);
+    let meshes: Vec<Mesh> = (0..3)
+        .map(|k| {
+            let (pos, idx) = soup(&mut rng, 50 + 40 * k, 0.3);
+            Mesh { pos, idx }
+        })
+        .collect();
+    let blases: Vec<Blas> =
+        meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    let insts = random_instances(&mut rng, n_inst, 3);
+    let tlas = Tlas::build(&insts, &blases);
+    assert!(tlas.warnings().is_empty());
+    tlas.validate(&blases, &insts).unwrap();
+    for _ in 0..300 {
+        let o = rng.unit() * 8.0;
+        let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
+        for mask in [!0u32, 1, 6] {
+            let mut h = Hit::NONE;
+            tlas.intersect(&blases, &ray, mask, TriangleTest::Watertight, &mut h);
+            let (b, any) = brute(&meshes, &insts, &ray, mask);
+            assert_bits_eq(&h, &b, "tlas");
+            assert_eq!(tlas.occluded(&blases, &ray, mask, TriangleTest::Watertight), any);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    #[test]
+    fn tlas_matches_brute_force(seed in any::<u32>(), n in 1usize..40) {
+        check(seed, n);
+    }
+}
+
+#[test]
+fn many_instances_match_brute_force() {
+    check(99, 200);
+}
+
+#[test]
+fn singular_and_bad_instances_are_skipped_without_nan() {
+    let (pos, idx) = icosphere(1);
+    let blases = vec![Blas::build(&pos, &idx, &BuildConfig::balanced()).unwrap()];
+    let good = Instance::new(0, Affine3A::from_translation(Vec3::new(5.0, 0.0, 0.0)));
+    let flat = Instance::new(0, Affine3A::from_scale(Vec3::new(1.0, 0.0, 1.0)));
+    let nan = Instance::new(0, Affine3A::from_translation(Vec3::NAN));
+    let missing = Instance::new(3, Affine3A::IDENTITY);
+    let insts = [flat, good, nan, missing];
+    let tlas = Tlas::build(&insts, &blases);
+    assert_eq!(tlas.warnings().len(), 3, "{:?}", tlas.warnings());
+    assert_eq!(tlas.instance_count(), 1);
+    tlas.validate(&blases, &insts).unwrap();
+    // Straight through where the flat instance would be: no hit, no NaN.
+    let mut h = Hit::NONE;
+    assert!(!tlas.intersect(
+        &blases,
+        &Ray::new(Vec3::new(0.0, 5.0, 0.0), Vec3::NEG_Y),
+        !0,
+        TriangleTest::Watertight,
+        &mut h
+    ));
+    assert_eq!(h, Hit::NONE);
+    let mut h = Hit::NONE;
+    assert!(tlas.intersect(
+        &blases,
+        &Ray::new(Vec3::new(5.0, 5.0, 0.0), Vec3::NEG_Y),
+        !0,
+        TriangleTest::Watertight,
+        &mut h
+    ));
+    assert_eq!(h.inst, 1);
+    assert!(h.t.is_finite() && h.u.is_finite() && h.v.is_finite());
+    // An empty TLAS is fine too.
+    let empty = Tlas::build(&[], &blases);
+    assert!(!empty.occluded(&blases, &Ray::new(Vec3::ZERO, Vec3::X), !0, TriangleTest::Watertight));
+}
+
+#[test]
+fn identical_instances_tie_to_the_smaller_index() {
+    let (pos, idx) = icosphere(1);
+    let blases = vec![Blas::build(&pos, &idx, &BuildConfig::balanced()).unwrap()];
+    let insts: Vec<Instance> = (0..5).map(|_| Instance::new(0, Affine3A::IDENTITY)).collect();
+    let tlas = Tlas::build(&insts, &blases);
+    let mut h = Hit::NONE;
+    tlas.intersect(&blases, &Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z), !0, TriangleTest::Watertight, &mut h);
+    assert_eq!(h.inst, 0);
+}
