@@ -23,6 +23,8 @@
 //!
 //! Units: seconds for time, the scene's units (metres) for positions.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
 pub mod bake;
 pub mod clips;
 pub mod curve;
