@@ -1,10 +1,15 @@
 //! Command-line interface: one module per subcommand.
 
+mod bake;
+mod bench;
 mod info;
 mod load;
+mod raybench;
+mod render;
+mod verify;
+mod view;
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 pub use load::load_scene;
@@ -21,18 +26,18 @@ pub struct Cli {
 pub enum Command {
     /// Describe a scene: counts, clips, motion classes, bounds, warnings.
     Info(info::InfoArgs),
-    /// Open the interactive viewer (not ready yet).
-    View { file: Option<PathBuf> },
-    /// Render PNGs (not ready yet).
-    Render { file: Option<PathBuf> },
-    /// Benchmark update policies (not ready yet).
-    Bench { file: Option<PathBuf> },
-    /// Compare refitted and rebuilt BVH hits (not ready yet).
-    Verify { file: Option<PathBuf> },
-    /// Write the scene posed at a time as static glTF (not ready yet).
-    Bake { file: Option<PathBuf> },
-    /// Trace the standard benchmark rays through one mesh (not ready yet).
-    Raybench { file: Option<PathBuf> },
+    /// Open the interactive viewer (the default when no subcommand is given).
+    View(view::ViewArgs),
+    /// Render PNGs of a scene at a time or over a frame range, with frame-time statistics.
+    Render(render::RenderArgs),
+    /// Benchmark update policies: stage times, SAH ratio, rays; or every knob with --trade.
+    Bench(bench::BenchArgs),
+    /// Compare refitted and rebuilt BVH hits bit for bit over a clip.
+    Verify(verify::VerifyArgs),
+    /// Write the scene posed at a time as static glTF: one mesh per instance, in world space.
+    Bake(bake::BakeArgs),
+    /// Trace the standard benchmark rays (shared/bench/MANIFEST.md) through one file's triangles.
+    Raybench(raybench::RaybenchArgs),
 }
 
 /// Runs the parsed command line.
@@ -42,16 +47,12 @@ pub enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Some(Command::Info(args)) => info::run(&args),
-        None | Some(Command::View { .. }) => not_ready("view"),
-        Some(Command::Render { .. }) => not_ready("render"),
-        Some(Command::Bench { .. }) => not_ready("bench"),
-        Some(Command::Verify { .. }) => not_ready("verify"),
-        Some(Command::Bake { .. }) => not_ready("bake"),
-        Some(Command::Raybench { .. }) => not_ready("raybench"),
+        None => view::run(&view::ViewArgs::default()),
+        Some(Command::View(args)) => view::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Bench(args)) => bench::run(&args),
+        Some(Command::Verify(args)) => verify::run(&args),
+        Some(Command::Bake(args)) => bake::run(&args),
+        Some(Command::Raybench(args)) => raybench::run(&args),
     }
-}
-
-fn not_ready(what: &str) -> anyhow::Result<ExitCode> {
-    eprintln!("kinema {what} is not ready yet; `kinema info` describes a scene");
-    Ok(ExitCode::from(2))
 }

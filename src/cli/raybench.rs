@@ -1,0 +1,201 @@
+//! `kinema raybench FILE [--builder P] [--threads N] [--json]`: build a BLAS
+//! over the file's rest-pose world-space triangles and trace the standard
+//! rays of `shared/bench/MANIFEST.md` (primary small batch, shadow, diffuse).
+
+use super::load_scene;
+use anyhow::Context;
+use clap::Args;
+use glam::Vec3;
+use kinema_bvh::standard_rays::{self as sr, Checksum, StandardView};
+use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest};
+use kinema_scene::Scene;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct RaybenchArgs {
+    /// A .gltf or .glb file (the embedded default scene's meshes when omitted).
+    pub file: Option<PathBuf>,
+    /// Builder preset: fast, balanced or high.
+    #[arg(long, default_value = "balanced")]
+    pub builder: Preset,
+    /// Threads for tracing (1: single-threaded, the comparable figure).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Timed repetitions per ray kind; the median is reported.
+    #[arg(long, default_value_t = 3)]
+    pub runs: usize,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One ray kind's checksum and speed.
+#[derive(Serialize)]
+struct Kind {
+    rays: u64,
+    hits: u64,
+    sum_t: f64,
+    mrays_per_s: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    file: String,
+    triangles: usize,
+    builder: String,
+    threads: usize,
+    build_ms: f64,
+    sah: f32,
+    nodes: usize,
+    refit_ms: f64,
+    primary: Kind,
+    shadow: Kind,
+    diffuse: Kind,
+}
+
+/// All mesh instances' triangles in world space at rest, concatenated
+/// (skinned meshes in their bind space, as `Scene::rest_bounds` does).
+fn world_triangles(scene: &Scene) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let world = scene.rest_world_matrices();
+    let (mut positions, mut indices) = (Vec::new(), Vec::new());
+    for inst in scene.mesh_instances() {
+        let m = if inst.skin.is_some() { glam::Mat4::IDENTITY } else { world[inst.node] };
+        for prim in &scene.meshes[inst.mesh].primitives {
+            let base = positions.len() as u32;
+            positions.extend(prim.positions.iter().map(|&p| m.transform_point3(p)));
+            indices.extend(prim.indices.iter().map(|t| t.map(|i| i + base)));
+        }
+    }
+    (positions, indices)
+}
+
+fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Runs `trace` `runs` times; returns its result and the median seconds.
+fn timed<T>(runs: usize, mut trace: impl FnMut() -> T) -> (T, f64) {
+    let mut times = Vec::new();
+    let mut out = None;
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        out = Some(trace());
+        times.push(start.elapsed().as_secs_f64());
+    }
+    (out.unwrap_or_else(|| trace()), median(times))
+}
+
+fn kind(c: Checksum, secs: f64) -> Kind {
+    Kind { rays: c.rays, hits: c.hits, sum_t: c.sum_t, mrays_per_s: c.rays as f64 / secs.max(1e-12) / 1e6 }
+}
+
+/// Closest hit: `t` and the hit triangle's geometric normal.
+fn closest(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], r: &Ray) -> Option<(f32, Vec3)> {
+    let mut hit = Hit::NONE;
+    blas.intersect(r, &mut hit, TriangleTest::Watertight).then(|| {
+        let [a, b, c] = idx[hit.prim as usize].map(|i| pos[i as usize]);
+        (hit.t, kinema_bvh::triangle_normal(a, b, c))
+    })
+}
+
+/// Closest hits of `rays`, in parallel chunks when `threads > 1` (the
+/// checksum does not depend on the thread count).
+fn trace_all(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], rays: &[Ray], threads: usize) -> Vec<Option<(f32, Vec3)>> {
+    if threads <= 1 {
+        rays.iter().map(|r| closest(blas, pos, idx, r)).collect()
+    } else {
+        rays.par_chunks(1024).flat_map_iter(|c| c.iter().map(|r| closest(blas, pos, idx, r))).collect()
+    }
+}
+
+fn checksum(hits: &[Option<(f32, Vec3)>]) -> Checksum {
+    let mut c = Checksum { rays: hits.len() as u64, ..Default::default() };
+    for (t, _) in hits.iter().flatten() {
+        c.hits += 1;
+        c.sum_t += f64::from(*t);
+    }
+    c
+}
+
+fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
+    let (pos, idx) = world_triangles(scene);
+    anyhow::ensure!(!idx.is_empty(), "{}: no triangles to trace", scene.name);
+    let config = BuildConfig::preset(args.builder);
+    let start = Instant::now();
+    let mut blas = Blas::build(&pos, &idx, &config).with_context(|| format!("{}: BVH build", scene.name))?;
+    let build_ms = ms_since(start);
+    let start = Instant::now();
+    blas.refit(&pos).with_context(|| format!("{}: BVH refit", scene.name))?;
+    let refit_ms = ms_since(start);
+    let mut bounds = Aabb::EMPTY;
+    for &p in &pos {
+        bounds = bounds.grow(p);
+    }
+    let view = StandardView::new(bounds);
+    let primary = view.small_batch();
+    let (hits, p_secs) = timed(args.runs, || trace_all(&blas, &pos, &idx, &primary, args.threads));
+    let primary_hits: Vec<sr::PrimaryHit> = hits
+        .iter()
+        .enumerate()
+        .filter_map(|(i, h)| h.map(|(t, normal)| sr::PrimaryHit { ray: i as u32, t, normal }))
+        .collect();
+    let shadow = sr::shadow_rays(&view, &primary, &primary_hits);
+    let occluded = |r: &Ray| blas.occluded(r, TriangleTest::Watertight);
+    let (s_sum, s_secs) = timed(args.runs, || {
+        let hits = if args.threads <= 1 {
+            shadow.iter().filter(|r| occluded(r)).count()
+        } else {
+            shadow.par_iter().filter(|r| occluded(r)).count()
+        };
+        Checksum { rays: shadow.len() as u64, hits: hits as u64, sum_t: 0.0 }
+    });
+    let diffuse = sr::diffuse_rays(&view, &primary, &primary_hits);
+    let (d_hits, d_secs) = timed(args.runs, || trace_all(&blas, &pos, &idx, &diffuse, args.threads));
+    Ok(Report {
+        file: scene.name.clone(),
+        triangles: idx.len(),
+        builder: args.builder.to_string(),
+        threads: args.threads,
+        build_ms,
+        sah: blas.sah_cost(),
+        nodes: blas.node_count(),
+        refit_ms,
+        primary: kind(checksum(&hits), p_secs),
+        shadow: kind(s_sum, s_secs),
+        diffuse: kind(checksum(&d_hits), d_secs),
+    })
+}
+
+/// Runs `kinema raybench`.
+///
+/// # Errors
+/// When the file cannot be loaded, has no triangles, or the BVH build fails.
+pub fn run(args: &RaybenchArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(args.threads >= 1, "--threads must be at least 1");
+    let scene = load_scene(args.file.as_deref())?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
+    let report = pool.install(|| bench(args, &scene))?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let r = &report;
+        println!("{}: {} triangles, builder {}, {} thread(s)", r.file, r.triangles, r.builder, r.threads);
+        println!("build {:.2} ms  refit {:.2} ms  SAH {:.2}  nodes {}", r.build_ms, r.refit_ms, r.sah, r.nodes);
+        for (name, k) in [("primary", &r.primary), ("shadow", &r.shadow), ("diffuse", &r.diffuse)] {
+            println!(
+                "{name:<8} {:>7} rays {:>7} hits  sum_t {:>14.6e}  {:>7.2} Mrays/s",
+                k.rays, k.hits, k.sum_t, k.mrays_per_s
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

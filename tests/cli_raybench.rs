@@ -1,0 +1,66 @@
+//! `kinema raybench --json` traces the standard rays and its checksums agree
+//! with the Embree reference figures in shared/bench/MANIFEST.md.
+
+mod support;
+
+use serde_json::Value;
+use support::*;
+
+/// The reference row for `file`: primary hits, primary sum of t, shadow
+/// occluded, diffuse hits.
+fn reference(file: &str) -> (u64, f64, u64, u64) {
+    let text = std::fs::read_to_string(shared().join("bench/MANIFEST.md")).expect("manifest");
+    let row = text
+        .lines()
+        .skip_while(|l| !l.starts_with("## Reference checksums"))
+        .find(|l| l.starts_with(&format!("| {file} |")))
+        .expect("reference row");
+    let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+    (
+        cells[1].parse().expect("hits"),
+        cells[2].parse().expect("sum t"),
+        cells[4].parse().expect("occluded"),
+        cells[5].parse().expect("diffuse"),
+    )
+}
+
+fn raybench(file: &str) -> Value {
+    let path = shared().join("bench").join(file);
+    let out = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("json")
+}
+
+#[test]
+fn checksums_agree_with_embree() {
+    for file in ["legocar.glb", "suzanne.glb"] {
+        let r = raybench(file);
+        let (hits, sum_t, occluded, diffuse) = reference(file);
+        for key in ["triangles", "builder", "build_ms", "sah", "nodes", "refit_ms"] {
+            assert!(!r[key].is_null(), "{file}: {key} missing");
+        }
+        assert_eq!(r["primary"]["rays"].as_u64(), Some(307_200));
+        let h = r["primary"]["hits"].as_u64().expect("hits");
+        assert!(h.abs_diff(hits) <= 2, "{file}: primary hits {h} vs {hits}");
+        let s = r["primary"]["sum_t"].as_f64().expect("sum_t");
+        assert!(((s - sum_t) / sum_t).abs() < 2e-5, "{file}: sum t {s} vs {sum_t}");
+        let o = r["shadow"]["hits"].as_u64().expect("occluded");
+        assert!(o.abs_diff(occluded) <= 10, "{file}: occluded {o} vs {occluded}");
+        let d = r["diffuse"]["hits"].as_u64().expect("diffuse");
+        assert!(d.abs_diff(diffuse) <= 10, "{file}: diffuse hits {d} vs {diffuse}");
+        assert!(r["primary"]["mrays_per_s"].as_f64().is_some_and(|m| m > 0.0));
+    }
+}
+
+#[test]
+fn threads_do_not_change_checksums() {
+    let path = shared().join("bench/legocar.glb");
+    let one = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1"]);
+    let two = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1", "--threads", "2"]);
+    let (a, b): (Value, Value) =
+        (serde_json::from_slice(&one.stdout).expect("json"), serde_json::from_slice(&two.stdout).expect("json"));
+    for kind in ["primary", "shadow", "diffuse"] {
+        assert_eq!(a[kind]["hits"], b[kind]["hits"]);
+        assert_eq!(a[kind]["sum_t"], b[kind]["sum_t"]);
+    }
+}
