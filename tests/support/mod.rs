@@ -33,7 +33,16 @@ pub fn triangle_buffer() -> Vec<u8> {
     b.extend([0u16, 1, 2].iter().flat_map(|i| i.to_le_bytes()));
     b.extend([0u8; 2]);
     b.extend(f32_bytes(&[0.0, 1.0]));
-    b.extend(f32_bytes(&[0.0, 0.0, 0.0, 1.0, 0.0, std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2]));
+    b.extend(f32_bytes(&[
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    ]));
     b.extend([0u16, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0].iter().flat_map(|i| i.to_le_bytes()));
     b.extend(f32_bytes(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]));
     b

@@ -26,6 +26,7 @@
 //! ```
 
 #![warn(missing_docs)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod bsdf;
 mod camera;
@@ -57,11 +58,3 @@ pub use world::{
 
 pub use kinema_anim::ClipSelection;
 pub use kinema_bvh::{Preset, Ray, TraversalStats, TriangleTest};
-
-impl World {
-    /// The posed punctual lights (including the default sun when the scene has no lights).
-    #[must_use]
-    pub fn lights(&self) -> &[PunctualLight] {
-        &self.lights.punctual
-    }
-}

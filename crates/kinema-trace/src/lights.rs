@@ -69,8 +69,9 @@ impl PunctualLight {
             return None;
         }
         let dist = d2.sqrt();
-        let wi = to / dist;
-        let mut scale = 1.0 / d2;
+        let inv = dist.recip();
+        let wi = to * inv;
+        let mut scale = inv * inv;
         if let Some(r) = self.range.filter(|r| *r > 0.0) {
             scale *= (1.0 - (dist / r).powi(4)).clamp(0.0, 1.0).powi(2);
         }

@@ -237,7 +237,7 @@ impl TileJob<'_> {
     fn run(&self, t: Tile) -> (Vec<Vec3>, RenderStats) {
         let mut tracer = Tracer::new(self.world, self.settings);
         let mut out = Vec::with_capacity((t.w * t.h) as usize);
-        let (fw, fh) = (self.width as f32, self.height as f32);
+        let (inv_w, inv_h) = (1.0 / self.width as f32, 1.0 / self.height as f32);
         for y in t.y0..t.y0 + t.h {
             for x in t.x0..t.x0 + t.w {
                 let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
@@ -245,7 +245,7 @@ impl TileJob<'_> {
                 for k in 0..self.spp {
                     let mut rng = Rng::for_sample(self.settings.seed, pixel, u64::from(self.first + k));
                     let j = if self.settings.jitter { rng.next_vec2() } else { Vec2::splat(0.5) };
-                    let ndc = Vec2::new((x as f32 + j.x) / fw, (y as f32 + j.y) / fh);
+                    let ndc = Vec2::new((x as f32 + j.x) * inv_w, (y as f32 + j.y) * inv_h);
                     let lens = if self.rays.has_lens() { rng.next_vec2() } else { Vec2::ZERO };
                     let ray = self.rays.ray(ndc, lens);
                     let c = self.integrator.radiance(&mut tracer, &ray, &mut rng);

@@ -22,15 +22,15 @@ pub fn mix64(mut z: u64) -> u64 {
 }
 
 impl Rng {
-    /// The generator for sample `sample` of pixel `pixel` under image seed `seed`.
+    /// The generator for sample `sample` of pixel `pixel` under image seed `seed`. Distinct
+    /// `(pixel, sample)` pairs (pixel below 2^40, sample below 2^24) get distinct states: the
+    /// pair is packed into one word and passed through a bijective mix with the seed.
     #[inline]
     #[must_use]
     pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
-        let a = mix64(seed ^ mix64(pixel.wrapping_mul(0x2545_F491_4F6C_DD1D)));
-        let b = mix64(a ^ sample.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let mut r = Rng { state: 0, inc: (b << 1) | 1 };
-        r.next_u32();
-        r.state = r.state.wrapping_add(a);
+        let key = pixel ^ sample.rotate_left(40);
+        let state = mix64(key ^ mix64(seed));
+        let mut r = Rng { state, inc: (mix64(seed ^ 0xA076_1D64_78BD_642F) << 1) | 1 };
         r.next_u32();
         r
     }

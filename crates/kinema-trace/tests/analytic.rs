@@ -10,10 +10,14 @@ use kinema_trace::{
 const SIZE: u32 = 33;
 
 fn one_sphere(material: Material) -> Pipeline {
+    sphere_at(material, Vec3::ZERO)
+}
+
+fn sphere_at(material: Material, center: Vec3) -> Pipeline {
     let scene = Scene {
         name: "one sphere".into(),
         materials: vec![material],
-        spheres: vec![Sphere { center: Vec3::ZERO, radius: 1.0, material: Some(0) }],
+        spheres: vec![Sphere { center, radius: 1.0, material: Some(0) }],
         ..Default::default()
     };
     let config = WorldConfig { default_light: false, ..Default::default() };
@@ -124,4 +128,23 @@ fn glass_conserves_energy_and_absorbs_by_beer() {
     let (r, t) = (0.04f32, 0.96f32);
     let want_red = r + t * t * 0.25 / (1.0 - r * r * 0.0625);
     assert!((c.x - want_red).abs() < 0.01 && c.y > 0.99, "{c} vs red {want_red}");
+}
+
+#[test]
+fn far_from_the_origin_secondary_rays_do_not_self_intersect() {
+    // At 10 km every float step is ~1 mm; a fixed epsilon would hit the sphere again.
+    let far = Vec3::new(1.0e4, -2.0e3, 5.0e3);
+    let p = sphere_at(Material::mirror("mirror", Vec3::ONE), far);
+    let env = Environment::Axes;
+    let cam = Camera::look_at(far + Vec3::new(0.0, 0.0, 4.0), far, 40f32.to_radians());
+    let mut film = Film::new(SIZE, SIZE);
+    render(&p.world, &cam, &settings(RenderMode::Whitted, env, 1), &mut film);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let Some((d, n)) = sphere_hit(x, y) else { continue };
+            let want = env.radiance(d - 2.0 * d.dot(n) * n);
+            let c = film.pixel(x, y);
+            assert!((c - want).abs().max_element() < 0.02, "{x},{y}: {c} vs {want}");
+        }
+    }
 }

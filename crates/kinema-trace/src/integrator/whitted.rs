@@ -94,9 +94,10 @@ fn opaque(tr: &mut Tracer, s: &Surface, sh: &Shading, wo: Vec3, depth: u32, weig
     let env = &tr.settings.environment;
     let diffuse = sh.base * (1.0 - sh.metallic) * opaque;
     l += diffuse * env.ambient(n) * tr.settings.ambient;
-    let cos = wo.dot(n).max(0.0);
-    let fr = Vec3::splat(fresnel_dielectric(cos, sh.ior)).lerp(fresnel_schlick(sh.base, cos), sh.metallic);
-    let spec = fr * opaque;
+    // Schlick with glTF's F0 (the base colour blended in by metalness); no reflection at all
+    // for an index-matched dielectric (ior 1, metallic 0), whose F0 is exactly 0.
+    let f0 = lobe.f0;
+    let spec = if f0 == Vec3::ZERO { Vec3::ZERO } else { fresnel_schlick(f0, wo.dot(n)) * opaque };
     let gloss = (1.0 - sh.roughness).powi(2);
     let r = reflect(wo, n);
     let w = spec * gloss;

@@ -137,22 +137,18 @@ impl World {
             bounds: Aabb::EMPTY,
         };
         let rest = scene.rest_world_matrices();
-        let mut shared: Vec<Option<usize>> = vec![None; scene.meshes.len()];
+        let mut shared: Vec<Option<(usize, usize)>> = vec![None; scene.meshes.len()];
         for (i, inst) in plan.instances.iter().enumerate() {
             let own = inst.has_posed_geometry();
-            let blas = match (own, shared[inst.mesh]) {
-                (false, Some(b)) => b,
+            let (blas, geom) = match (own, shared[inst.mesh]) {
+                (false, Some(bg)) => bg,
                 _ => {
-                    let b = w.add_mesh_blas(scene, inst.mesh, own.then_some((i, inst.motion.is_deforming())))?;
+                    let bg = w.add_mesh_blas(scene, inst.mesh, own.then_some((i, inst.motion.is_deforming())))?;
                     if !own {
-                        shared[inst.mesh] = Some(b);
+                        shared[inst.mesh] = Some(bg);
                     }
-                    b
+                    bg
                 }
-            };
-            let geom = match w.meta[blas].kind {
-                BlasKind::Mesh { geom, .. } => geom,
-                BlasKind::Spheres => unreachable!("mesh BLAS"),
             };
             w.slots.push(Slot { node: Some(inst.node), geom: Some(geom), world_space: inst.skinned });
             let m = if inst.skinned { Affine3A::IDENTITY } else { affine(&rest[inst.node]) };
@@ -164,14 +160,14 @@ impl World {
         Ok(w)
     }
 
-    /// Adds a BLAS over `mesh`'s rest positions; `deform` is `(plan instance, animated)` for
-    /// an instance with posed geometry of its own.
+    /// Adds a BLAS over `mesh`'s rest positions and returns `(blas, geometry)` indices;
+    /// `deform` is `(plan instance, animated)` for an instance with posed geometry of its own.
     fn add_mesh_blas(
         &mut self,
         scene: &Scene,
         mesh: usize,
         deform: Option<(usize, bool)>,
-    ) -> Result<usize, TraceError> {
+    ) -> Result<(usize, usize), TraceError> {
         let m = &scene.meshes[mesh];
         let geom = MeshGeom::from_mesh(m, scene.materials.len());
         let name = m.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
@@ -197,7 +193,7 @@ impl World {
         };
         self.meta.push(BlasMeta { name, kind, policy });
         self.blases.push(blas);
-        Ok(self.blases.len() - 1)
+        Ok((self.blases.len() - 1, self.geoms.len() - 1))
     }
 
     fn add_spheres(&mut self) -> Result<(), TraceError> {
@@ -275,6 +271,12 @@ impl World {
     #[must_use]
     pub fn tlas(&self) -> &Tlas {
         &self.tlas
+    }
+
+    /// The posed punctual lights (including the default sun when the scene has no lights).
+    #[must_use]
+    pub fn lights(&self) -> &[crate::PunctualLight] {
+        &self.lights.punctual
     }
 
     /// Tells the `Auto` policy how long the last frame's tracing took (ms). Without it, `Auto`

@@ -69,6 +69,10 @@ impl World {
         let mut best_t = hit.t;
         for (i, p) in self.planes.iter().enumerate() {
             let r = Ray { tmax: ray.tmax.min(best_t), ..*ray };
+            // The division-free test first: most rays do not reach a plane before their hit.
+            if !plane_blocks(p, &r) {
+                continue;
+            }
             if let Some(t) = plane_t(p, &r) {
                 if t < best_t {
                     best_t = t;
