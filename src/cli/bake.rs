@@ -49,7 +49,7 @@ pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
     let clip = select_clip(&scene, args.clip.as_deref())?;
     let posed = bake(&scene, &anims, clip, args.time);
     let bytes = kinema_scene::export::write_glb(&posed);
-    std::fs::write(&args.out, &bytes).with_context(|| format!("cannot write {}", args.out.display()))?;
+    std::fs::write(&args.out, &bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.out.display()))?;
     println!(
         "{}: {} meshes, {} triangles at t = {} s -> {} ({} bytes)",
         scene.name,

@@ -15,6 +15,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// The most worker threads `--threads` may ask for (each is a real OS thread).
+const MAX_THREADS: usize = 1024;
+
 #[derive(Args, Debug)]
 pub struct RaybenchArgs {
     /// A .gltf or .glb file (the embedded default scene's meshes when omitted).
@@ -91,7 +94,7 @@ fn timed<T>(runs: usize, mut trace: impl FnMut() -> T) -> (T, f64) {
         out = Some(trace());
         times.push(start.elapsed().as_secs_f64());
     }
-    (out.unwrap_or_else(|| trace()), median(times))
+    (out.unwrap_or_else(trace), median(times))
 }
 
 fn kind(c: Checksum, secs: f64) -> Kind {
@@ -180,7 +183,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
 /// # Errors
 /// When the file cannot be loaded, has no triangles, or the BVH build fails.
 pub fn run(args: &RaybenchArgs) -> anyhow::Result<ExitCode> {
-    anyhow::ensure!(args.threads >= 1, "--threads must be at least 1");
+    anyhow::ensure!((1..=MAX_THREADS).contains(&args.threads), "--threads must be between 1 and {MAX_THREADS}");
     let scene = load_scene(args.file.as_deref())?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
     let report = pool.install(|| bench(args, &scene))?;

@@ -63,14 +63,44 @@ pub struct RenderArgs {
     pub stats: bool,
 }
 
-/// Parses `WxH`.
+/// The most memory a render's film may take: f32 RGB sums plus the RGBA8 image, 16 bytes a
+/// pixel (1 GiB is 8192 x 8192).
+const MAX_FILM_BYTES: u64 = 1 << 30;
+
+/// Bytes of film and output image per pixel.
+const FILM_BYTES_PER_PIXEL: u64 = 16;
+
+/// Parses `WxH`, refusing zero sizes and films over [`MAX_FILM_BYTES`] before allocating.
 fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = s.split_once(['x', 'X']).with_context(|| format!("size {s:?} is not WIDTHxHEIGHT"))?;
-    let (w, h): (u32, u32) = (w.trim().parse()?, h.trim().parse()?);
-    if w == 0 || h == 0 || u64::from(w) * u64::from(h) > 1 << 28 {
-        bail!("size {s:?} must be positive and at most 2^28 pixels");
+    let bad = || format!("size {s:?} is not WIDTHxHEIGHT (for example 640x360)");
+    let (w, h) = s.split_once(['x', 'X']).with_context(bad)?;
+    let (w, h): (u32, u32) = match (w.trim().parse(), h.trim().parse()) {
+        (Ok(w), Ok(h)) => (w, h),
+        _ => bail!(bad()),
+    };
+    if w == 0 || h == 0 {
+        bail!("size {s:?} must be at least 1x1");
+    }
+    let bytes = u64::from(w) * u64::from(h) * FILM_BYTES_PER_PIXEL;
+    if bytes > MAX_FILM_BYTES {
+        bail!("size {s:?} needs {bytes} bytes of film, over the cap of {MAX_FILM_BYTES} bytes (8192x8192)");
     }
     Ok((w, h))
+}
+
+/// Refuses values no render can use: non-finite time or exposure, zero samples, a depth over
+/// the tracer's cap.
+fn check_numbers(args: &RenderArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.time.is_finite(), "--time must be a finite number of seconds, not {}", args.time);
+    anyhow::ensure!(args.exposure.is_finite(), "--exposure must be a finite number of stops, not {}", args.exposure);
+    anyhow::ensure!(args.spp != Some(0), "--spp must be at least 1");
+    anyhow::ensure!(
+        args.max_depth <= kinema_trace::MAX_DEPTH,
+        "--max-depth {} is over the cap of {}",
+        args.max_depth,
+        kinema_trace::MAX_DEPTH
+    );
+    Ok(())
 }
 
 /// Parses `A..B` (B excluded) or `A..=B` into the frame numbers.
@@ -109,10 +139,13 @@ fn numbered(out: &Path, frame: u32) -> PathBuf {
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
+    check_numbers(args)?;
     let scene = load_scene(args.file.as_deref())?;
     let clip = parse_clip(&scene, args.clip.as_deref())?;
+    let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
-    let mut pipe = Pipeline::new(scene, clip, &config).context("cannot prepare the scene")?;
+    let mut pipe =
+        Pipeline::new(scene, clip, &config).map_err(|e| anyhow::anyhow!("{}: cannot prepare the scene: {e}", name))?;
     let frames: Vec<(u32, f32)> = match &args.frames {
         None => vec![(0, args.time)],
         Some(r) => {
@@ -203,7 +236,7 @@ fn progress(len: u64) -> ProgressBar {
 fn save_png(film: &Film, display: &Display, path: &Path) -> anyhow::Result<()> {
     let rgba = film.to_rgba8(display);
     let img = image::RgbaImage::from_raw(film.width(), film.height(), rgba).context("image buffer size")?;
-    img.save(path).with_context(|| format!("cannot write {}", path.display()))
+    img.save(path).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
 }
 
 fn print_report(args: &RenderArgs, summary: &StatsSummary, last: &FrameStats, frames: usize) {
@@ -239,7 +272,9 @@ mod tests {
     #[test]
     fn parses_sizes_and_ranges() {
         assert_eq!(parse_size("64x36").unwrap(), (64, 36));
-        assert!(parse_size("0x10").is_err() && parse_size("64").is_err());
+        assert!(parse_size("0x10").is_err() && parse_size("64").is_err() && parse_size("axb").is_err());
+        assert_eq!(parse_size("8192x8192").unwrap(), (8192, 8192));
+        assert!(parse_size("8193x8192").is_err() && parse_size("100000x100000").is_err());
         assert_eq!(parse_frames("2..5").unwrap(), 2..5);
         assert_eq!(parse_frames("2..=5").unwrap(), 2..6);
         assert!(parse_frames("5..5").is_err() && parse_frames("a..b").is_err());

@@ -1,0 +1,165 @@
+//! `kinema bench [FILE]`: refit vs rebuild vs the other update policies, frame by frame.
+//!
+//! Each (builder, policy) pair plays the clip in a world of its own, all of them frame by
+//! frame side by side; every frame is updated by the policy and rendered, and the frame's stage times, SAH ratio, nodes and primitives
+//! per ray and ray rate are recorded. The summary gives each policy's total and mean frame
+//! time, its rebuilds and its ratio to the best fixed policy. `--json`, `--csv` and `--plot`
+//! write the same figures to files; `--trade` measures every speed/accuracy knob instead.
+
+pub mod args;
+mod edges;
+mod font;
+mod measure;
+mod plot;
+pub mod rays;
+mod report;
+mod trade;
+
+use anyhow::bail;
+use args::{frame_times, parse_builders, parse_clip, parse_policies, parse_size};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use kinema_trace::{Pipeline, RenderMode, RenderSettings, WorldConfig};
+use measure::{run_interleaved, RunSpec};
+use report::{fill_ratios, BenchReport, PolicySummary};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `kinema bench` arguments.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// A .gltf or .glb file; the embedded default scene when omitted.
+    pub file: Option<PathBuf>,
+    /// Instead of a file: a generated skinned tube of about this many triangles.
+    #[arg(long, conflicts_with = "file")]
+    pub tube: Option<u32>,
+    /// Frames spread evenly over the clip, both ends included.
+    #[arg(long, default_value_t = 48)]
+    pub frames: u32,
+    /// Update policies, comma-separated: refit, rebuild, every:N, sah:R, auto.
+    #[arg(long, default_value = "refit,rebuild,every:8,sah:1.5,auto")]
+    pub policies: String,
+    /// BLAS builder presets, comma-separated: fast, balanced, high.
+    #[arg(long, default_value = "balanced")]
+    pub builders: String,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x180")]
+    pub size: String,
+    /// Samples per pixel.
+    #[arg(long, default_value_t = 1)]
+    pub spp: u32,
+    /// Render mode (whitted, path, or a debug view).
+    #[arg(long, default_value = "whitted")]
+    pub mode: RenderMode,
+    /// Maximum bounces.
+    #[arg(long, default_value_t = 6)]
+    pub max_depth: u32,
+    /// Clip name or index, or `all`; the first clip when omitted.
+    #[arg(long)]
+    pub clip: Option<String>,
+    /// Renders per frame and policy; the fastest counts (noise on a busy machine only adds).
+    /// With --trade: renders of the whole clip per row; the fastest counts.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
+    /// Write the report as JSON (schema: docs/bench-schema.md).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write every frame of every policy as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw frame time and SAH ratio over the clip per policy into a PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Measure every speed/accuracy knob against a high-quality reference instead (uses
+    /// --frames, --size, --clip and --repeat; the knobs are its own).
+    #[arg(long)]
+    pub trade: bool,
+}
+
+/// Runs `kinema bench`.
+///
+/// # Errors
+/// A bad argument, an unreadable scene, a scene no BVH can hold, or an unwritable output.
+pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
+    if a.frames == 0 || a.repeat == 0 {
+        bail!("--frames and --repeat must be at least 1");
+    }
+    let (scene, name) = args::load(a.file.as_ref(), a.tube)?;
+    let clip = parse_clip(&scene, a.clip.as_deref())?;
+    let probe = Pipeline::new(scene.clone(), clip, &WorldConfig::default())?;
+    let times = frame_times(a.frames, probe.duration());
+    let settings =
+        RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
+    let spec = RunSpec { scene: &scene, clip, times: &times, size: parse_size(&a.size)?, settings, count_stride: 2 };
+    if a.trade {
+        return run_trade(&name, &spec, a.repeat);
+    }
+    let report = BenchReport {
+        schema: 1,
+        scene: name,
+        triangles: probe.world.triangle_count() as u64,
+        frames: a.frames,
+        size: [spec.size.0, spec.size.1],
+        spp: settings.spp,
+        mode: a.mode.to_string(),
+        threads: rayon::current_num_threads(),
+        repeat: a.repeat,
+        policies: measure_all(a, &spec)?,
+    };
+    print!("{}", report::table(&report));
+    if let Some(p) = &a.json {
+        report::write_json(&report, p)?;
+    }
+    if let Some(p) = &a.csv {
+        report::write_csv(&report, p)?;
+    }
+    if let Some(p) = &a.plot {
+        plot::write_plot(&report, p)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--trade`: the knob table as Markdown, with what it was measured against.
+fn run_trade(name: &str, spec: &RunSpec, repeat: u32) -> anyhow::Result<ExitCode> {
+    let t = trade::TradeSpec { scene: spec.scene, clip: spec.clip, times: spec.times, size: spec.size, repeat };
+    let bar = ProgressBar::new_spinner();
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let table = trade::trade_table(&t, |what| bar.set_message(what.to_string()))?;
+    bar.finish_and_clear();
+    println!(
+        "{name}: {} frames at {}x{}, whitted, {} threads",
+        spec.times.len(),
+        spec.size.0,
+        spec.size.1,
+        rayon::current_num_threads()
+    );
+    println!("baseline: {:?}", trade::BASELINE);
+    println!("reference: {:?}", trade::REFERENCE);
+    println!();
+    print!("{table}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Every (builder, policy) run, interleaved frame by frame, summarised.
+fn measure_all(a: &BenchArgs, spec: &RunSpec) -> anyhow::Result<Vec<PolicySummary>> {
+    let policies = parse_policies(&a.policies)?;
+    let builders = parse_builders(&a.builders)?;
+    let pairs: Vec<_> = builders.iter().flat_map(|&b| policies.iter().map(move |&p| (b, p))).collect();
+    // Two untimed frames first: thread pool, page faults and caches warm up on them.
+    let warm = RunSpec { times: &spec.times[..spec.times.len().min(2)], ..spec.clone() };
+    run_interleaved(&warm, &pairs[..1], 1, || {})?;
+    let bar = progress(pairs.len() as u64 * spec.times.len() as u64);
+    let runs = run_interleaved(spec, &pairs, a.repeat, || bar.inc(1))?;
+    bar.finish_and_clear();
+    let mut out: Vec<PolicySummary> = pairs.iter().zip(runs).map(|(&(b, p), r)| PolicySummary::new(&p, b, r)).collect();
+    fill_ratios(&mut out);
+    Ok(out)
+}
+
+fn progress(len: u64) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("bench {bar:40} {pos}/{len} frames, {elapsed} elapsed, eta {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}

@@ -1,0 +1,115 @@
+//! Argument helpers shared by `kinema bench` and `kinema verify`: sizes, clips, lists of
+//! policies and builders, and the clip times of a run.
+
+use anyhow::{bail, Context};
+use kinema_scene::Scene;
+use kinema_trace::{ClipSelection, Preset, UpdatePolicy};
+use std::path::PathBuf;
+
+/// Parses `WxH` (both positive, at most 2^24 pixels).
+pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = s.split_once(['x', 'X']).with_context(|| format!("size {s:?} is not WIDTHxHEIGHT"))?;
+    let (w, h): (u32, u32) = (w.trim().parse()?, h.trim().parse()?);
+    if w == 0 || h == 0 || u64::from(w) * u64::from(h) > 1 << 24 {
+        bail!("size {s:?} must be positive and at most 2^24 pixels");
+    }
+    Ok((w, h))
+}
+
+/// The clip named or numbered `clip` (`all` plays every clip); the first clip when `None`.
+pub fn parse_clip(scene: &Scene, clip: Option<&str>) -> anyhow::Result<ClipSelection> {
+    match clip {
+        None => Ok(ClipSelection::One(0)),
+        Some(c) if c.eq_ignore_ascii_case("all") => Ok(ClipSelection::All),
+        Some(c) => scene.find_clip(c).map(ClipSelection::One).with_context(|| {
+            let names: Vec<_> = scene.clips.iter().map(|c| c.name.as_str()).collect();
+            format!("no clip {c:?} (clips: {names:?})")
+        }),
+    }
+}
+
+/// The scene to run on and its name for reports: a generated skinned tube of about `tube`
+/// triangles, the file, or the embedded default scene.
+///
+/// # Errors
+/// The file cannot be imported, or `tube` is below 100 or above 20 million triangles.
+pub fn load(file: Option<&PathBuf>, tube: Option<u32>) -> anyhow::Result<(Scene, String)> {
+    match (tube, file) {
+        (Some(n), _) => {
+            if !(100..=20_000_000).contains(&n) {
+                bail!("--tube takes 100 to 20000000 triangles, not {n}");
+            }
+            let (segments, sides) = tube_shape(n);
+            Ok((kinema_anim::generated::skinned_tube(32, segments, sides), "generated skinned tube".into()))
+        }
+        (None, Some(f)) => Ok((super::super::load_scene(Some(f))?, f.display().to_string())),
+        (None, None) => Ok((super::super::load_scene(None)?, "embedded default".into())),
+    }
+}
+
+/// `(segments, sides)` of a tube with about `n` triangles (`2 * sides * (segments + 1)`) and
+/// roughly square quads (the tube is 4 long, 0.3 in radius).
+#[must_use]
+pub fn tube_shape(n: u32) -> (u32, u32) {
+    let sides = ((f64::from(n) / 4.2).sqrt().round() as u32).max(3);
+    ((n / (2 * sides)).saturating_sub(1).max(1), sides)
+}
+
+/// Parses a comma-separated list of update policies (`refit,rebuild,every:N,sah:R,auto`).
+pub fn parse_policies(s: &str) -> anyhow::Result<Vec<UpdatePolicy>> {
+    let list: Vec<UpdatePolicy> = s.split(',').map(str::parse).collect::<Result<_, _>>()?;
+    if list.is_empty() {
+        bail!("no policies given");
+    }
+    Ok(list)
+}
+
+/// Parses a comma-separated list of builder presets (`fast,balanced,high`).
+pub fn parse_builders(s: &str) -> anyhow::Result<Vec<Preset>> {
+    let list: Vec<Preset> = s.split(',').map(str::parse).collect::<Result<_, _>>()?;
+    if list.is_empty() {
+        bail!("no builders given");
+    }
+    Ok(list)
+}
+
+/// `n` clip times spread evenly over `[0, duration]`, both ends included (all 0 for a
+/// clip of zero length; one frame is at 0).
+#[must_use]
+pub fn frame_times(n: u32, duration: f32) -> Vec<f32> {
+    let d = if duration.is_finite() { duration.max(0.0) } else { 0.0 };
+    match n {
+        0 => Vec::new(),
+        1 => vec![0.0],
+        _ => (0..n).map(|i| d * i as f32 / (n - 1) as f32).collect(),
+    }
+}
+
+/// True for the policies that decide nothing at run time (all but `auto`).
+#[must_use]
+pub fn is_fixed(p: &UpdatePolicy) -> bool {
+    !matches!(p, UpdatePolicy::Auto)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_lists_sizes_and_times() {
+        assert_eq!(parse_size("64x36").unwrap(), (64, 36));
+        assert!(parse_size("0x1").is_err() && parse_size("12").is_err());
+        let p = parse_policies("refit,every:4,auto").unwrap();
+        assert_eq!(p, vec![UpdatePolicy::Refit, UpdatePolicy::RefitRebuildEvery(4), UpdatePolicy::Auto]);
+        assert!(parse_policies("refit,nope").is_err());
+        assert_eq!(parse_builders("fast,high").unwrap(), vec![Preset::Fast, Preset::High]);
+        assert_eq!(frame_times(3, 2.0), vec![0.0, 1.0, 2.0]);
+        assert_eq!(frame_times(1, 2.0), vec![0.0]);
+        assert!(frame_times(4, f32::NAN).iter().all(|&t| t == 0.0));
+        for n in [10_000, 100_000, 1_000_000] {
+            let (seg, sides) = tube_shape(n);
+            let tris = 2 * sides * (seg + 1);
+            assert!(tris.abs_diff(n) < n / 50, "{n}: {tris}");
+        }
+    }
+}

@@ -1,0 +1,205 @@
+//! The bench report: per-policy summaries with their frames, as a table, JSON
+//! (docs/bench-schema.md) and CSV.
+
+use super::args::is_fixed;
+use super::measure::FrameRecord;
+use anyhow::Context;
+use kinema_trace::{Preset, UpdatePolicy};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The whole `kinema bench --json` document (see docs/bench-schema.md).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BenchReport {
+    /// Schema version of this document.
+    pub schema: u32,
+    /// The file benchmarked, or `embedded default`.
+    pub scene: String,
+    /// Triangles over all BLASes (a shared mesh counted once).
+    pub triangles: u64,
+    /// Frames per run.
+    pub frames: u32,
+    /// Image `[width, height]`.
+    pub size: [u32; 2],
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Render mode.
+    pub mode: String,
+    /// Worker threads.
+    pub threads: usize,
+    /// Renders per frame and policy; the fastest is reported.
+    pub repeat: u32,
+    /// One entry per (builder, policy).
+    pub policies: Vec<PolicySummary>,
+}
+
+/// One policy with one builder over the clip.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PolicySummary {
+    /// `refit`, `rebuild`, `every:N`, `sah:R` or `auto`.
+    pub policy: String,
+    /// `fast`, `balanced` or `high`.
+    pub builder: String,
+    /// Sum of the frame totals, ms.
+    pub total_ms: f64,
+    /// Mean frame total, ms.
+    pub mean_frame_ms: f64,
+    /// BLAS rebuilds over the run (the first frame's initial build included).
+    pub rebuilds: u32,
+    /// BLAS refits over the run.
+    pub refits: u32,
+    /// `total_ms` over the smallest `total_ms` of the fixed policies with this builder.
+    pub ratio_to_best_fixed: Option<f64>,
+    /// Mean and worst per-frame SAH ratio.
+    pub mean_sah_ratio: f64,
+    /// Worst per-frame SAH ratio.
+    pub max_sah_ratio: f64,
+    /// Mean nodes visited per primary ray.
+    pub nodes_per_ray: f64,
+    /// Mean primitives tested per primary ray.
+    pub prims_per_ray: f64,
+    /// Mean Mrays/s of the traces.
+    pub mrays_per_s: f64,
+    /// Every frame.
+    pub per_frame: Vec<FrameRecord>,
+}
+
+fn mean(frames: &[FrameRecord], f: impl Fn(&FrameRecord) -> f64) -> f64 {
+    frames.iter().map(f).sum::<f64>() / frames.len().max(1) as f64
+}
+
+impl PolicySummary {
+    /// Summarises one run (`ratio_to_best_fixed` is filled by [`fill_ratios`]).
+    #[must_use]
+    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRecord>) -> Self {
+        let total_ms: f64 = per_frame.iter().map(|f| f.total_ms).sum();
+        PolicySummary {
+            policy: policy.to_string(),
+            builder: builder.to_string(),
+            total_ms,
+            mean_frame_ms: total_ms / per_frame.len().max(1) as f64,
+            rebuilds: per_frame.iter().map(|f| f.rebuilds).sum(),
+            refits: per_frame.iter().map(|f| f.refits).sum(),
+            ratio_to_best_fixed: None,
+            mean_sah_ratio: mean(&per_frame, |f| f64::from(f.sah_ratio)),
+            max_sah_ratio: per_frame.iter().map(|f| f64::from(f.sah_ratio)).fold(1.0, f64::max),
+            nodes_per_ray: mean(&per_frame, |f| f.nodes_per_ray),
+            prims_per_ray: mean(&per_frame, |f| f.prims_per_ray),
+            mrays_per_s: mean(&per_frame, |f| f.mrays_per_s),
+            per_frame,
+        }
+    }
+}
+
+/// Sets each summary's ratio to the best fixed policy of its builder.
+pub fn fill_ratios(list: &mut [PolicySummary]) {
+    let best: Vec<Option<f64>> = list
+        .iter()
+        .map(|s| {
+            list.iter()
+                .filter(|o| o.builder == s.builder && o.policy.parse().is_ok_and(|p| is_fixed(&p)))
+                .map(|o| o.total_ms)
+                .reduce(f64::min)
+        })
+        .collect();
+    for (s, b) in list.iter_mut().zip(best) {
+        s.ratio_to_best_fixed = b.filter(|b| *b > 0.0).map(|b| s.total_ms / b);
+    }
+}
+
+/// The summary table printed by `kinema bench`.
+#[must_use]
+pub fn table(r: &BenchReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} triangles, {} frames at {}x{}, {} spp {}, {} threads",
+        r.scene, r.triangles, r.frames, r.size[0], r.size[1], r.spp, r.mode, r.threads
+    );
+    let _ = writeln!(
+        s,
+        "{:<10} {:<9} {:>10} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7}",
+        "policy",
+        "builder",
+        "total ms",
+        "frame ms",
+        "blas ms",
+        "trace ms",
+        "rebuilds",
+        "SAH avg",
+        "SAH max",
+        "nodes/ray",
+        "prims/ray",
+        "Mrays/s",
+        "x best"
+    );
+    for p in &r.policies {
+        let ratio = p.ratio_to_best_fixed.map_or("-".into(), |x| format!("{x:.3}"));
+        let _ = writeln!(
+            s,
+            "{:<10} {:<9} {:>10.2} {:>9.3} {:>8.3} {:>8.3} {:>9} {:>8.3} {:>8.3} {:>9.1} {:>9.1} {:>8.1} {:>7}",
+            p.policy,
+            p.builder,
+            p.total_ms,
+            p.mean_frame_ms,
+            mean(&p.per_frame, |f| f.update_ms),
+            mean(&p.per_frame, |f| f.trace_ms),
+            p.rebuilds,
+            p.mean_sah_ratio,
+            p.max_sah_ratio,
+            p.nodes_per_ray,
+            p.prims_per_ray,
+            p.mrays_per_s,
+            ratio
+        );
+    }
+    s
+}
+
+/// Writes the report as pretty JSON.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_json(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(r)?;
+    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Header of the CSV: one row per (policy, builder, frame).
+pub const CSV_HEADER: &str = "policy,builder,frame,t,animate_ms,deform_ms,update_ms,tlas_ms,trace_ms,total_ms,\
+refits,rebuilds,sah_ratio,nodes_per_ray,prims_per_ray,rays,mrays_per_s";
+
+/// Writes every frame of every policy as CSV.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_csv(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for p in &r.policies {
+        for (i, f) in p.per_frame.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{},{},{i},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{},{:.5},{:.2},{:.2},{},{:.3}",
+                p.policy,
+                p.builder,
+                f.t,
+                f.animate_ms,
+                f.deform_ms,
+                f.update_ms,
+                f.tlas_ms,
+                f.trace_ms,
+                f.total_ms,
+                f.refits,
+                f.rebuilds,
+                f.sah_ratio,
+                f.nodes_per_ray,
+                f.prims_per_ray,
+                f.rays,
+                f.mrays_per_s
+            );
+        }
+    }
+    std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+}

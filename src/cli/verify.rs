@@ -1,0 +1,219 @@
+//! `kinema verify [FILE]`: proof that a refitted BVH returns the same hits as a rebuilt one.
+//!
+//! For every builder preset, two worlds follow the clip frame by frame: one refits its
+//! deforming BLASes, one rebuilds them. Each frame the same primary, shadow and secondary rays
+//! (built from the rebuilt world's hits) go through both, and every hit is compared bit for
+//! bit (`t`, `u`, `v`, primitive, instance; the occlusion answer of shadow rays too). The
+//! refitted trees are also checked with `validate`. The last line printed is
+//! `frames: N rays: M mismatches: K`; the exit status is 1 when K > 0.
+
+use super::bench::args::{frame_times, load, parse_builders, parse_clip, parse_size};
+use super::bench::rays::{ray_set, trace, Outcome, TaggedRay};
+use anyhow::Context;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use kinema_scene::Scene;
+use kinema_trace::{ClipSelection, Pipeline, Preset, UpdatePolicy, WorldConfig};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `kinema verify` arguments.
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    /// A .gltf or .glb file; the embedded default scene when omitted.
+    pub file: Option<PathBuf>,
+    /// Instead of a file: a generated skinned tube of about this many triangles.
+    #[arg(long, conflicts_with = "file")]
+    pub tube: Option<u32>,
+    /// Frames spread evenly over the clip, both ends included.
+    #[arg(long, default_value_t = 16)]
+    pub frames: u32,
+    /// Image size of the primary ray grid, WIDTHxHEIGHT.
+    #[arg(long, default_value = "160x90")]
+    pub size: String,
+    /// Clip name or index, or `all`; the first clip when omitted.
+    #[arg(long)]
+    pub clip: Option<String>,
+    /// Builder presets to check, comma-separated.
+    #[arg(long, default_value = "fast,balanced,high")]
+    pub builders: String,
+}
+
+/// The first ray whose hits differ.
+#[derive(Clone, Debug)]
+struct Mismatch {
+    preset: Preset,
+    frame: usize,
+    t: f32,
+    ray: TaggedRay,
+    refit: Outcome,
+    rebuild: Outcome,
+}
+
+/// Totals of one preset's run.
+#[derive(Clone, Debug, Default)]
+struct Tally {
+    rays: u64,
+    /// Rays by kind: primary, shadow, secondary.
+    by_kind: [u64; 3],
+    mismatches: u64,
+    invalid_trees: u64,
+    worst_sah_ratio: f32,
+    first: Option<Mismatch>,
+}
+
+/// Runs `kinema verify`.
+///
+/// # Errors
+/// A bad argument, an unreadable scene, or a scene no BVH can hold.
+pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
+    let (w, h) = parse_size(&args.size)?;
+    let (scene, name) = load(args.file.as_ref(), args.tube)?;
+    let clip = parse_clip(&scene, args.clip.as_deref())?;
+    let presets = parse_builders(&args.builders)?;
+    let bar = progress(presets.len() as u64 * u64::from(args.frames));
+    let mut total = Tally::default();
+    for &preset in &presets {
+        let tally = verify_preset(&scene, clip, preset, args.frames, (w, h), &bar)?;
+        bar.suspend(|| {
+            println!(
+                "{name}: builder {preset}: {} frames, {} rays ({} primary, {} shadow, {} secondary), {} mismatches, \
+                 worst refit SAH ratio {:.3}",
+                args.frames,
+                tally.rays,
+                tally.by_kind[0],
+                tally.by_kind[1],
+                tally.by_kind[2],
+                tally.mismatches,
+                tally.worst_sah_ratio
+            );
+        });
+        total.rays += tally.rays;
+        total.mismatches += tally.mismatches;
+        total.invalid_trees += tally.invalid_trees;
+        total.first = total.first.or(tally.first);
+    }
+    bar.finish_and_clear();
+    if let Some(m) = &total.first {
+        print_mismatch(m);
+    }
+    if total.invalid_trees > 0 {
+        println!("invalid refitted trees: {}", total.invalid_trees);
+    }
+    println!("frames: {} rays: {} mismatches: {}", args.frames, total.rays, total.mismatches);
+    Ok(if total.mismatches > 0 || total.invalid_trees > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+/// One preset over the clip: a refitting and a rebuilding world, compared frame by frame.
+fn verify_preset(
+    scene: &Scene,
+    clip: ClipSelection,
+    preset: Preset,
+    frames: u32,
+    (w, h): (u32, u32),
+    bar: &ProgressBar,
+) -> anyhow::Result<Tally> {
+    let config = WorldConfig::with_preset(preset);
+    let mut refit = Pipeline::new(scene.clone(), clip, &config).context("cannot prepare the scene")?;
+    let mut rebuild = Pipeline::new(scene.clone(), clip, &config).context("cannot prepare the scene")?;
+    let mut tally = Tally { worst_sah_ratio: 1.0, ..Default::default() };
+    for (frame, t) in frame_times(frames, refit.duration()).into_iter().enumerate() {
+        let stats = refit.update(t, &UpdatePolicy::Refit);
+        rebuild.update(t, &UpdatePolicy::Rebuild);
+        tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.update.worst_sah_ratio());
+        tally.invalid_trees += count_invalid(&refit);
+        let camera = rebuild.default_camera(w as f32 / h as f32);
+        let rays = ray_set(&rebuild.world, &camera, w, h);
+        let (n, first) = compare(&refit, &rebuild, &rays);
+        tally.rays += rays.len() as u64;
+        for r in &rays {
+            tally.by_kind[r.kind.index()] += 1;
+        }
+        tally.mismatches += n;
+        if tally.first.is_none() {
+            tally.first = first.map(|(ray, refit, rebuild)| Mismatch { preset, frame, t, ray, refit, rebuild });
+        }
+        bar.inc(1);
+    }
+    Ok(tally)
+}
+
+/// Traces `rays` through both worlds: the number of rays whose outcomes differ, and the
+/// first such ray with both outcomes.
+fn compare(a: &Pipeline, b: &Pipeline, rays: &[TaggedRay]) -> (u64, Option<(TaggedRay, Outcome, Outcome)>) {
+    let diffs: Vec<(usize, Outcome, Outcome)> = rays
+        .par_iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            let (x, y) = (trace(&a.world, r), trace(&b.world, r));
+            (!x.same(&y)).then_some((i, x, y))
+        })
+        .collect();
+    let first = diffs.iter().min_by_key(|d| d.0).map(|&(i, x, y)| (rays[i], x, y));
+    (diffs.len() as u64, first)
+}
+
+/// BLASes and TLAS of `p`'s world that fail their structural checks (each printed).
+fn count_invalid(p: &Pipeline) -> u64 {
+    let w = &p.world;
+    let mut bad = 0;
+    for (i, b) in w.blases().iter().enumerate() {
+        if let Err(e) = b.validate() {
+            eprintln!("refitted BLAS {i} is invalid: {e}");
+            bad += 1;
+        }
+    }
+    if let Err(e) = w.tlas().validate(w.blases(), w.instances()) {
+        eprintln!("TLAS is invalid: {e}");
+        bad += 1;
+    }
+    bad
+}
+
+fn print_mismatch(m: &Mismatch) {
+    let r = &m.ray;
+    println!(
+        "first mismatch: builder {}, frame {} (t {:.4} s), pixel ({}, {}), {} ray from {} along {}",
+        m.preset,
+        m.frame,
+        m.t,
+        r.pixel.0,
+        r.pixel.1,
+        r.kind.name(),
+        r.ray.origin,
+        r.ray.dir
+    );
+    println!("  refit:   {:?}", m.refit);
+    println!("  rebuild: {:?}", m.rebuild);
+}
+
+fn progress(len: u64) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("verify {bar:40} {pos}/{len} frames, {elapsed} elapsed") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kinema_trace::TriangleTest;
+
+    #[test]
+    fn a_different_triangle_test_is_caught() {
+        let scene = kinema_scene::procedural::default_scene();
+        let mt = WorldConfig { triangle_test: TriangleTest::MollerTrumbore, ..WorldConfig::default() };
+        let mut a = Pipeline::new(scene.clone(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
+        let mut b = Pipeline::new(scene, ClipSelection::One(0), &mt).unwrap();
+        a.update(0.3, &UpdatePolicy::Refit);
+        b.update(0.3, &UpdatePolicy::Refit);
+        let camera = a.default_camera(2.0);
+        let rays = ray_set(&a.world, &camera, 32, 16);
+        let (n, first) = compare(&a, &b, &rays);
+        assert!(n > 0 && first.is_some(), "Möller–Trumbore hits differ in their low bits");
+        let (n, first) = compare(&a, &a, &rays);
+        assert!(n == 0 && first.is_none());
+    }
+}

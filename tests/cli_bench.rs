@@ -1,0 +1,164 @@
+//! `kinema bench`: the JSON matches docs/bench-schema.md (read from the page itself, checked
+//! both ways), the figures add up, and the CSV and plot are written.
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// Runs the `kinema` binary with `args`.
+fn kinema(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// `(field path, type)` rows of the schema table in docs/bench-schema.md.
+fn schema() -> Vec<(String, String)> {
+    let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/bench-schema.md"))
+        .expect("docs/bench-schema.md");
+    page.lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| {
+            let cells: Vec<&str> = l.split(" | ").collect();
+            (cells[0].trim_start_matches("| ").trim_matches('`').to_owned(), cells[1].replace("\\|", "|"))
+        })
+        .collect()
+}
+
+/// Every value at `path` (`a[].b` visits field `b` of each element of array `a`).
+fn values<'a>(v: &'a Value, path: &str) -> Vec<&'a Value> {
+    let mut here = vec![v];
+    for seg in path.split('.') {
+        let (name, each) = match seg.strip_suffix("[]") {
+            Some(n) => (n, true),
+            None => (seg, false),
+        };
+        let next: Vec<&Value> = here.iter().filter_map(|v| v.get(name)).collect();
+        assert_eq!(next.len(), here.len(), "field {path:?} missing somewhere");
+        here = if each { next.iter().flat_map(|a| a.as_array().expect("array").iter()).collect() } else { next };
+    }
+    here
+}
+
+fn has_type(v: &Value, ty: &str) -> bool {
+    match ty {
+        "string" => v.is_string(),
+        "integer" => v.is_u64(),
+        "number" => v.as_f64().is_some_and(f64::is_finite),
+        "number|null" => v.is_null() || v.as_f64().is_some_and(f64::is_finite),
+        "array" => v.is_array(),
+        "object" => v.is_object(),
+        other => panic!("schema type {other:?} is not one of the documented types"),
+    }
+}
+
+/// Every field path present in `v`, in the schema's notation (arrays of objects descended).
+fn present(v: &Value, prefix: &str, out: &mut BTreeSet<String>) {
+    let Some(obj) = v.as_object() else { return };
+    for (k, child) in obj {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        out.insert(path.clone());
+        match child {
+            Value::Array(items) if items.iter().any(Value::is_object) => {
+                for item in items {
+                    present(item, &format!("{path}[]"), out);
+                }
+            }
+            Value::Object(_) => present(child, &path, out),
+            _ => {}
+        }
+    }
+}
+
+fn bench(dir: &Path, extra: &[&str]) -> Value {
+    let json = dir.join("bench.json");
+    let mut args = vec!["bench", "--frames", "4", "--size", "40x24", "--json", json.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let out = kinema(&args);
+    assert!(out.status.success(), "bench failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&std::fs::read(&json).expect("json written")).expect("valid JSON")
+}
+
+#[test]
+fn json_matches_the_documented_schema() {
+    let dir = scratch("bench_schema");
+    let report = bench(&dir, &["--policies", "refit,rebuild,every:2,sah:1.2,auto", "--builders", "fast,high"]);
+    let rows = schema();
+    assert!(rows.len() > 30, "schema table parsed: {rows:?}");
+    for (path, ty) in &rows {
+        for v in values(&report, path) {
+            assert!(has_type(v, ty), "{path} should be {ty}, is {v}");
+        }
+    }
+    let documented: BTreeSet<String> = rows.iter().map(|r| r.0.clone()).collect();
+    let mut found = BTreeSet::new();
+    present(&report, "", &mut found);
+    let undocumented: Vec<_> = found.difference(&documented).collect();
+    assert!(undocumented.is_empty(), "fields missing from docs/bench-schema.md: {undocumented:?}");
+    assert_eq!(report["policies"].as_array().unwrap().len(), 10, "5 policies x 2 builders");
+}
+
+#[test]
+fn figures_add_up() {
+    let dir = scratch("bench_figures");
+    let csv = dir.join("bench.csv");
+    let report = bench(&dir, &["--policies", "refit,rebuild,auto", "--csv", csv.to_str().unwrap()]);
+    assert_eq!((report["scene"].as_str(), report["frames"].as_u64()), (Some("embedded default"), Some(4)));
+    assert!(report["triangles"].as_u64().unwrap() > 1000);
+    let policies = report["policies"].as_array().unwrap();
+    for p in policies {
+        let frames = p["per_frame"].as_array().unwrap();
+        assert_eq!(frames.len(), 4);
+        let sum: f64 = frames.iter().map(|f| f["total_ms"].as_f64().unwrap()).sum();
+        assert!((sum - p["total_ms"].as_f64().unwrap()).abs() < 1e-6 * sum.max(1.0));
+        assert!(frames
+            .iter()
+            .all(|f| f["rays"].as_u64().unwrap() >= 40 * 24 && f["sah_ratio"].as_f64().unwrap() >= 1.0));
+    }
+    // The default scene has one deforming BLAS (the tentacle): refit rebuilds it only on frame 0.
+    let by = |name: &str| policies.iter().find(|p| p["policy"] == name).unwrap();
+    assert_eq!(by("refit")["rebuilds"].as_u64(), Some(1));
+    assert_eq!(by("rebuild")["rebuilds"].as_u64(), Some(4));
+    assert_eq!(by("rebuild")["max_sah_ratio"].as_f64(), Some(1.0));
+    let best = ["refit", "rebuild"].map(|n| by(n)["ratio_to_best_fixed"].as_f64().unwrap());
+    assert!(best.contains(&1.0) && best.iter().all(|&r| r >= 1.0), "{best:?}");
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("policy,builder,frame,t,") && lines.len() == 1 + 3 * 4, "{text}");
+}
+
+#[test]
+fn plot_is_a_png_with_one_colour_per_policy() {
+    let dir = scratch("bench_plot");
+    let png = dir.join("plot.png");
+    bench(&dir, &["--policies", "refit,rebuild", "--plot", png.to_str().unwrap()]);
+    let img = image::open(&png).expect("a PNG").to_rgb8();
+    assert_eq!(img.width(), 1000);
+    for colour in [[31, 119, 180], [214, 39, 40]] {
+        assert!(img.pixels().filter(|p| p.0 == colour).count() > 50, "a line drawn in {colour:?}");
+    }
+}
+
+#[test]
+fn trade_table_rows_agree_where_they_must() {
+    let out = kinema(&["bench", "--trade", "--frames", "2", "--size", "32x18"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let rows: Vec<Vec<&str>> =
+        text.lines().filter(|l| l.starts_with("| ")).map(|l| l.split('|').map(str::trim).collect()).collect();
+    let rmse = |knob: &str| -> Vec<&str> { rows.iter().filter(|r| r[1] == knob).map(|r| r[4]).collect() };
+    let policies = rmse("policy");
+    let builders = rmse("builder");
+    assert_eq!(policies.len(), 5, "{text}");
+    // Policies and builders change the trees, never the hits: the images are identical.
+    assert!(policies.iter().chain(&builders).all(|e| *e == policies[0]), "{text}");
+    let spp: Vec<f64> = rmse("spp").iter().map(|e| e.parse().unwrap()).collect();
+    assert!(spp.windows(2).all(|w| w[1] <= w[0]), "more samples, less error: {spp:?}");
+    assert!(text.contains("(watertight: 0)"), "no edge ray slips past the watertight test: {text}");
+}

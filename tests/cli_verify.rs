@@ -1,0 +1,78 @@
+//! `kinema verify`: refitted and rebuilt BVHs return bit-identical hits over a clip, on the
+//! embedded default scene, two shared skinned assets and a generated skinned tube.
+
+use std::path::{Path, PathBuf};
+
+/// Runs the `kinema` binary with `args`.
+fn kinema(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
+}
+
+/// The shared assets folder (`../shared` from the repo root, as in CI).
+fn shared() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared")
+}
+
+/// Runs `kinema verify` small and returns (success, stdout).
+fn verify(file: Option<&Path>, extra: &[&str]) -> (bool, String) {
+    let mut args = vec!["verify", "--frames", "3", "--size", "48x27"];
+    let f;
+    if let Some(p) = file {
+        f = p.to_str().expect("utf-8 path").to_owned();
+        args.push(&f);
+    }
+    args.extend_from_slice(extra);
+    let out = kinema(&args);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.stderr.is_empty() || out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    (out.status.success(), text)
+}
+
+/// The numbers of the last line, which must read exactly `frames: N rays: M mismatches: K`.
+fn last_line(text: &str) -> (u64, u64, u64) {
+    let line = text.lines().last().expect("some output");
+    let w: Vec<&str> = line.split(' ').collect();
+    assert_eq!((w.len(), w[0], w[2], w[4]), (6, "frames:", "rays:", "mismatches:"), "last line: {line:?}");
+    let n = |i: usize| w[i].parse::<u64>().unwrap_or_else(|_| panic!("number in {line:?}"));
+    (n(1), n(3), n(5))
+}
+
+fn assert_agrees(file: Option<&Path>) {
+    let (ok, text) = verify(file, &[]);
+    let (frames, rays, mismatches) = last_line(&text);
+    assert_eq!((frames, mismatches), (3, 0), "{text}");
+    assert!(rays > 3 * 48 * 27, "primary plus follow-up rays for every preset: {text}");
+    assert!(ok, "exit status 0 without mismatches: {text}");
+    assert_eq!(text.matches("0 mismatches").count(), 3, "one line per builder preset: {text}");
+}
+
+#[test]
+fn default_scene_refit_matches_rebuild() {
+    assert_agrees(None);
+}
+
+#[test]
+fn cesium_man_refit_matches_rebuild() {
+    assert_agrees(Some(&shared().join("assets/gltf/CesiumMan/CesiumMan.glb")));
+}
+
+#[test]
+fn fox_refit_matches_rebuild() {
+    assert_agrees(Some(&shared().join("assets/gltf/Fox/Fox.glb")));
+}
+
+#[test]
+fn generated_skinned_tube_refit_matches_rebuild() {
+    let tube = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/many_joints.glb");
+    let (ok, text) = verify(Some(&tube), &["--builders", "balanced"]);
+    assert_eq!(last_line(&text).2, 0, "{text}");
+    assert!(ok);
+}
+
+#[test]
+fn bad_arguments_fail_cleanly() {
+    let out = kinema(&["verify", "--size", "0x4"]);
+    assert!(!out.status.success());
+    let out = kinema(&["verify", "--builders", "quick"]);
+    assert!(!out.status.success() && !out.stderr.is_empty());
+}
