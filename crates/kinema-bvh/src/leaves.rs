@@ -2,7 +2,7 @@
 
 use crate::prep::RayPrep;
 use crate::ray::StatsSink;
-use crate::sphere::intersect_sphere;
+use crate::sphere::sphere_hit;
 use crate::traverse::Leaves;
 use crate::tri::moller_trumbore;
 use crate::tri4::{watertight4, Hit4, Tri4};
@@ -80,7 +80,7 @@ impl Leaves for SphereLeaves<'_> {
     #[inline(always)]
     fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
         s.prims(1);
-        match intersect_sphere(r, self.spheres[i], tmax) {
+        match sphere_hit(r, self.spheres[i], tmax) {
             Some(t) => record(t, self.ids[i], self.inst, hit),
             None => false,
         }
@@ -89,6 +89,6 @@ impl Leaves for SphereLeaves<'_> {
     #[inline(always)]
     fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
         s.prims(1);
-        intersect_sphere(r, self.spheres[i], tmax).is_some()
+        sphere_hit(r, self.spheres[i], tmax).is_some()
     }
 }

@@ -40,8 +40,6 @@ mod quality;
 mod ray;
 mod refit;
 mod slab;
-#[cfg(target_arch = "x86_64")]
-mod slab_avx2;
 mod sphere;
 pub mod standard_rays;
 mod tlas;
@@ -56,7 +54,7 @@ pub use config::{BuildConfig, Builder, Preset};
 pub use error::BvhError;
 pub use instance::Instance;
 pub use ray::{Hit, Ray, TraversalStats};
-pub use sphere::intersect_sphere_public as intersect_sphere;
+pub use sphere::intersect_sphere;
 pub use tlas::Tlas;
 pub use tri::{intersect_triangle, triangle_normal, TriangleTest};
 

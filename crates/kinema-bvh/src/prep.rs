@@ -2,7 +2,7 @@
 //! watertight triangle test).
 
 use crate::Ray;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// `1 + 2 * gamma(3)` with `gamma(n) = n*eps / (1 - n*eps)`, `eps = 2^-24`: scaling the far
 /// slab distance by this makes the box test conservative (Ize 2013; pbrt-v4 `Bounds3::IntersectP`).
@@ -23,10 +23,11 @@ pub(crate) struct RayPrep {
     /// Axis permutation of the watertight test: `kz` is the largest direction component,
     /// `[kx, ky, kz]` keeps the winding (Woop et al. 2013).
     pub k: [usize; 3],
-    /// Shear constants `[Sx, Sy, Sz] = [d[kx] / d[kz], d[ky] / d[kz], 1 / d[kz]]`.
-    pub shear: [f32; 3],
-    /// The origin permuted: `[o[kx], o[ky], o[kz]]`.
-    pub org_k: [f32; 3],
+    /// Shear constants `[Sx, Sy, Sz] = [d[kx] / d[kz], d[ky] / d[kz], 1 / d[kz]]`, splatted to
+    /// the four lanes of a triangle packet.
+    pub shear4: [Vec4; 3],
+    /// The origin permuted, `[o[kx], o[ky], o[kz]]`, splatted.
+    pub org4: [Vec4; 3],
 }
 
 impl RayPrep {
@@ -49,6 +50,8 @@ impl RayPrep {
             std::mem::swap(&mut kx, &mut ky);
         }
         let o = ray.origin;
+        let shear = [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]];
+        let org_k = [o[kx], o[ky], o[kz]];
         Self {
             org: o,
             dir: d,
@@ -57,8 +60,8 @@ impl RayPrep {
             neg,
             tmin: ray.tmin,
             k: [kx, ky, kz],
-            shear: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]],
-            org_k: [o[kx], o[ky], o[kz]],
+            shear4: shear.map(Vec4::splat),
+            org4: org_k.map(Vec4::splat),
         }
     }
 }
@@ -78,6 +81,6 @@ mod tests {
         let p = RayPrep::new(&r);
         // kz = y (largest); d.y < 0 so kx and ky swap: kx = x, ky = z.
         assert_eq!(p.k, [0, 2, 1]);
-        assert_eq!(p.shear, [-0.15, -0.25, -0.5]);
+        assert_eq!(p.shear4.map(|v| v.x), [-0.15, -0.25, -0.5]);
     }
 }

@@ -7,7 +7,7 @@ use std::f32::consts::PI;
 /// Nearest `t` in `[tmin, tmax]` where the ray meets the sphere `(centre xyz, radius w)`, with
 /// spherical `u, v` (see [`crate::Hit`]).
 #[inline(always)]
-pub(crate) fn intersect_sphere(r: &RayPrep, s: Vec4, tmax: f32) -> Option<(f32, f32, f32)> {
+pub(crate) fn sphere_hit(r: &RayPrep, s: Vec4, tmax: f32) -> Option<(f32, f32, f32)> {
     let c = s.truncate();
     let rad = s.w;
     let f = r.org - c;
@@ -38,8 +38,8 @@ pub(crate) fn intersect_sphere(r: &RayPrep, s: Vec4, tmax: f32) -> Option<(f32, 
 /// Intersects `ray` with a sphere exactly as a BLAS does: `(t, u, v)` of the nearest hit in
 /// `[ray.tmin, ray.tmax]` (`u, v` as in [`crate::Hit`]).
 #[must_use]
-pub fn intersect_sphere_public(ray: &crate::Ray, center: Vec3, radius: f32) -> Option<(f32, f32, f32)> {
-    intersect_sphere(&RayPrep::new(ray), center.extend(radius), ray.tmax)
+pub fn intersect_sphere(ray: &crate::Ray, center: Vec3, radius: f32) -> Option<(f32, f32, f32)> {
+    sphere_hit(&RayPrep::new(ray), center.extend(radius), ray.tmax)
 }
 
 #[inline(always)]
@@ -61,21 +61,21 @@ mod tests {
     fn hits_front_and_inside() {
         let s = Vec4::new(0.0, 0.0, 0.0, 1.0);
         let r = RayPrep::new(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -2.0)));
-        let (t, _, v) = intersect_sphere(&r, s, f32::INFINITY).unwrap();
+        let (t, _, v) = sphere_hit(&r, s, f32::INFINITY).unwrap();
         assert!((t - 2.0).abs() < 1e-6);
         assert!(v.abs() < 1e-3, "north pole: v = 0, got {v}");
         let inside = RayPrep::new(&Ray::new(Vec3::ZERO, Vec3::X));
-        let (t, _, _) = intersect_sphere(&inside, s, f32::INFINITY).unwrap();
+        let (t, _, _) = sphere_hit(&inside, s, f32::INFINITY).unwrap();
         assert!((t - 1.0).abs() < 1e-6);
         let miss = RayPrep::new(&Ray::new(Vec3::new(0.0, 2.0, 5.0), Vec3::NEG_Z));
-        assert!(intersect_sphere(&miss, s, f32::INFINITY).is_none());
+        assert!(sphere_hit(&miss, s, f32::INFINITY).is_none());
     }
 
     #[test]
     fn far_sphere_stays_precise() {
         let s = Vec4::new(0.0, 0.0, -1.0e4, 1.0);
         let r = RayPrep::new(&Ray::new(Vec3::ZERO, Vec3::NEG_Z));
-        let (t, _, _) = intersect_sphere(&r, s, f32::INFINITY).unwrap();
+        let (t, _, _) = sphere_hit(&r, s, f32::INFINITY).unwrap();
         assert!((t - 9999.0).abs() < 1e-2);
     }
 }

@@ -6,7 +6,7 @@ use crate::ray::{NoStats, StatsSink};
 use crate::traverse::{any, closest, Leaves};
 use crate::wide::Wide;
 use crate::{Aabb, Blas, BuildConfig, Builder, Hit, Instance, Ray, TraversalStats, TriangleTest};
-use glam::Affine3A;
+use glam::{Affine3A, Vec3A};
 
 /// What a TLAS leaf needs of an instance, in TLAS order.
 #[derive(Clone, Copy, Debug)]
@@ -26,15 +26,9 @@ pub struct Tlas {
     warnings: Vec<String>,
 }
 
-/// The TLAS builder settings: binned SAH, one instance per leaf.
-fn tlas_config() -> BuildConfig {
-    BuildConfig {
-        builder: Builder::BinnedSah { bins: 16 },
-        max_leaf_size: 1,
-        traversal_cost: 1.0,
-        intersection_cost: 1.0,
-        parallel_threshold: 4096,
-    }
+/// The TLAS builder settings: `builder`, one instance per leaf.
+fn tlas_config(builder: Builder) -> BuildConfig {
+    BuildConfig { builder, max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, parallel_threshold: 4096 }
 }
 
 /// The world box of `inst` (8 transformed corners of its BLAS root), or why it is skipped.
@@ -51,11 +45,32 @@ fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, String> {
     if b.is_empty() {
         return Ok(None);
     }
-    let wb = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
+    let wb = transform_box(&m, b);
     if !(wb.min.is_finite() && wb.max.is_finite()) {
         return Err("has a world box that overflows f32".into());
     }
     Ok(Some(wb))
+}
+
+/// World box of the object box `b` under `m`: per axis the smaller and larger of each column's
+/// contribution, summed in the order `transform_point3` sums (Arvo 1990). Float addition is
+/// monotonic, so the box contains every transformed corner as `transform_point3` rounds it; a
+/// relative pad of 2^-20 then covers the rounding of the ray's move to object space.
+fn transform_box(m: &Affine3A, b: Aabb) -> Aabb {
+    let (lo, hi) = (Vec3A::from(b.min), Vec3A::from(b.max));
+    let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis];
+    let (mut wlo, mut whi) = (Vec3A::ZERO, Vec3A::ZERO);
+    for (i, col) in cols.iter().enumerate() {
+        let (a, c) = (*col * lo[i], *col * hi[i]);
+        if i == 0 {
+            (wlo, whi) = (a.min(c), a.max(c));
+        } else {
+            (wlo, whi) = (wlo + a.min(c), whi + a.max(c));
+        }
+    }
+    let (wlo, whi) = (wlo + m.translation, whi + m.translation);
+    let pad = wlo.abs().max(whi.abs()) * (1.0 / 1_048_576.0);
+    Aabb::new((wlo - pad).into(), (whi + pad).into())
 }
 
 impl Tlas {
@@ -64,6 +79,14 @@ impl Tlas {
     /// [`Tlas::warnings`]; instances of empty BLASes are skipped silently. Never panics.
     #[must_use]
     pub fn build(instances: &[Instance], blases: &[Blas]) -> Tlas {
+        Self::build_with(instances, blases, Builder::BinnedSah { bins: 16 })
+    }
+
+    /// [`Tlas::build`] with another builder over the instance boxes (one instance per leaf).
+    /// `Builder::Lbvh` builds about 3x faster than the default binned SAH (16 bins), for
+    /// scenes with many instances rebuilt every frame, at some cost in tree quality.
+    #[must_use]
+    pub fn build_with(instances: &[Instance], blases: &[Blas], builder: Builder) -> Tlas {
         let mut warnings = Vec::new();
         let mut boxes = Vec::with_capacity(instances.len());
         let mut kept = Vec::with_capacity(instances.len());
@@ -82,7 +105,7 @@ impl Tlas {
                 Err(why) => warnings.push(format!("instance {i} skipped: {why}")),
             }
         }
-        let (wide, order) = build_tree(boxes, &tlas_config());
+        let (wide, order) = build_tree(boxes, &tlas_config(builder));
         let items = order.iter().map(|&k| kept[k as usize]).collect();
         Tlas { wide, items, warnings }
     }
@@ -193,6 +216,28 @@ impl Leaves for InstLeaves<'_> {
         match self.object_ray(i, r, tmax) {
             Some((blas, or, _)) => blas.any_prep(&or, tmax, self.test, s),
             None => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+
+    #[test]
+    fn transformed_box_contains_every_transformed_corner() {
+        let b = Aabb::new(Vec3::new(-1.0, 2.0, -3.0), Vec3::new(4.0, 5.0, 6.0));
+        for k in 0..50 {
+            let q = Quat::from_euler(glam::EulerRot::XYZ, k as f32 * 0.7, k as f32 * 1.3, k as f32 * 0.3);
+            let m = Affine3A::from_scale_rotation_translation(Vec3::new(1.0, 2.0, 0.5), q, Vec3::splat(1e5));
+            let wb = transform_box(&m, b);
+            for c in b.corners() {
+                let p = m.transform_point3(c);
+                assert!(wb.contains(&Aabb::from_point(p)), "{p} outside {wb:?}");
+            }
+            let tight = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
+            assert!(wb.extent().max_element() <= tight.extent().max_element() * 1.001 + 1.0);
         }
     }
 }

@@ -51,8 +51,11 @@ pub(crate) trait Leaves {
     fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool;
 }
 
-/// Closest hit within `[r.tmin, min(tmax, hit.t)]`; returns true when `hit` changed. Runs the
-/// AVX2 node test where the CPU has it, else the baseline one; both give the same result.
+/// Closest hit within `[r.tmin, min(tmax, hit.t)]`; returns true when `hit` changed.
+///
+/// (The traversal is generic over the node-test instruction set; an AVX2 variant dispatched
+/// with `is_x86_feature_detected!` measured slower than the two SSE halves on this machine,
+/// so only the baseline is instantiated.)
 #[inline(always)]
 pub(crate) fn closest<L: Leaves, S: StatsSink>(
     nodes: &[WNode],
@@ -62,46 +65,15 @@ pub(crate) fn closest<L: Leaves, S: StatsSink>(
     hit: &mut Hit,
     s: &mut S,
 ) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if crate::slab_avx2::has_avx2() {
-        // SAFETY: AVX2 was detected on this CPU.
-        return unsafe { closest_avx2(nodes, leaves, r, tmax, hit, s) };
-    }
     // SAFETY: the baseline needs nothing beyond the compilation target.
     unsafe { closest_isa::<L, S, Base>(nodes, leaves, r, tmax, hit, s) }
 }
 
-/// True when anything is hit within `[r.tmin, tmax]` (early exit); dispatched as [`closest`].
+/// True when anything is hit within `[r.tmin, tmax]` (early exit).
 #[inline(always)]
 pub(crate) fn any<L: Leaves, S: StatsSink>(nodes: &[WNode], leaves: &L, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if crate::slab_avx2::has_avx2() {
-        // SAFETY: AVX2 was detected on this CPU.
-        return unsafe { any_avx2(nodes, leaves, r, tmax, s) };
-    }
     // SAFETY: the baseline needs nothing beyond the compilation target.
     unsafe { any_isa::<L, S, Base>(nodes, leaves, r, tmax, s) }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn closest_avx2<L: Leaves, S: StatsSink>(
-    nodes: &[WNode],
-    leaves: &L,
-    r: &RayPrep,
-    tmax: f32,
-    hit: &mut Hit,
-    s: &mut S,
-) -> bool {
-    // SAFETY: this function is only called after AVX2 was detected.
-    unsafe { closest_isa::<L, S, crate::slab_avx2::Avx2>(nodes, leaves, r, tmax, hit, s) }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn any_avx2<L: Leaves, S: StatsSink>(nodes: &[WNode], leaves: &L, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-    // SAFETY: this function is only called after AVX2 was detected.
-    unsafe { any_isa::<L, S, crate::slab_avx2::Avx2>(nodes, leaves, r, tmax, s) }
 }
 
 /// # Safety

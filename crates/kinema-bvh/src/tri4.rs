@@ -74,18 +74,23 @@ pub(crate) struct Hit4 {
 #[inline(always)]
 fn shear(r: &RayPrep, v: &[Vec4; 3]) -> (Vec4, Vec4, Vec4) {
     let [kx, ky, kz] = r.k;
-    let x = v[kx] - Vec4::splat(r.org_k[0]);
-    let y = v[ky] - Vec4::splat(r.org_k[1]);
-    let z = v[kz] - Vec4::splat(r.org_k[2]);
-    (x - Vec4::splat(r.shear[0]) * z, y - Vec4::splat(r.shear[1]) * z, Vec4::splat(r.shear[2]) * z)
+    let x = v[kx] - r.org4[0];
+    let y = v[ky] - r.org4[1];
+    let z = v[kz] - r.org4[2];
+    (x - r.shear4[0] * z, y - r.shear4[1] * z, r.shear4[2] * z)
 }
 
-/// `ax * by - ay * bx` per lane; used lanes (`valid`) that round to exactly 0 are redone in
-/// f64 (exact sign). Padding lanes are all-zero triangles, so they would always take that path.
+/// `ax * by - ay * bx` per lane.
 #[inline(always)]
-fn edge(ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4, valid: u32) -> Vec4 {
-    let e = ax * by - ay * bx;
-    if e.cmpeq(Vec4::ZERO).bitmask() & valid != 0 {
+fn edge(ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4) -> Vec4 {
+    ax * by - ay * bx
+}
+
+/// [`edge`] with lanes that rounded to exactly 0 redone in f64 (exact sign).
+#[cold]
+#[inline(never)]
+fn edge_exact(e: Vec4, ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4) -> Vec4 {
+    {
         let mut out = e.to_array();
         for (l, o) in out.iter_mut().enumerate() {
             if *o == 0.0 {
@@ -93,9 +98,8 @@ fn edge(ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4, valid: u32) -> Vec4 {
                 *o = p as f32;
             }
         }
-        return Vec4::from_array(out);
+        Vec4::from_array(out)
     }
-    e
 }
 
 /// Watertight test (Woop, Benthin, Wald 2013) of the ray against the packet's used lanes;
@@ -106,10 +110,14 @@ pub(crate) fn watertight4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
     let (bx, by, bz) = shear(r, &p.v[1]);
     let (cx, cy, cz) = shear(r, &p.v[2]);
     let valid = p.valid();
-    let u = edge(cx, cy, bx, by, valid);
-    let v = edge(ax, ay, cx, cy, valid);
-    let w = edge(bx, by, ax, ay, valid);
+    let (mut u, mut v, mut w) = (edge(cx, cy, bx, by), edge(ax, ay, cx, cy), edge(bx, by, ax, ay));
+    // Padding lanes are all-zero triangles (edges exactly 0): only used lanes take the slow path.
     let z = Vec4::ZERO;
+    if (u.cmpeq(z) | v.cmpeq(z) | w.cmpeq(z)).bitmask() & valid != 0 {
+        u = edge_exact(u, cx, cy, bx, by);
+        v = edge_exact(v, ax, ay, cx, cy);
+        w = edge_exact(w, bx, by, ax, ay);
+    }
     let neg = u.cmplt(z) | v.cmplt(z) | w.cmplt(z);
     let pos = u.cmpgt(z) | v.cmpgt(z) | w.cmpgt(z);
     let det = u + v + w;

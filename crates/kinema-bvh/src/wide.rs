@@ -107,9 +107,9 @@ pub(crate) fn collapse(bin: &[Node2]) -> Wide {
         if w.levels.len() <= depth as usize {
             w.levels.push(w.nodes.len() as u32);
         }
-        let kids = gather(bin, b);
+        let (kids, count) = gather(bin, b);
         let mut node = WNode::empty();
-        for (i, &k) in kids.iter().enumerate() {
+        for (i, &k) in kids[..count].iter().enumerate() {
             let n = &bin[k];
             node.set_slot_box(i, n.bounds);
             node.child[i] = if n.is_leaf() {
@@ -127,22 +127,28 @@ pub(crate) fn collapse(bin: &[Node2]) -> Wide {
 }
 
 /// Up to `W` binary nodes that become the children of the wide node made from `b`.
-fn gather(bin: &[Node2], b: usize) -> Vec<usize> {
+fn gather(bin: &[Node2], b: usize) -> ([usize; W], usize) {
+    let mut kids = [b; W];
     if bin[b].is_leaf() {
-        return vec![b];
+        return (kids, 1);
     }
-    let mut kids = vec![bin[b].left as usize, bin[b].right as usize];
-    while kids.len() < W {
-        let open = kids
-            .iter()
-            .enumerate()
-            .filter(|(_, &k)| !bin[k].is_leaf())
-            .max_by(|a, b| bin[*a.1].bounds.half_area().total_cmp(&bin[*b.1].bounds.half_area()));
-        let Some((i, &k)) = open else { break };
-        kids[i] = bin[k].left as usize;
-        kids.push(bin[k].right as usize);
+    // Child index and its area (negative for leaves, which cannot be opened).
+    let area = |k: usize| if bin[k].is_leaf() { -1.0 } else { bin[k].bounds.half_area() };
+    let mut a = [0.0f32; W];
+    (kids[0], kids[1]) = (bin[b].left as usize, bin[b].right as usize);
+    (a[0], a[1]) = (area(kids[0]), area(kids[1]));
+    let mut n = 2;
+    while n < W {
+        let (i, &ai) = a[..n].iter().enumerate().max_by(|x, y| x.1.total_cmp(y.1)).unwrap_or((0, &-1.0));
+        if ai < 0.0 {
+            break;
+        }
+        let k = kids[i];
+        (kids[i], kids[n]) = (bin[k].left as usize, bin[k].right as usize);
+        (a[i], a[n]) = (area(kids[i]), area(kids[n]));
+        n += 1;
     }
-    kids
+    (kids, n)
 }
 
 #[cfg(test)]

@@ -52,10 +52,14 @@ fn check(seed: u32, n_inst: usize) {
     let blases: Vec<Blas> =
         meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
     let insts = random_instances(&mut rng, n_inst, 3);
-    let tlas = Tlas::build(&insts, &blases);
-    assert!(tlas.warnings().is_empty());
-    tlas.validate(&blases, &insts).unwrap();
-    for _ in 0..300 {
+    let sah = Tlas::build(&insts, &blases);
+    let lbvh = Tlas::build_with(&insts, &blases, kinema_bvh::Builder::Lbvh);
+    for tlas in [&sah, &lbvh] {
+        assert!(tlas.warnings().is_empty());
+        tlas.validate(&blases, &insts).unwrap();
+    }
+    for i in 0..300 {
+        let tlas = if i % 2 == 0 { &sah } else { &lbvh };
         let o = rng.unit() * 8.0;
         let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
         for mask in [!0u32, 1, 6] {

@@ -18,41 +18,60 @@ pub(crate) struct Binned {
     pub bins: usize,
 }
 
-/// One bin: a box and a count per axis.
-#[derive(Clone, Copy)]
-struct Bin {
-    lo: [Vec3A; 3],
-    hi: [Vec3A; 3],
-    n: [u32; 3],
+/// Most bins per axis (the configured count is clamped to it).
+const MAX_BINS: usize = 256;
+
+/// Per-axis bin boxes and counts in fixed arrays (indices are masked, so no bounds checks).
+struct Bins {
+    lo: [[Vec3A; MAX_BINS]; 3],
+    hi: [[Vec3A; MAX_BINS]; 3],
+    n: [[u32; MAX_BINS]; 3],
+    len: usize,
 }
 
-const EMPTY_BIN: Bin = Bin { lo: [Vec3A::INFINITY; 3], hi: [Vec3A::NEG_INFINITY; 3], n: [0; 3] };
+impl Bins {
+    fn boxed(len: usize) -> Box<Bins> {
+        let mut b = Box::new(Bins {
+            lo: [[Vec3A::INFINITY; MAX_BINS]; 3],
+            hi: [[Vec3A::NEG_INFINITY; MAX_BINS]; 3],
+            n: [[0; MAX_BINS]; 3],
+            len,
+        });
+        b.reset(len);
+        b
+    }
 
-fn reset(bins: &mut Vec<Bin>, n: usize) {
-    bins.clear();
-    bins.resize(n, EMPTY_BIN);
-}
-
-fn merge(mut a: Vec<Bin>, b: Vec<Bin>) -> Vec<Bin> {
-    for (x, y) in a.iter_mut().zip(&b) {
-        for k in 0..3 {
-            x.lo[k] = x.lo[k].min(y.lo[k]);
-            x.hi[k] = x.hi[k].max(y.hi[k]);
-            x.n[k] += y.n[k];
+    /// Empties the first `len` bins of every axis and uses only those.
+    fn reset(&mut self, len: usize) {
+        self.len = len.min(MAX_BINS);
+        for a in 0..3 {
+            self.lo[a][..self.len].fill(Vec3A::INFINITY);
+            self.hi[a][..self.len].fill(Vec3A::NEG_INFINITY);
+            self.n[a][..self.len].fill(0);
         }
     }
-    a
-}
 
-fn fill(bins: &mut [Bin], refs: &[PrimRef], m: &Mapper) {
-    for r in refs {
-        let (lo, hi) = (Vec3A::from(r.min), Vec3A::from(r.max));
-        let k = m.bin(r.center2());
-        for (a, &ka) in k.iter().enumerate() {
-            if let Some(b) = bins.get_mut(ka) {
-                b.lo[a] = b.lo[a].min(lo);
-                b.hi[a] = b.hi[a].max(hi);
-                b.n[a] += 1;
+    fn merge(mut self: Box<Bins>, o: Box<Bins>) -> Box<Bins> {
+        for a in 0..3 {
+            for i in 0..self.len {
+                self.lo[a][i] = self.lo[a][i].min(o.lo[a][i]);
+                self.hi[a][i] = self.hi[a][i].max(o.hi[a][i]);
+                self.n[a][i] += o.n[a][i];
+            }
+        }
+        self
+    }
+
+    #[inline(always)]
+    fn fill(&mut self, refs: &[PrimRef], m: &Mapper) {
+        for r in refs {
+            let (lo, hi) = (Vec3A::from(r.min), Vec3A::from(r.max));
+            let k = m.bin(lo + hi);
+            for (a, &ka) in k.iter().enumerate() {
+                let ka = ka & (MAX_BINS - 1);
+                self.lo[a][ka] = self.lo[a][ka].min(lo);
+                self.hi[a][ka] = self.hi[a][ka].max(hi);
+                self.n[a][ka] += 1;
             }
         }
     }
@@ -65,7 +84,7 @@ fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
 }
 
 thread_local! {
-    static SCRATCH: RefCell<(Vec<Bin>, Vec<f32>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+    static SCRATCH: RefCell<(Option<Box<Bins>>, Vec<f32>)> = const { RefCell::new((None, Vec::new())) };
 }
 
 /// Maps a doubled centre to a bin per axis.
@@ -78,20 +97,25 @@ struct Mapper {
 
 impl Mapper {
     #[inline(always)]
-    fn bin(&self, c: Vec3) -> [usize; 3] {
-        // Clamped in float first, so the conversions cannot saturate.
-        let f = ((Vec3A::from(c) - self.min) * self.scale).clamp(Vec3A::ZERO, Vec3A::splat(self.last));
+    fn bin(&self, c: Vec3A) -> [usize; 3] {
+        // Clamped in float first, so a truncating conversion is exact.
+        let f = ((c - self.min) * self.scale).clamp(Vec3A::ZERO, Vec3A::splat(self.last));
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{__m128, __m128i, _mm_cvttps_epi32};
+            // SAFETY: SSE2 is part of the x86_64 baseline; no memory is touched.
+            let i: __m128i = unsafe { _mm_cvttps_epi32(__m128::from(f)) };
+            // SAFETY: __m128i and [i32; 4] have the same size and any bit pattern is valid.
+            let a: [i32; 4] = unsafe { std::mem::transmute::<__m128i, [i32; 4]>(i) };
+            [a[0] as usize, a[1] as usize, a[2] as usize]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
         [f.x as usize, f.y as usize, f.z as usize]
-    }
-
-    #[inline(always)]
-    fn bin_axis(&self, c: Vec3, a: usize) -> usize {
-        ((c[a] - self.min[a]) * self.scale[a]).clamp(0.0, self.last) as usize
     }
 }
 
 impl Split for Binned {
-    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, ctx: &Ctx) -> Option<usize> {
+    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, centers: &Aabb, ctx: &Ctx) -> Option<usize> {
         let n = refs.len();
         if n <= 1 {
             return None;
@@ -100,28 +124,26 @@ impl Split for Binned {
             // Exact and cheaper than binning for a handful of primitives.
             return super::small::split_small(refs, bounds, ctx);
         }
-        let (cmin, cmax) = refs.iter().fold((Vec3A::INFINITY, Vec3A::NEG_INFINITY), |(lo, hi), r| {
-            let c = Vec3A::from(r.center2());
-            (lo.min(c), hi.max(c))
-        });
+        let (cmin, cmax) = (Vec3A::from(centers.min), Vec3A::from(centers.max));
         let ext = cmax - cmin;
-        let nb = self.bins.min(n).max(2);
+        let nb = self.bins.min(n / 4).max(4);
         let scale = Vec3A::select(ext.cmpgt(Vec3A::ZERO), Vec3A::splat(nb as f32 * (1.0 - 1e-6)) / ext, Vec3A::ZERO);
         let m = Mapper { min: cmin, scale, last: (nb - 1) as f32 };
         let best = if n >= ctx.par.saturating_mul(4) {
             let bins = refs
                 .par_chunks(8192)
                 .map(|c| {
-                    let mut b = vec![EMPTY_BIN; nb];
-                    fill(&mut b, c, &m);
+                    let mut b = Bins::boxed(nb);
+                    b.fill(c, &m);
                     b
                 })
-                .reduce(|| vec![EMPTY_BIN; nb], merge);
+                .reduce(|| Bins::boxed(nb), Bins::merge);
             best_plane(&bins, &mut Vec::new(), ext.into(), ctx)
         } else {
             SCRATCH.with_borrow_mut(|(bins, areas)| {
-                reset(bins, nb);
-                fill(bins, refs, &m);
+                let bins = bins.get_or_insert_with(|| Bins::boxed(nb));
+                bins.reset(nb);
+                bins.fill(refs, &m);
                 best_plane(bins, areas, ext.into(), ctx)
             })
         };
@@ -131,13 +153,16 @@ impl Split for Binned {
         if n <= ctx.max_leaf && leaf_cost <= split_cost {
             return None;
         }
-        Some(partition(refs, |r| m.bin_axis(r.center2(), axis) < plane))
+        // `bin_axis(c) < plane` without the conversion: for an integer plane in 1..nb,
+        // trunc(clamp(x, 0, nb - 1)) < plane exactly when x < plane.
+        let (o, s, p) = (m.min[axis], m.scale[axis], plane as f32);
+        Some(partition(refs, |r| (r.min[axis] + r.max[axis] - o) * s < p))
     }
 }
 
 /// Best (axis, first bin of the right side, sum of area * blocks) over all planes.
-fn best_plane(bins: &[Bin], right: &mut Vec<f32>, ext: Vec3, ctx: &Ctx) -> Option<(usize, usize, f32)> {
-    let nb = bins.len();
+fn best_plane(b: &Bins, right: &mut Vec<f32>, ext: Vec3, ctx: &Ctx) -> Option<(usize, usize, f32)> {
+    let nb = b.len;
     let mut best: Option<(usize, usize, f32)> = None;
     right.clear();
     right.resize(nb, 0.0);
@@ -145,25 +170,26 @@ fn best_plane(bins: &[Bin], right: &mut Vec<f32>, ext: Vec3, ctx: &Ctx) -> Optio
         if ext[a] <= 0.0 {
             continue;
         }
+        let (lo_a, hi_a, n_a) = (&b.lo[a][..nb], &b.hi[a][..nb], &b.n[a][..nb]);
         let (mut lo, mut hi, mut rc) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
-        for (b, r) in bins.iter().zip(right.iter_mut()).skip(1).rev() {
-            lo = lo.min(b.lo[a]);
-            hi = hi.max(b.hi[a]);
-            rc += b.n[a];
-            *r = half_area(lo, hi) * ctx.blocks(rc as usize);
+        for i in (1..nb).rev() {
+            lo = lo.min(lo_a[i]);
+            hi = hi.max(hi_a[i]);
+            rc += n_a[i];
+            right[i] = half_area(lo, hi) * ctx.blocks(rc as usize);
         }
-        let total = rc + bins[0].n[a];
+        let total = rc + n_a[0];
         let (mut lo, mut hi, mut lc) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
-        for (i, (b, &ra)) in bins.iter().zip(right.iter().skip(1)).enumerate() {
-            lo = lo.min(b.lo[a]);
-            hi = hi.max(b.hi[a]);
-            lc += b.n[a];
+        for i in 1..nb {
+            lo = lo.min(lo_a[i - 1]);
+            hi = hi.max(hi_a[i - 1]);
+            lc += n_a[i - 1];
             if lc == 0 || lc == total {
                 continue;
             }
-            let cost = half_area(lo, hi) * ctx.blocks(lc as usize) + ra;
+            let cost = half_area(lo, hi) * ctx.blocks(lc as usize) + right[i];
             if best.is_none_or(|(_, _, c)| cost < c) {
-                best = Some((a, i + 1, cost));
+                best = Some((a, i, cost));
             }
         }
     }

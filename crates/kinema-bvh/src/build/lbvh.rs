@@ -19,20 +19,23 @@ pub(crate) fn build(refs: &mut [PrimRef], ctx: &Ctx) -> Vec<Node2> {
     let cb = centers_of(refs);
     let ext = cb.max - cb.min;
     let scale = glam::Vec3::select(ext.cmpgt(glam::Vec3::ZERO), glam::Vec3::splat(1023.99) / ext, glam::Vec3::ZERO);
-    let key = |r: &PrimRef| {
+    // Code in the high half, input position in the low half: sorting plain u64 keys is much
+    // cheaper than moving 32-byte references, and ties keep the input order.
+    let key = |(i, r): (usize, &PrimRef)| {
         let q = ((r.center2() - cb.min) * scale).as_uvec3();
         let code = spread(q.x) << 2 | spread(q.y) << 1 | spread(q.z);
-        u64::from(code) << 32 | u64::from(r.id)
+        u64::from(code) << 32 | i as u64
     };
-    let mut keyed: Vec<(u64, PrimRef)> = refs.iter().map(|r| (key(r), *r)).collect();
-    if keyed.len() >= ctx.par {
-        keyed.par_sort_unstable_by_key(|k| k.0);
+    let mut keys: Vec<u64> = refs.iter().enumerate().map(key).collect();
+    if keys.len() >= ctx.par {
+        keys.par_sort_unstable();
     } else {
-        keyed.sort_unstable_by_key(|k| k.0);
+        keys.sort_unstable();
     }
-    let codes: Vec<u32> = keyed.iter().map(|k| (k.0 >> 32) as u32).collect();
-    for (dst, (_, r)) in refs.iter_mut().zip(keyed) {
-        *dst = r;
+    let codes: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
+    let orig = refs.to_vec();
+    for (dst, k) in refs.iter_mut().zip(&keys) {
+        *dst = orig[(k & 0xffff_ffff) as usize];
     }
     let mut out = Vec::with_capacity(2 * refs.len());
     rec(refs, &codes, 0, ctx, &mut out);

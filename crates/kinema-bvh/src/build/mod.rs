@@ -118,21 +118,41 @@ pub(crate) fn bounds_of(refs: &[PrimRef]) -> Aabb {
     Aabb::new(lo.into(), hi.into())
 }
 
+/// The union of the boxes of `refs` and the box of their (doubled) centres, in one pass.
+pub(crate) fn bounds_and_centers(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    let inf = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+    let ((lo, hi), (clo, chi)) = refs.iter().fold((inf, inf), |((lo, hi), (clo, chi)), r| {
+        let (a, b) = (glam::Vec3A::from(r.min), glam::Vec3A::from(r.max));
+        let c = a + b;
+        ((lo.min(a), hi.max(b)), (clo.min(c), chi.max(c)))
+    });
+    (Aabb::new(lo.into(), hi.into()), Aabb::new(clo.into(), chi.into()))
+}
+
 /// The box of the (doubled) centres of `refs`.
 pub(crate) fn centers_of(refs: &[PrimRef]) -> Aabb {
     refs.iter().fold(Aabb::EMPTY, |b, r| b.grow(r.center2()))
 }
 
-/// Stable in-place partition; returns the count for which `pred` holds (moved to the front).
+/// In-place (unstable, deterministic) partition; returns the count for which `pred` holds
+/// (moved to the front).
 pub(crate) fn partition<T, F: FnMut(&T) -> bool>(v: &mut [T], mut pred: F) -> usize {
-    let mut i = 0;
-    for j in 0..v.len() {
-        if pred(&v[j]) {
-            v.swap(i, j);
+    // Hoare's scheme: each misplaced pair costs one swap.
+    let (mut i, mut j) = (0, v.len());
+    loop {
+        while i < j && pred(&v[i]) {
             i += 1;
         }
+        while i < j && !pred(&v[j - 1]) {
+            j -= 1;
+        }
+        if i >= j {
+            return i;
+        }
+        v.swap(i, j - 1);
+        i += 1;
+        j -= 1;
     }
-    i
 }
 
 #[cfg(test)]

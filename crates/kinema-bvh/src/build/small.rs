@@ -6,7 +6,7 @@ use crate::Aabb;
 use glam::Vec3A;
 
 /// Largest node handled here.
-pub(crate) const SMALL: usize = 8;
+pub(crate) const SMALL: usize = 4;
 
 #[inline(always)]
 fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
@@ -20,6 +20,12 @@ fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
 pub(crate) fn split_small(refs: &mut [PrimRef], bounds: &Aabb, ctx: &Ctx) -> Option<usize> {
     let n = refs.len();
     debug_assert!((2..=SMALL).contains(&n));
+    if n == 2 {
+        // One possible split: no sorting needed.
+        let cost = refs[0].bounds().half_area() + refs[1].bounds().half_area();
+        let split_cost = ctx.ct + ctx.ci * ctx.blocks(1) * cost / bounds.half_area().max(f32::MIN_POSITIVE);
+        return (ctx.max_leaf < 2 || split_cost < ctx.ci * ctx.blocks(2)).then_some(1);
+    }
     let mut lo = [Vec3A::ZERO; SMALL];
     let mut hi = [Vec3A::ZERO; SMALL];
     let mut c = [Vec3A::ZERO; SMALL];

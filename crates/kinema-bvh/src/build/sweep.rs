@@ -14,7 +14,7 @@ fn sort_axis(refs: &mut [PrimRef], a: usize) {
 }
 
 impl Split for Sweep {
-    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, ctx: &Ctx) -> Option<usize> {
+    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, _centers: &Aabb, ctx: &Ctx) -> Option<usize> {
         let n = refs.len();
         if n <= 1 {
             return None;

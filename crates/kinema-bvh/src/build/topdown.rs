@@ -1,13 +1,14 @@
 //! The top-down recursion shared by the SAH builders, parallel (rayon) above a size threshold.
 
-use super::{bounds_of, Ctx, Node2, PrimRef};
+use super::{bounds_and_centers, Ctx, Node2, PrimRef};
 use crate::Aabb;
 
 /// Chooses how to split a node's primitives.
 pub(crate) trait Split: Sync {
-    /// Reorders `refs` and returns the split point (`1..len`), or `None` for a leaf. Must return
-    /// a split when `refs.len() > ctx.max_leaf`.
-    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, ctx: &Ctx) -> Option<usize>;
+    /// Reorders `refs` and returns the split point (`1..len`), or `None` for a leaf. `bounds` is
+    /// the union of the boxes, `centers` the box of the doubled centres. Should return a split
+    /// when `refs.len() > ctx.max_leaf` (the caller halves the node otherwise).
+    fn split(&self, refs: &mut [PrimRef], bounds: &Aabb, centers: &Aabb, ctx: &Ctx) -> Option<usize>;
 }
 
 /// Builds the tree for `refs`; root at index 0.
@@ -23,10 +24,10 @@ const MEDIAN_DEPTH: u32 = 64;
 
 fn rec<S: Split>(s: &S, refs: &mut [PrimRef], first: u32, depth: u32, ctx: &Ctx, out: &mut Vec<Node2>) -> u32 {
     let idx = out.len();
-    let bounds = bounds_of(refs);
+    let (bounds, centers) = bounds_and_centers(refs);
     out.push(Node2::leaf(bounds, first, refs.len() as u32));
     let n = refs.len();
-    let choice = if depth < MEDIAN_DEPTH { s.split(refs, &bounds, ctx) } else { None };
+    let choice = if depth < MEDIAN_DEPTH { s.split(refs, &bounds, &centers, ctx) } else { None };
     let mid = match choice {
         Some(m) if m > 0 && m < n => m,
         _ if n > ctx.max_leaf => n / 2,

@@ -1,0 +1,113 @@
+//! Kinema's BVH against obvhs 0.4 (CWBVH) and, with `--features embree`, Embree 3 on the
+//! shared benchmark meshes and the standard rays of `shared/bench/MANIFEST.md`.
+//!
+//! ```text
+//! cargo bench --bench bvh_peers [--features embree] -- [--runs N] [--threads N] [--all] [MESH...]
+//! ```
+//! Traversal is single-threaded. `--threads` sets the build threads of every library (default
+//! 1). Trace timings interleave the libraries round by round (so load on a shared machine hits
+//! all of them alike) and report the median of `--runs` rounds (default 5). `--all` adds
+//! sphereflake_d4. Each library traces shadow and diffuse rays made from its own primary hits.
+
+#[path = "bvh_peers/embree.rs"]
+#[cfg(feature = "embree")]
+mod embree;
+#[path = "bvh_peers/obvhs.rs"]
+mod obvhs_peer;
+#[path = "bvh_peers/util.rs"]
+mod util;
+
+use glam::{Affine3A, Vec3};
+use kinema_bvh::standard_rays::{self as sr, StandardView};
+use kinema_bvh::{Blas, BuildConfig, Builder, Hit, Instance, Ray, Tlas, TraversalStats, TriangleTest};
+use util::{median, time_ms, Mesh, Row, Tracer};
+
+struct Kinema<'a> {
+    blas: Blas,
+    mesh: &'a Mesh,
+}
+
+impl Tracer for Kinema<'_> {
+    #[inline]
+    fn closest(&self, r: &Ray) -> Option<(f32, Vec3)> {
+        let mut h = Hit::NONE;
+        self.blas.intersect(r, &mut h, TriangleTest::Watertight).then(|| (h.t, self.mesh.normal(h.prim as usize)))
+    }
+    #[inline]
+    fn occluded(&self, r: &Ray) -> bool {
+        self.blas.occluded(r, TriangleTest::Watertight)
+    }
+}
+
+fn main() {
+    let opts = util::Opts::parse();
+    rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build_global().expect("rayon pool");
+    println!("# BVH peers: {} rounds, build threads = {}, traversal single-threaded\n", opts.runs, opts.threads);
+    for name in &opts.meshes {
+        let mesh = Mesh::load(name);
+        println!("## {name}: {} triangles\n", mesh.indices.len());
+        let mut entries: Vec<(Row, Box<dyn Tracer + '_>)> = kinema(&mesh, &opts);
+        entries.push(obvhs_peer::build(&mesh, &opts));
+        #[cfg(feature = "embree")]
+        entries.extend(embree::build(&mesh, &opts));
+        util::trace_interleaved(&mut entries, &mesh, &opts);
+        let rows: Vec<Row> = entries.into_iter().map(|e| e.0).collect();
+        util::print_rows(&rows);
+    }
+    tlas_bench(&opts);
+}
+
+/// Builds with every preset (build and refit medians, SAH, per-ray counters).
+fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + 'a>)> {
+    let mut out: Vec<(Row, Box<dyn Tracer + 'a>)> = Vec::new();
+    for (label, cfg) in [
+        ("kinema fast (lbvh)", BuildConfig::fast()),
+        ("kinema balanced (binned 32)", BuildConfig::balanced()),
+        ("kinema high (sweep)", BuildConfig::high()),
+    ] {
+        let cfg = util::env_overrides(cfg);
+        let build =
+            median(opts.runs, || time_ms(|| Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build")).0);
+        let mut blas = Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build");
+        let refit = median(opts.runs, || time_ms(|| blas.refit(&mesh.positions).expect("refit")).0);
+        let mut row = Row::new(label, build);
+        row.sah = Some(blas.sah_cost());
+        row.nodes = Some(blas.node_count());
+        row.refit_ms = Some(refit);
+        let mut st = TraversalStats::default();
+        for r in StandardView::of_points(&mesh.positions).small_batch() {
+            blas.intersect_counted(&r, &mut Hit::default(), TriangleTest::Watertight, &mut st);
+        }
+        row.per_ray = Some((st.nodes_per_ray(), st.prims_per_ray()));
+        out.push((row, Box::new(Kinema { blas, mesh })));
+    }
+    out
+}
+
+/// TLAS build times over 1k, 16k and 100k random instances of one BLAS.
+fn tlas_bench(opts: &util::Opts) {
+    let mesh = Mesh::load("suzanne");
+    let blases = vec![Blas::build(&mesh.positions, &mesh.indices, &BuildConfig::balanced()).expect("build")];
+    println!("\n## TLAS build (instances of suzanne, random rotation, scale 0.5-1.5, translation in 2000^3)\n");
+    println!("| instances | binned SAH median ms | min ms | nodes | LBVH median ms | min ms | nodes |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    for n in [1_000u32, 16_000, 100_000] {
+        let insts: Vec<Instance> = (0..n)
+            .map(|i| {
+                let h = |k: u32| sr::pcg_hash(i * 8 + k) as f32 / u32::MAX as f32;
+                let q = glam::Quat::from_euler(glam::EulerRot::XYZ, 6.3 * h(0), 6.3 * h(1), 6.3 * h(2));
+                let t = Vec3::new(h(3), h(4), h(5)) * 2000.0;
+                Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
+            })
+            .collect();
+        let mut cells = Vec::new();
+        for builder in [Builder::BinnedSah { bins: 16 }, Builder::Lbvh] {
+            let mut samples: Vec<f64> =
+                (0..opts.runs.max(9)).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
+            samples.sort_by(f64::total_cmp);
+            let nodes = Tlas::build_with(&insts, &blases, builder).node_count();
+            cells.push(format!("{:.3} | {:.3} | {nodes}", samples[samples.len() / 2], samples[0]));
+        }
+        println!("| {n} | {} |", cells.join(" | "));
+    }
+}

@@ -1,0 +1,254 @@
+//! Mesh loading, timing and table printing for the BVH peer benchmark.
+
+use glam::Vec3;
+use kinema_bvh::standard_rays::{self as sr, Checksum, StandardView};
+use kinema_bvh::Ray;
+use std::time::Instant;
+
+/// Command-line options.
+pub struct Opts {
+    pub runs: usize,
+    pub threads: usize,
+    pub meshes: Vec<String>,
+}
+
+impl Opts {
+    pub fn parse() -> Self {
+        let mut o = Opts { runs: 5, threads: 1, meshes: Vec::new() };
+        let mut all = false;
+        let mut args = std::env::args().skip(1);
+        while let Some(a) = args.next() {
+            match a.as_str() {
+                "--runs" => o.runs = args.next().and_then(|v| v.parse().ok()).unwrap_or(5),
+                "--threads" => o.threads = args.next().and_then(|v| v.parse().ok()).unwrap_or(1),
+                "--all" => all = true,
+                "--bench" => {}
+                m if !m.starts_with('-') => o.meshes.push(m.trim_end_matches(".glb").to_string()),
+                _ => {}
+            }
+        }
+        if o.meshes.is_empty() {
+            o.meshes =
+                ["suzanne", "legocar", "head", "bunny", "bunny_indexed", "sphereflake_d3"].map(String::from).to_vec();
+            if all {
+                o.meshes.push("sphereflake_d4".into());
+            }
+        }
+        o
+    }
+}
+
+/// A triangle mesh loaded from `../shared/bench/NAME.glb`.
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub indices: Vec<[u32; 3]>,
+}
+
+fn bench_dir() -> std::path::PathBuf {
+    if let Ok(d) = std::env::var("KINEMA_BENCH_DIR") {
+        return d.into();
+    }
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench")
+}
+
+impl Mesh {
+    pub fn load(name: &str) -> Mesh {
+        let path = bench_dir().join(format!("{name}.glb"));
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let g = gltf::Gltf::from_slice(&bytes).expect("glb");
+        let blob = g.blob.as_deref().expect("glb BIN chunk");
+        let mut positions = Vec::new();
+        let mut indices = Vec::new();
+        for mesh in g.meshes() {
+            for prim in mesh.primitives() {
+                let reader = prim.reader(|_| Some(blob));
+                let base = positions.len() as u32;
+                positions.extend(reader.read_positions().expect("POSITION").map(Vec3::from));
+                let n = positions.len() as u32 - base;
+                match reader.read_indices() {
+                    Some(ix) => {
+                        let ix: Vec<u32> = ix.into_u32().collect();
+                        indices.extend(ix.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+                    }
+                    None => indices.extend((0..n / 3).map(|i| [base + 3 * i, base + 3 * i + 1, base + 3 * i + 2])),
+                }
+            }
+        }
+        Mesh { positions, indices }
+    }
+
+    /// Geometric normal of triangle `i` (unnormalised).
+    pub fn normal(&self, i: usize) -> Vec3 {
+        let [a, b, c] = self.indices[i].map(|k| self.positions[k as usize]);
+        (b - a).cross(c - a)
+    }
+
+    pub fn triangle(&self, i: usize) -> [Vec3; 3] {
+        self.indices[i].map(|k| self.positions[k as usize])
+    }
+}
+
+/// Milliseconds taken by `f` and its result.
+pub fn time_ms<R>(f: impl FnOnce() -> R) -> (f64, R) {
+    let t = Instant::now();
+    let r = std::hint::black_box(f());
+    (t.elapsed().as_secs_f64() * 1e3, r)
+}
+
+/// Median of `runs` samples of `f`.
+pub fn median(runs: usize, mut f: impl FnMut() -> f64) -> f64 {
+    let mut v: Vec<f64> = (0..runs.max(1)).map(|_| f()).collect();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// A library's traced structure: closest hit `(t, geometric normal)` and occlusion.
+pub trait Tracer {
+    fn closest(&self, r: &Ray) -> Option<(f32, Vec3)>;
+    fn occluded(&self, r: &Ray) -> bool;
+    /// Closest-hit batch (static dispatch inside; one dynamic call per batch).
+    fn closest_batch(&self, rays: &[Ray]) -> Checksum {
+        sr::trace_closest(rays, |r| self.closest(r).map(|h| h.0))
+    }
+    fn occluded_batch(&self, rays: &[Ray]) -> Checksum {
+        sr::trace_occlusion(rays, |r| self.occluded(r))
+    }
+    fn primary_hits(&self, rays: &[Ray]) -> (Checksum, Vec<sr::PrimaryHit>) {
+        sr::trace_primary(rays, |r| self.closest(r))
+    }
+}
+
+/// One library/configuration on one mesh.
+pub struct Row {
+    pub label: String,
+    pub build_ms: f64,
+    pub sah: Option<f32>,
+    pub nodes: Option<usize>,
+    pub refit_ms: Option<f64>,
+    /// Primary rays: nodes visited and primitives tested per ray.
+    pub per_ray: Option<(f64, f64)>,
+    pub primary: Option<(f64, Checksum)>,
+    pub shadow: Option<(f64, Checksum)>,
+    pub diffuse: Option<(f64, Checksum)>,
+}
+
+impl Row {
+    pub fn new(label: &str, build_ms: f64) -> Self {
+        Row {
+            label: label.into(),
+            build_ms,
+            sah: None,
+            nodes: None,
+            refit_ms: None,
+            per_ray: None,
+            primary: None,
+            shadow: None,
+            diffuse: None,
+        }
+    }
+}
+
+/// Traces primary, shadow and diffuse rays with every library, one library after the other
+/// within each round; fills each row with the median time per kind and the checksums.
+pub fn trace_interleaved(entries: &mut [(Row, Box<dyn Tracer + '_>)], mesh: &Mesh, opts: &Opts) {
+    let view = StandardView::of_points(&mesh.positions);
+    let primary = view.small_batch();
+    let sets: Vec<(Vec<Ray>, Vec<Ray>)> = entries
+        .iter()
+        .map(|(_, t)| {
+            let (_, hits) = t.primary_hits(&primary);
+            (sr::shadow_rays(&view, &primary, &hits), sr::diffuse_rays(&view, &primary, &hits))
+        })
+        .collect();
+    let mut times = vec![[Vec::new(), Vec::new(), Vec::new()]; entries.len()];
+    let mut sums = vec![[Checksum::default(); 3]; entries.len()];
+    for _ in 0..opts.runs.max(1) {
+        for (i, (_, t)) in entries.iter().enumerate() {
+            let (shadow, diffuse) = &sets[i];
+            let (ms, c) = time_ms(|| t.closest_batch(&primary));
+            times[i][0].push(ms);
+            sums[i][0] = c;
+            let (ms, c) = time_ms(|| t.occluded_batch(shadow));
+            times[i][1].push(ms);
+            sums[i][1] = c;
+            let (ms, c) = time_ms(|| t.closest_batch(diffuse));
+            times[i][2].push(ms);
+            sums[i][2] = c;
+        }
+    }
+    for (i, (row, _)) in entries.iter_mut().enumerate() {
+        let med = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        row.primary = Some((med(&mut times[i][0]), sums[i][0]));
+        row.shadow = Some((med(&mut times[i][1]), sums[i][1]));
+        row.diffuse = Some((med(&mut times[i][2]), sums[i][2]));
+    }
+}
+
+fn mrays(x: Option<(f64, Checksum)>) -> String {
+    x.map_or("-".into(), |(ms, c)| format!("{:.2}", c.rays as f64 / ms / 1e3))
+}
+
+fn sums(x: Option<(f64, Checksum)>, with_t: bool) -> String {
+    x.map_or("-".into(), |(_, c)| if with_t { format!("{} / {:.6e}", c.hits, c.sum_t) } else { format!("{}", c.hits) })
+}
+
+fn opt<T: std::fmt::Display>(x: Option<T>) -> String {
+    x.map_or("-".into(), |v| v.to_string())
+}
+
+pub fn print_rows(rows: &[Row]) {
+    println!("| library | build ms | SAH | nodes | refit ms | nodes/prims per primary ray | primary Mrays/s | shadow Mrays/s | diffuse Mrays/s | primary hits / sum t | shadow occluded | diffuse hits |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in rows {
+        println!(
+            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.label,
+            r.build_ms,
+            r.sah.map_or("-".into(), |s| format!("{s:.2}")),
+            opt(r.nodes),
+            r.refit_ms.map_or("-".into(), |s| format!("{s:.3}")),
+            r.per_ray.map_or("-".into(), |(n, p)| format!("{n:.1} / {p:.1}")),
+            mrays(r.primary),
+            mrays(r.shadow),
+            mrays(r.diffuse),
+            sums(r.primary, true),
+            sums(r.shadow, false),
+            sums(r.diffuse, false),
+        );
+    }
+    // Ratios of the balanced Kinema tree against every peer.
+    let Some(k) = rows.iter().find(|r| r.label.contains("balanced")) else { return };
+    for p in rows.iter().filter(|r| !r.label.starts_with("kinema")) {
+        let ratio = |a: Option<(f64, Checksum)>, b: Option<(f64, Checksum)>| match (a, b) {
+            (Some(a), Some(b)) => format!("{:.2}x", b.0 / a.0),
+            _ => "-".into(),
+        };
+        println!(
+            "\nkinema balanced vs {}: primary {}, shadow {}, diffuse {}, build {:.2}x",
+            p.label,
+            ratio(k.primary, p.primary),
+            ratio(k.shadow, p.shadow),
+            ratio(k.diffuse, p.diffuse),
+            p.build_ms / k.build_ms
+        );
+    }
+    println!();
+}
+
+/// `KINEMA_LEAF`, `KINEMA_CT`, `KINEMA_CI` override the leaf size and SAH costs (for tuning).
+pub fn env_overrides(mut c: kinema_bvh::BuildConfig) -> kinema_bvh::BuildConfig {
+    let get = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
+    if let Some(v) = get("KINEMA_LEAF") {
+        c.max_leaf_size = v as u32;
+    }
+    if let Some(v) = get("KINEMA_CT") {
+        c.traversal_cost = v;
+    }
+    if let Some(v) = get("KINEMA_CI") {
+        c.intersection_cost = v;
+    }
+    c
+}
