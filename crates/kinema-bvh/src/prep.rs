@@ -31,6 +31,15 @@ pub(crate) struct RayPrep {
 }
 
 impl RayPrep {
+    /// False for rays that can hit nothing meaningfully: a non-finite origin or direction, a
+    /// zero direction, or a NaN or empty `[tmin, tmax]`. Traversal returns "no hit" for them
+    /// without touching a node (a NaN ray would otherwise defeat the slab tests' rejection of
+    /// empty child slots: found by fuzzing).
+    #[inline(always)]
+    pub fn traceable(&self, tmax: f32) -> bool {
+        self.org.is_finite() && self.dir.is_finite() && self.dir != Vec3::ZERO && self.tmin <= tmax
+    }
+
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;

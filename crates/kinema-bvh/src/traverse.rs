@@ -87,7 +87,7 @@ unsafe fn closest_isa<L: Leaves, S: StatsSink, I: NodeIsa>(
     hit: &mut Hit,
     s: &mut S,
 ) -> bool {
-    if nodes.is_empty() {
+    if nodes.is_empty() || !r.traceable(tmax) {
         return false;
     }
     // SAFETY (caller): the CPU supports `I`.
@@ -162,7 +162,7 @@ unsafe fn any_isa<L: Leaves, S: StatsSink, I: NodeIsa>(
     tmax: f32,
     s: &mut S,
 ) -> bool {
-    if nodes.is_empty() {
+    if nodes.is_empty() || !r.traceable(tmax) {
         return false;
     }
     // SAFETY (caller): the CPU supports `I`.
