@@ -3,54 +3,7 @@
 //! or an error; nothing panics or hangs, and every built tree validates.
 #![no_main]
 
-use glam::{Affine3A, Vec3};
-use kinema_bvh::{Blas, BuildConfig, Hit, Instance, Ray, Tlas, TriangleTest};
-use libfuzzer_sys::fuzz_target;
+#[path = "../../tests/fuzz_support/bvh.rs"]
+mod body;
 
-fn floats(data: &[u8]) -> Vec<f32> {
-    data.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
-}
-
-fuzz_target!(|data: &[u8]| {
-    if data.len() < 8 {
-        return;
-    }
-    let config = match data[0] % 3 {
-        0 => BuildConfig::fast(),
-        1 => BuildConfig::balanced(),
-        _ => BuildConfig::high(),
-    };
-    let split = (data[1] as usize * 4).min(data.len() - 2) + 2;
-    let geometry = floats(&data[2..split]);
-    let rays = floats(&data[split..]);
-    let positions: Vec<Vec3> = geometry.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
-    let indices: Vec<[u32; 3]> = (0..positions.len() as u32 / 3).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-    let Ok(mut blas) = Blas::build(&positions, &indices, &config) else { return };
-    assert!(blas.validate().is_ok(), "{:?}", blas.validate());
-    let moved: Vec<Vec3> = positions.iter().rev().copied().collect();
-    if blas.refit(&moved).is_ok() {
-        assert!(blas.validate().is_ok(), "after refit: {:?}", blas.validate());
-    }
-    let blases = vec![blas];
-    let instances: Vec<Instance> = rays
-        .chunks_exact(12)
-        .take(4)
-        .map(|c| Instance::new(0, Affine3A::from_cols_array(&c.try_into().unwrap_or([0.0; 12]))))
-        .chain(std::iter::once(Instance::new(0, Affine3A::IDENTITY)))
-        .collect();
-    let tlas = Tlas::build(&instances, &blases);
-    for r in rays.chunks_exact(8).take(64) {
-        let ray = Ray { origin: Vec3::new(r[0], r[1], r[2]), dir: Vec3::new(r[3], r[4], r[5]), tmin: r[6], tmax: r[7] };
-        for test in [TriangleTest::Watertight, TriangleTest::MollerTrumbore] {
-            let mut hit = Hit::NONE;
-            let found = blases[0].intersect(&ray, &mut hit, test);
-            if found {
-                assert!(hit.t.is_finite() && hit.t <= ray.tmax, "{hit:?}");
-            }
-            let _ = blases[0].occluded(&ray, test);
-            let mut hit = Hit::NONE;
-            let _ = tlas.intersect(&blases, &ray, !0, test, &mut hit);
-            let _ = tlas.occluded(&blases, &ray, !0, test);
-        }
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| body::exercise(data));
