@@ -38,16 +38,29 @@ pub fn select_clip(scene: &kinema_scene::Scene, clip: Option<&str>) -> anyhow::R
     }
 }
 
+/// The first mesh of `posed` with a non-finite position (a pose past f32's range), which no
+/// importer would read back.
+fn non_finite_mesh(posed: &kinema_scene::Scene) -> Option<usize> {
+    posed.meshes.iter().position(|m| m.primitives.iter().any(|p| p.positions.iter().any(|v| !v.is_finite())))
+}
+
 /// Runs `kinema bake`.
 ///
 /// # Errors
-/// When the scene cannot be loaded or the output cannot be written.
+/// When the scene cannot be loaded, the pose overflows f32, or the output cannot be written.
 pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.time.is_finite(), "--time must be a finite number of seconds");
     let scene = load_scene(args.file.as_deref())?;
     let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
     let clip = select_clip(&scene, args.clip.as_deref())?;
     let posed = bake(&scene, &anims, clip, args.time);
+    if let Some(i) = non_finite_mesh(&posed) {
+        anyhow::bail!(
+            "{}: posed at t = {} s, mesh {i} has coordinates beyond the f32 range; nothing written",
+            scene.name,
+            args.time
+        );
+    }
     let bytes = kinema_scene::export::write_glb(&posed);
     std::fs::write(&args.out, &bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.out.display()))?;
     println!(

@@ -103,7 +103,10 @@ fn check_numbers(args: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Parses `A..B` (B excluded) or `A..=B` into the frame numbers.
+/// The most frames one `--frames` range may hold (the frame list is built up front).
+const MAX_FRAMES: u32 = 1_000_000;
+
+/// Parses `A..B` (B excluded) or `A..=B` into the frame numbers, at most [`MAX_FRAMES`].
 fn parse_frames(s: &str) -> anyhow::Result<std::ops::Range<u32>> {
     let bad = || format!("frame range {s:?} is not A..B or A..=B");
     let (a, b, inclusive) = match s.split_once("..=") {
@@ -115,6 +118,9 @@ fn parse_frames(s: &str) -> anyhow::Result<std::ops::Range<u32>> {
     let end = if inclusive { b.saturating_add(1) } else { b };
     if end <= a {
         bail!("frame range {s:?} is empty");
+    }
+    if end - a > MAX_FRAMES {
+        bail!("frame range {s:?} has {} frames, over the cap of {MAX_FRAMES}", end - a);
     }
     Ok(a..end)
 }
@@ -278,6 +284,7 @@ mod tests {
         assert_eq!(parse_frames("2..5").unwrap(), 2..5);
         assert_eq!(parse_frames("2..=5").unwrap(), 2..6);
         assert!(parse_frames("5..5").is_err() && parse_frames("a..b").is_err());
+        assert!(parse_frames("0..=999999").is_ok() && parse_frames("0..4000000000").is_err());
         assert_eq!(numbered(Path::new("out/x.png"), 7), PathBuf::from("out/x_0007.png"));
     }
 }

@@ -6,8 +6,8 @@ use kinema_trace::Camera;
 
 /// Pitch stays this far from straight up or down, so `up` is defined.
 const PITCH_LIMIT: f32 = 1.55;
-/// Closest the orbit point may get to the eye.
-const MIN_DISTANCE: f32 = 1e-3;
+/// Closest the orbit point may get to the eye: small enough to frame micrometre-sized scenes.
+const MIN_DISTANCE: f32 = 1e-7;
 
 /// An orbit camera: an eye at `distance` from `target`, placed by `yaw`
 /// (about +Y) and `pitch`. Flying moves eye and target together.
@@ -98,9 +98,10 @@ impl OrbitCamera {
     }
 
     /// Looks at a sphere of `radius` around `center` from the current
-    /// direction (a non-finite or tiny sphere frames the unit sphere).
+    /// direction at any scale (a non-finite sphere, or one smaller than [`MIN_DISTANCE`],
+    /// frames the unit sphere).
     pub fn frame(&mut self, center: Vec3, radius: f32) {
-        let (center, radius) = if center.is_finite() && radius.is_finite() && radius > 1e-4 {
+        let (center, radius) = if center.is_finite() && radius.is_finite() && radius > MIN_DISTANCE {
             (center, radius)
         } else {
             (Vec3::ZERO, 1.0)
@@ -167,6 +168,11 @@ mod tests {
         c.frame(Vec3::ONE, 2.0);
         assert!(c.distance > 2.0);
         assert_eq!(c.target, Vec3::ONE);
+        // A micrometre-sized scene is framed as closely as a metre-sized one.
+        c.frame(Vec3::ONE, 1e-6);
+        assert!(c.distance > 1e-6 && c.distance < 1e-5, "distance {}", c.distance);
+        let back = OrbitCamera::from_trace(&c.to_trace());
+        assert!((back.distance - c.distance).abs() < 1e-7, "round trip keeps the distance");
     }
 
     #[test]

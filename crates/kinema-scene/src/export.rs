@@ -66,6 +66,8 @@ pub fn write_glb(scene: &Scene) -> Vec<u8> {
 /// Reads the spheres and planes [`write_glb`] stores in
 /// `scenes[i].extras.kinema`; entries with missing or non-finite fields,
 /// or a radius or normal that is not positive/unit-able, are skipped.
+/// Plane normals are made unit length (the offset is divided by the same
+/// length, so the plane stays where it was).
 #[must_use]
 pub fn read_kinema_extras(extras: &Value) -> (Vec<Sphere>, Vec<Plane>) {
     let Some(k) = extras.get("kinema") else { return (Vec::new(), Vec::new()) };
@@ -87,8 +89,7 @@ pub fn read_kinema_extras(extras: &Value) -> (Vec<Sphere>, Vec<Plane>) {
     let planes = list("planes")
         .iter()
         .filter_map(|p| {
-            let normal = vec3(p, "normal").filter(|n| n.length() > 0.0)?;
-            Some(Plane { normal, offset: num(p, "offset")?, material: material(p) })
+            Plane { normal: vec3(p, "normal")?, offset: num(p, "offset")?, material: material(p) }.normalized()
         })
         .collect();
     (spheres, planes)

@@ -487,3 +487,20 @@ pub struct Plane {
     pub offset: f32,
     pub material: Option<usize>,
 }
+
+impl Plane {
+    /// The same plane (`normal . x = offset`) with a unit normal and the offset rescaled to
+    /// match; `None` for a zero normal or a non-finite field. Scales by the largest component
+    /// first, so normals of any finite length work.
+    #[must_use]
+    pub fn normalized(&self) -> Option<Plane> {
+        let m = self.normal.abs().max_element();
+        if !(m.is_finite() && m > 0.0 && self.offset.is_finite()) {
+            return None;
+        }
+        let n = self.normal / m;
+        let len = n.length();
+        let offset = self.offset / m / len;
+        offset.is_finite().then(|| Plane { normal: n / len, offset, material: self.material })
+    }
+}

@@ -47,7 +47,7 @@ impl Camera {
     /// focused on the target.
     #[must_use]
     pub fn look_at(position: Vec3, target: Vec3, vfov: f32) -> Self {
-        let focus_distance = (target - position).length().max(1e-3);
+        let focus_distance = (target - position).length().max(f32::MIN_POSITIVE);
         Camera { position, target, up: Vec3::Y, vfov, aperture: 0.0, focus_distance }
     }
 
@@ -77,11 +77,12 @@ impl Camera {
 
     /// A camera that frames `bounds` (for example [`crate::World::bounds`]) from a little
     /// above, looking across the box's longer horizontal side, at vertical FOV `vfov` and image
-    /// `aspect` (width / height), close enough that all eight corners are in view. An empty or
-    /// non-finite box frames the unit cube at the origin.
+    /// `aspect` (width / height), close enough that all eight corners are in view, at any scale
+    /// (a box of zero size is seen from 1 mm). An empty or non-finite box, or one whose extent
+    /// overflows f32, frames the unit cube at the origin.
     #[must_use]
     pub fn frame(bounds: Aabb, vfov: f32, aspect: f32) -> Camera {
-        let b = if bounds.is_empty() || !bounds.min.is_finite() || !bounds.max.is_finite() {
+        let b = if bounds.is_empty() || !bounds.extent().is_finite() {
             Aabb::new(Vec3::splat(-0.5), Vec3::splat(0.5))
         } else {
             bounds
@@ -95,12 +96,15 @@ impl Camera {
         let right = Vec3::Y.cross(back).normalize();
         let up = back.cross(right);
         let (tan_v, tan_h) = ((vfov * 0.5).tan(), (vfov * 0.5).tan() * aspect);
-        let mut dist = 1e-3f32;
+        let mut dist = 0.0f32;
         for c in b.corners() {
             let r = c - center;
             let depth = r.dot(back);
             dist = dist.max(depth + r.dot(right).abs() / tan_h).max(depth + r.dot(up).abs() / tan_v);
         }
+        // Scale-free: a micrometre-sized box is framed as closely as a metre-sized one; only a
+        // box of zero size (nothing to fit) falls back to 1 mm.
+        let dist = if dist > 0.0 { dist } else { 1e-3 };
         Camera::look_at(center + back * dist * 1.08, center, vfov)
     }
 
@@ -187,5 +191,7 @@ mod tests {
         assert!(r.dir.is_finite());
         let framed = Camera::frame(Aabb::EMPTY, 0.8, 1.5);
         assert!(framed.position.is_finite());
+        let overflowing = Camera::frame(Aabb::new(Vec3::splat(-3e38), Vec3::splat(3e38)), 0.8, 1.0);
+        assert!(overflowing.position.is_finite() && overflowing.target.is_finite());
     }
 }

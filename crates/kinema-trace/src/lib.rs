@@ -49,11 +49,11 @@ pub use error::TraceError;
 pub use film::{Display, Film, ToneMap};
 pub use lights::{LightSample, PunctualLight};
 pub use pipeline::Pipeline;
-pub use render::{render, RenderMode, RenderSettings, RenderStats};
+pub use render::{render, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use stats::{FrameStats, StatsSummary};
 pub use world::{
     BlasAction, BlasRecord, PolicyParseError, Surface, Target, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit,
-    AUTO_FALLBACK,
+    AUTO_FALLBACK, WORLD_LIMIT,
 };
 
 pub use kinema_anim::ClipSelection;

@@ -84,6 +84,9 @@ impl fmt::Display for RenderMode {
     }
 }
 
+/// The deepest bounce [`render`] traces, whatever [`RenderSettings::max_depth`] asks for.
+pub const MAX_DEPTH: u32 = 64;
+
 /// Everything about one render call except the world, camera and film.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -91,7 +94,9 @@ pub struct RenderSettings {
     pub mode: RenderMode,
     /// Samples per pixel added by this call (at least 1 is traced).
     pub spp: u32,
-    /// Longest path / deepest recursion, in bounces (0: primary hits only).
+    /// Longest path / deepest recursion, in bounces (0: primary hits only); [`render`] clamps
+    /// it to [`MAX_DEPTH`], so a hall of perfect mirrors can neither hang nor overflow the
+    /// stack of the recursive Whitted integrator.
     pub max_depth: u32,
     /// Image seed: with the same seed, world, camera and sample count the image is
     /// bit-identical on any number of threads.
@@ -197,6 +202,7 @@ fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
 pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, film: &mut Film) -> RenderStats {
     let start = Instant::now();
     let (w, h) = (film.width(), film.height());
+    let settings = &RenderSettings { max_depth: settings.max_depth.min(MAX_DEPTH), ..*settings };
     let spp = settings.spp.max(1);
     let mut stats = RenderStats { samples: spp, ..Default::default() };
     if w == 0 || h == 0 {

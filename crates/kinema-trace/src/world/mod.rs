@@ -23,6 +23,23 @@ use kinema_scene::{Material, Plane, Scene, Sphere, Texture};
 use policy::PolicyState;
 use std::time::Instant;
 
+/// How far from the origin, in metres, traced geometry may reach. Farther instances (their
+/// world box at the current pose) and spheres are left out of the TLAS: boxes near `f32::MAX`
+/// overflow the BVH's extent and area arithmetic. 1e12 m is far past any real scene.
+pub const WORLD_LIMIT: f32 = 1e12;
+
+/// True when `b` is empty or lies within [`WORLD_LIMIT`] of the origin (false for NaN).
+fn within_limit(b: &Aabb) -> bool {
+    let l = glam::Vec3::splat(WORLD_LIMIT);
+    b.is_empty() || (b.min.cmpge(-l).all() && b.max.cmple(l).all())
+}
+
+/// True when `sphere` is finite, has a positive radius, and lies within [`WORLD_LIMIT`].
+fn sphere_in_limit(s: &Sphere) -> bool {
+    let r = glam::Vec3::splat(s.radius);
+    s.center.is_finite() && s.radius > 0.0 && within_limit(&Aabb::new(s.center - r, s.center + r))
+}
+
 /// How a [`World`] builds and traces its BVHs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldConfig {
@@ -125,8 +142,8 @@ impl World {
             slots: Vec::new(),
             instances: Vec::new(),
             tlas: Tlas::default(),
-            spheres: scene.spheres.clone(),
-            planes: scene.planes.iter().filter(|p| p.normal.is_finite() && p.offset.is_finite()).copied().collect(),
+            spheres: scene.spheres.iter().filter(|s| sphere_in_limit(s)).copied().collect(),
+            planes: scene.planes.iter().filter_map(Plane::normalized).collect(),
             materials: scene.materials.clone(),
             textures: scene.textures.clone(),
             default_material: Material::default(),
@@ -220,7 +237,18 @@ impl World {
     }
 
     /// Rebuilds the TLAS over the current instances and refreshes the world bounds.
+    /// Instances reaching past [`WORLD_LIMIT`] get a zero transform, which the TLAS skips (the
+    /// next update places them anew).
     pub(crate) fn rebuild_tlas(&mut self) {
+        for inst in &mut self.instances {
+            let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
+            let b = blas.bounds();
+            let m = inst.world_from_object;
+            let placed = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
+            if !b.is_empty() && !within_limit(&placed) {
+                *inst = Instance::new(inst.blas, Affine3A::ZERO);
+            }
+        }
         self.tlas = Tlas::build(&self.instances, &self.blases);
         self.bounds = self.tlas.bounds();
     }

@@ -3,6 +3,7 @@
 
 use super::{affine, BlasKind, PolicyState, World};
 use super::{BlasAction, UpdatePolicy};
+use glam::Affine3A;
 use kinema_anim::{Deformed, Pose};
 use kinema_bvh::Aabb;
 use std::time::Instant;
@@ -158,10 +159,16 @@ impl World {
     /// Places every node-driven instance by `pose.world` (skinned ones stay at identity).
     fn place_instances(&mut self, pose: &Pose) {
         for (slot, inst) in self.slots.iter().zip(&mut self.instances) {
-            let Some(node) = slot.node.filter(|_| !slot.world_space) else { continue };
-            if let Some(m) = pose.world.get(node) {
-                *inst = kinema_bvh::Instance::new(inst.blas, affine(m));
-            }
+            // World-space geometry (skinned meshes, spheres) is re-placed at the identity, undoing
+            // a zero transform given by the world limit.
+            let m = match slot.node.filter(|_| !slot.world_space) {
+                None => Affine3A::IDENTITY,
+                Some(node) => match pose.world.get(node) {
+                    Some(m) => affine(m),
+                    None => continue,
+                },
+            };
+            *inst = kinema_bvh::Instance::new(inst.blas, m);
         }
     }
 
