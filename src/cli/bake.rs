@@ -1,7 +1,7 @@
 //! `kinema bake FILE --time T --out posed.glb [--clip C]`: the scene posed
 //! at one time, written as a static glTF (one mesh per instance, world space).
 
-use super::load_scene;
+use super::{load_scene, select_clip};
 use anyhow::Context;
 use clap::Args;
 use kinema_anim::{bake, AnimationSet, ClipSelection};
@@ -18,24 +18,9 @@ pub struct BakeArgs {
     /// Output .glb path.
     #[arg(long)]
     pub out: PathBuf,
-    /// Clip name or index; all clips together when omitted.
+    /// Clip name or index, or `all`; the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
-}
-
-/// Selects a clip by name or index, or all clips when `None`.
-///
-/// # Errors
-/// When no clip has that name or index.
-pub fn select_clip(scene: &kinema_scene::Scene, clip: Option<&str>) -> anyhow::Result<ClipSelection> {
-    match clip {
-        None => Ok(ClipSelection::All),
-        Some(c) => {
-            let names: Vec<&str> = scene.clips.iter().map(|c| c.name.as_str()).collect();
-            let i = scene.find_clip(c).with_context(|| format!("{}: no clip {c:?} (clips: {names:?})", scene.name))?;
-            Ok(ClipSelection::One(i))
-        }
-    }
 }
 
 /// The first mesh of `posed` with a non-finite position (a pose past f32's range), which no
@@ -52,7 +37,7 @@ pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.time.is_finite(), "--time must be a finite number of seconds");
     let scene = load_scene(args.file.as_deref())?;
     let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
-    let clip = select_clip(&scene, args.clip.as_deref())?;
+    let clip = select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let posed = bake(&scene, &anims, clip, args.time);
     if let Some(i) = non_finite_mesh(&posed) {
         anyhow::bail!(

@@ -16,7 +16,7 @@ mod report;
 mod trade;
 
 use anyhow::bail;
-use args::{frame_times, parse_builders, parse_clip, parse_policies, parse_size};
+use args::{frame_times, parse_builders, parse_policies, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kinema_trace::{Pipeline, RenderMode, RenderSettings, WorldConfig};
@@ -85,7 +85,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
         bail!("--frames and --repeat must be at least 1");
     }
     let (scene, name) = args::load(a.file.as_ref(), a.tube)?;
-    let clip = parse_clip(&scene, a.clip.as_deref())?;
+    let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let probe = Pipeline::new(scene.clone(), clip, &WorldConfig::default())?;
     let times = frame_times(a.frames, probe.duration());
     let settings =

@@ -141,7 +141,7 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let scene = load_scene(args.file.as_deref())?;
     let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
-    let clip = super::bake::select_clip(&scene, args.clip.as_deref())?;
+    let clip = super::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::All)?;
     let plan = MotionPlan::new(&scene, &anims, clip);
     let info = describe(&scene, &plan);
     if args.json {

@@ -12,7 +12,7 @@ mod view;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-pub use load::load_scene;
+pub use load::{load_scene, parse_size, select_clip};
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.
 #[derive(Parser, Debug)]

@@ -1,7 +1,7 @@
 //! `kinema render [FILE] --out PATH ...`: PNGs of a scene at a time or over a frame range,
 //! with the frame-time breakdown printed at the end.
 
-use super::load_scene;
+use super::{load_scene, parse_size};
 use anyhow::{bail, Context};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -63,31 +63,6 @@ pub struct RenderArgs {
     pub stats: bool,
 }
 
-/// The most memory a render's film may take: f32 RGB sums plus the RGBA8 image, 16 bytes a
-/// pixel (1 GiB is 8192 x 8192).
-const MAX_FILM_BYTES: u64 = 1 << 30;
-
-/// Bytes of film and output image per pixel.
-const FILM_BYTES_PER_PIXEL: u64 = 16;
-
-/// Parses `WxH`, refusing zero sizes and films over [`MAX_FILM_BYTES`] before allocating.
-fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
-    let bad = || format!("size {s:?} is not WIDTHxHEIGHT (for example 640x360)");
-    let (w, h) = s.split_once(['x', 'X']).with_context(bad)?;
-    let (w, h): (u32, u32) = match (w.trim().parse(), h.trim().parse()) {
-        (Ok(w), Ok(h)) => (w, h),
-        _ => bail!(bad()),
-    };
-    if w == 0 || h == 0 {
-        bail!("size {s:?} must be at least 1x1");
-    }
-    let bytes = u64::from(w) * u64::from(h) * FILM_BYTES_PER_PIXEL;
-    if bytes > MAX_FILM_BYTES {
-        bail!("size {s:?} needs {bytes} bytes of film, over the cap of {MAX_FILM_BYTES} bytes (8192x8192)");
-    }
-    Ok((w, h))
-}
-
 /// Refuses values no render can use: non-finite time or exposure, zero samples, a depth over
 /// the tracer's cap.
 fn check_numbers(args: &RenderArgs) -> anyhow::Result<()> {
@@ -125,17 +100,6 @@ fn parse_frames(s: &str) -> anyhow::Result<std::ops::Range<u32>> {
     Ok(a..end)
 }
 
-fn parse_clip(scene: &kinema_scene::Scene, clip: Option<&str>) -> anyhow::Result<ClipSelection> {
-    match clip {
-        None => Ok(ClipSelection::One(0)),
-        Some(c) if c.eq_ignore_ascii_case("all") => Ok(ClipSelection::All),
-        Some(c) => scene.find_clip(c).map(ClipSelection::One).with_context(|| {
-            let names: Vec<_> = scene.clips.iter().map(|c| c.name.as_str()).collect();
-            format!("no clip {c:?} (clips: {names:?})")
-        }),
-    }
-}
-
 /// `out` for frame `frame` of a sequence: `dir/stem_0007.ext`.
 fn numbered(out: &Path, frame: u32) -> PathBuf {
     let stem = out.file_stem().map_or("frame".into(), |s| s.to_string_lossy().into_owned());
@@ -147,7 +111,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
     check_numbers(args)?;
     let scene = load_scene(args.file.as_deref())?;
-    let clip = parse_clip(&scene, args.clip.as_deref())?;
+    let clip = super::select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
     let mut pipe =

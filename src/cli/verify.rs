@@ -7,7 +7,7 @@
 //! refitted trees are also checked with `validate`. The last line printed is
 //! `frames: N rays: M mismatches: K`; the exit status is 1 when K > 0.
 
-use super::bench::args::{frame_times, load, parse_builders, parse_clip, parse_size};
+use super::bench::args::{frame_times, load, parse_builders, parse_size};
 use super::bench::rays::{ray_set, trace, Outcome, TaggedRay};
 use anyhow::Context;
 use clap::Args;
@@ -70,7 +70,7 @@ struct Tally {
 pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
     let (scene, name) = load(args.file.as_ref(), args.tube)?;
-    let clip = parse_clip(&scene, args.clip.as_deref())?;
+    let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let presets = parse_builders(&args.builders)?;
     let bar = progress(presets.len() as u64 * u64::from(args.frames));
     let mut total = Tally::default();

@@ -55,8 +55,8 @@ fn parse_mode(s: &str) -> Result<RenderMode, String> {
 fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     let parsed = s.split_once(['x', 'X']).and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
     match parsed {
-        Some((w, h)) if (200..=16384).contains(&w) && (200..=16384).contains(&h) => Ok((w, h)),
-        _ => bail!("--size must be WIDTHxHEIGHT with both in 200..=16384, got {s:?}"),
+        Some((w, h)) if (200..=8192).contains(&w) && (200..=8192).contains(&h) => Ok((w, h)),
+        _ => bail!("--size must be WIDTHxHEIGHT with both in 200..=8192, got {s:?}"),
     }
 }
 

@@ -1,32 +1,12 @@
 //! Argument helpers shared by `kinema bench` and `kinema verify`: sizes, clips, lists of
 //! policies and builders, and the clip times of a run.
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use kinema_scene::Scene;
-use kinema_trace::{ClipSelection, Preset, UpdatePolicy};
+use kinema_trace::{Preset, UpdatePolicy};
 use std::path::PathBuf;
 
-/// Parses `WxH` (both positive, at most 2^24 pixels).
-pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = s.split_once(['x', 'X']).with_context(|| format!("size {s:?} is not WIDTHxHEIGHT"))?;
-    let (w, h): (u32, u32) = (w.trim().parse()?, h.trim().parse()?);
-    if w == 0 || h == 0 || u64::from(w) * u64::from(h) > 1 << 24 {
-        bail!("size {s:?} must be positive and at most 2^24 pixels");
-    }
-    Ok((w, h))
-}
-
-/// The clip named or numbered `clip` (`all` plays every clip); the first clip when `None`.
-pub fn parse_clip(scene: &Scene, clip: Option<&str>) -> anyhow::Result<ClipSelection> {
-    match clip {
-        None => Ok(ClipSelection::One(0)),
-        Some(c) if c.eq_ignore_ascii_case("all") => Ok(ClipSelection::All),
-        Some(c) => scene.find_clip(c).map(ClipSelection::One).with_context(|| {
-            let names: Vec<_> = scene.clips.iter().map(|c| c.name.as_str()).collect();
-            format!("no clip {c:?} (clips: {names:?})")
-        }),
-    }
-}
+pub use crate::cli::parse_size;
 
 /// The scene to run on and its name for reports: a generated skinned tube of about `tube`
 /// triangles, the file, or the embedded default scene.

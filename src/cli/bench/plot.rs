@@ -210,7 +210,7 @@ mod tests {
         assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         let t = ticks(1.0, 1.37);
         assert!(t.len() >= 3 && t.iter().all(|v| (1.0..=1.37).contains(v)), "{t:?}");
-        assert_eq!(bounds([2.0, 2.0].into_iter(), false).0 < 2.0, true);
+        assert!(bounds([2.0, 2.0].into_iter(), false).0 < 2.0);
         assert_eq!(tick_label(0.4, 1.0), "0.4");
         assert_eq!(tick_label(-1e-12, 10.0), "0");
         assert_eq!(tick_label(1.25, 0.3), "1.25");
