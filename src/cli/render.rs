@@ -157,7 +157,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         while left > 0 {
             let n = pass_spp(spp).min(left);
             let r = pipe.render(&camera, &RenderSettings { spp: n, ..settings }, &mut film, &mut stats);
-            accumulate(&mut trace, &r);
+            trace.accumulate(&r);
             left -= n;
             bar.inc(1);
         }
@@ -179,17 +179,6 @@ fn pass_spp(spp: u32) -> u32 {
     } else {
         spp
     }
-}
-
-fn accumulate(a: &mut kinema_trace::RenderStats, r: &kinema_trace::RenderStats) {
-    a.ms += r.ms;
-    a.samples += r.samples;
-    a.primary_rays += r.primary_rays;
-    a.secondary_rays += r.secondary_rays;
-    a.shadow_rays += r.shadow_rays;
-    a.traversal.nodes_visited += r.traversal.nodes_visited;
-    a.traversal.prims_tested += r.traversal.prims_tested;
-    a.traversal.rays += r.traversal.rays;
 }
 
 fn progress(len: u64) -> ProgressBar {

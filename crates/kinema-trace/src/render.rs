@@ -156,6 +156,13 @@ impl RenderStats {
         self.primary_rays + self.secondary_rays + self.shadow_rays
     }
 
+    /// Adds a whole render `o` (time, samples, rays and counters), for totals over frames.
+    pub fn accumulate(&mut self, o: &RenderStats) {
+        self.ms += o.ms;
+        self.samples += o.samples;
+        self.merge(o);
+    }
+
     /// Millions of rays per second of wall time (0 for a zero time).
     #[must_use]
     pub fn mrays_per_s(&self) -> f64 {
@@ -166,7 +173,9 @@ impl RenderStats {
         }
     }
 
-    fn merge(&mut self, o: &RenderStats) {
+    /// Adds `o`'s ray counts and traversal counters (not its time or samples: tiles of one
+    /// render share those).
+    pub fn merge(&mut self, o: &RenderStats) {
         self.primary_rays += o.primary_rays;
         self.secondary_rays += o.secondary_rays;
         self.shadow_rays += o.shadow_rays;
