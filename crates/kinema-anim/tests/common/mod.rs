@@ -194,19 +194,25 @@ pub fn world(scene: &Scene, locals: &[M4], i: usize) -> M4 {
     }
 }
 
-/// World positions of every vertex of every primitive of the skinned
-/// instance on `node` at time `t` (no morphing).
-pub fn skinned_positions(scene: &Scene, node: usize, clips: &[usize], t: f64) -> Vec<Vec<[f64; 3]>> {
+/// The f64 joint matrices (world of joint x inverse bind) of the skinned
+/// instance on `node` at `t`, and its mesh.
+fn joint_matrices<'s>(scene: &'s Scene, node: usize, clips: &[usize], t: f64) -> (Vec<M4>, &'s kinema_scene::Mesh) {
     let locals = locals(scene, clips, t);
     let n = &scene.nodes[node];
     let skin = &scene.skins[n.skin.expect("skinned node")];
-    let joints: Vec<M4> = skin
+    let joints = skin
         .joints
         .iter()
         .zip(&skin.inverse_bind)
         .map(|(&j, ibm)| mul(&world(scene, &locals, j), &ibm.to_cols_array().map(f64::from)))
         .collect();
-    let mesh = &scene.meshes[n.mesh.expect("mesh")];
+    (joints, &scene.meshes[n.mesh.expect("mesh")])
+}
+
+/// World positions of every vertex of every primitive of the skinned
+/// instance on `node` at time `t` (no morphing).
+pub fn skinned_positions(scene: &Scene, node: usize, clips: &[usize], t: f64) -> Vec<Vec<[f64; 3]>> {
+    let (joints, mesh) = joint_matrices(scene, node, clips, t);
     mesh.primitives
         .iter()
         .map(|p| {
@@ -234,16 +240,7 @@ pub fn skinned_positions(scene: &Scene, node: usize, clips: &[usize], t: f64) ->
 /// matrix's inverse transpose (by explicit 3x3 inversion) applied to the
 /// stored normal, normalised.
 pub fn skinned_normals(scene: &Scene, node: usize, clips: &[usize], t: f64) -> Vec<Vec<[f64; 3]>> {
-    let locals = locals(scene, clips, t);
-    let n = &scene.nodes[node];
-    let skin = &scene.skins[n.skin.expect("skinned node")];
-    let joints: Vec<M4> = skin
-        .joints
-        .iter()
-        .zip(&skin.inverse_bind)
-        .map(|(&j, ibm)| mul(&world(scene, &locals, j), &ibm.to_cols_array().map(f64::from)))
-        .collect();
-    let mesh = &scene.meshes[n.mesh.expect("mesh")];
+    let (joints, mesh) = joint_matrices(scene, node, clips, t);
     mesh.primitives
         .iter()
         .map(|p| {
