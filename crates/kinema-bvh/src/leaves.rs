@@ -2,7 +2,7 @@
 
 use crate::prep::RayPrep;
 use crate::ray::StatsSink;
-use crate::sphere::sphere_hit;
+use crate::sphere::{sphere_t, sphere_uv};
 use crate::traverse::Leaves;
 use crate::tri::moller_trumbore;
 use crate::tri4::{watertight4, Hit4, Tri4};
@@ -80,15 +80,19 @@ impl Leaves for SphereLeaves<'_> {
     #[inline(always)]
     fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
         s.prims(1);
-        match sphere_hit(r, self.spheres[i], tmax) {
-            Some(t) => record(t, self.ids[i], self.inst, hit),
-            None => false,
+        let Some(t) = sphere_t(r, self.spheres[i], tmax) else { return false };
+        let prim = self.ids[i];
+        if !Hit::closer_than(t, self.inst, prim, hit) {
+            return false;
         }
+        let (u, v) = sphere_uv(r, self.spheres[i], t);
+        *hit = Hit { t, u, v, prim, inst: self.inst };
+        true
     }
 
     #[inline(always)]
     fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
         s.prims(1);
-        sphere_hit(r, self.spheres[i], tmax).is_some()
+        sphere_t(r, self.spheres[i], tmax).is_some()
     }
 }

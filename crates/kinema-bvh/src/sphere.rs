@@ -8,6 +8,15 @@ use std::f32::consts::PI;
 /// spherical `u, v` (see [`crate::Hit`]).
 #[inline(always)]
 pub(crate) fn sphere_hit(r: &RayPrep, s: Vec4, tmax: f32) -> Option<(f32, f32, f32)> {
+    let t = sphere_t(r, s, tmax)?;
+    let (u, v) = sphere_uv(r, s, t);
+    Some((t, u, v))
+}
+
+/// [`sphere_hit`]'s `t` alone: what occlusion queries need, and what a closest-hit query
+/// compares before it pays for [`sphere_uv`].
+#[inline(always)]
+pub(crate) fn sphere_t(r: &RayPrep, s: Vec4, tmax: f32) -> Option<f32> {
     let c = s.truncate();
     let rad = s.w;
     let f = r.org - c;
@@ -31,8 +40,13 @@ pub(crate) fn sphere_hit(r: &RayPrep, s: Vec4, tmax: f32) -> Option<(f32, f32, f
     } else {
         return None;
     };
-    let (u, v) = spherical_uv(r.org + r.dir * t - c, rad);
-    Some((t, u, v))
+    Some(t)
+}
+
+/// Spherical `u, v` of the point at `t` on the ray, about sphere `s`.
+#[inline(always)]
+pub(crate) fn sphere_uv(r: &RayPrep, s: Vec4, t: f32) -> (f32, f32) {
+    spherical_uv(r.org + r.dir * t - s.truncate(), s.w)
 }
 
 /// Intersects `ray` with a sphere exactly as a BLAS does: `(t, u, v)` of the nearest hit in

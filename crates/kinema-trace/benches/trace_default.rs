@@ -31,6 +31,7 @@ fn main() {
         p.render(&camera, &settings, &mut film, &mut f);
     }
     let mut summary = StatsSummary::default();
+    let mut last = kinema_trace::RenderStats::default();
     let cpu0 = process_cpu_s();
     let start = Instant::now();
     for i in 0..frames {
@@ -38,6 +39,7 @@ fn main() {
         film.clear();
         p.render(&camera, &settings, &mut film, &mut f);
         summary.add(&f);
+        last = f.render;
     }
     let wall = start.elapsed().as_secs_f64();
     let cpu = process_cpu_s().zip(cpu0).map(|(b, a)| b - a);
@@ -46,6 +48,10 @@ fn main() {
         rayon::current_num_threads()
     );
     println!("{summary}");
+    println!(
+        "rays (last frame): {} primary, {} secondary, {} shadow",
+        last.primary_rays, last.secondary_rays, last.shadow_rays
+    );
     println!("wall clock: {:.1} frames/s ({:.3} ms/frame)", f64::from(frames) / wall, wall * 1e3 / f64::from(frames));
     if let Some(cpu) = cpu {
         let threads = rayon::current_num_threads() as f64;

@@ -1,6 +1,7 @@
 //! The film: f32 accumulation of samples, exposure, tone mapping, sRGB RGBA8 out.
 
 use crate::texture::linear_to_srgb;
+use crate::tiles::TileLayout;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -56,13 +57,17 @@ pub struct Film {
     height: u32,
     sum: Vec<Vec3>,
     samples: u32,
+    /// Tile results of the render in progress, kept between renders so that a frame does
+    /// not allocate (and page-fault) a fresh image's worth of memory.
+    scratch: Vec<Vec3>,
 }
 
 impl Film {
     /// An empty (black, zero samples) film; a zero size gives an empty image.
     #[must_use]
     pub fn new(width: u32, height: u32) -> Self {
-        Film { width, height, sum: vec![Vec3::ZERO; width as usize * height as usize], samples: 0 }
+        let sum = vec![Vec3::ZERO; width as usize * height as usize];
+        Film { width, height, sum, samples: 0, scratch: Vec::new() }
     }
 
     /// Width in pixels.
@@ -105,14 +110,20 @@ impl Film {
         self.sum[(y * self.width + x) as usize] / self.samples as f32
     }
 
-    /// Adds `values` (one per pixel of the `w x h` tile at `(x0, y0)`, row-major) to the sums.
-    pub(crate) fn add_tile(&mut self, x0: u32, y0: u32, w: u32, values: &[Vec3]) {
-        for (row, chunk) in values.chunks(w as usize).enumerate() {
-            let start = ((y0 + row as u32) * self.width + x0) as usize;
-            for (d, v) in self.sum[start..start + chunk.len()].iter_mut().zip(chunk) {
-                *d += *v;
-            }
-        }
+    /// The scratch buffer for one render's tiles, `len` values (contents unspecified); give
+    /// it back with [`Film::add_tiles`].
+    pub(crate) fn take_scratch(&mut self, len: usize) -> Vec<Vec3> {
+        let mut s = std::mem::take(&mut self.scratch);
+        s.resize(len, Vec3::ZERO);
+        s
+    }
+
+    /// Adds the tiles in `scratch` (laid out by `layout`, which must match this film's size)
+    /// to the sums, rows in parallel, and keeps `scratch` for the next render.
+    pub(crate) fn add_tiles(&mut self, layout: &TileLayout, scratch: Vec<Vec3>) {
+        let w = (self.width as usize).max(1);
+        self.sum.par_chunks_mut(w).enumerate().for_each(|(y, row)| layout.add_row(y as u32, &scratch, row));
+        self.scratch = scratch;
     }
 
     pub(crate) fn add_samples(&mut self, n: u32) {
@@ -147,8 +158,12 @@ mod tests {
     #[test]
     fn accumulation_and_output() {
         let mut f = Film::new(2, 1);
-        f.add_tile(0, 0, 2, &[Vec3::splat(0.5), Vec3::splat(2.0)]);
-        f.add_tile(0, 0, 2, &[Vec3::splat(0.5), Vec3::splat(f32::NAN)]);
+        let layout = TileLayout::new(2, 1, 4);
+        for px in [[Vec3::splat(0.5), Vec3::splat(2.0)], [Vec3::splat(0.5), Vec3::splat(f32::NAN)]] {
+            let mut s = f.take_scratch(layout.chunk());
+            s[..2].copy_from_slice(&px);
+            f.add_tiles(&layout, s);
+        }
         f.add_samples(2);
         assert_eq!(f.pixel(0, 0), Vec3::splat(0.5));
         let raw = f.to_rgba8(&Display { exposure: 0.0, tone_map: ToneMap::Raw });

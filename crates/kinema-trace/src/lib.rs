@@ -41,6 +41,7 @@ mod render;
 pub mod sampling;
 mod stats;
 pub mod texture;
+mod tiles;
 mod world;
 
 pub use camera::{Camera, CameraRays};

@@ -5,10 +5,11 @@ use crate::camera::{Camera, CameraRays};
 use crate::env::Environment;
 use crate::film::Film;
 use crate::integrator::{Integrator, Tracer};
-use crate::sampling::Rng;
+use crate::sampling::{Rng, SampleSeeds};
+use crate::tiles::{Tile, TileLayout};
 use crate::world::World;
 use glam::{Vec2, Vec3};
-use kinema_bvh::TraversalStats;
+use kinema_bvh::{Ray, TraversalStats};
 use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
@@ -185,24 +186,9 @@ impl RenderStats {
     }
 }
 
-#[derive(Clone, Copy)]
-struct Tile {
-    x0: u32,
-    y0: u32,
-    w: u32,
-    h: u32,
-}
-
-fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
-    let size = size.max(4);
-    let mut out = Vec::new();
-    for y0 in (0..height).step_by(size as usize) {
-        for x0 in (0..width).step_by(size as usize) {
-            out.push(Tile { x0, y0, w: size.min(width - x0), h: size.min(height - y0) });
-        }
-    }
-    out
-}
+/// Camera samples generated ahead of tracing, per run of pixels along a tile row: the
+/// square roots and divisions of many rays then overlap instead of each stalling its ray.
+const BATCH: usize = 16;
 
 /// Adds `settings.spp` samples per pixel of `world` seen by `camera` to `film`. Sample `k`
 /// of pixel `p` uses an RNG seeded from `(seed, p, film.samples() + k)`, so successive calls
@@ -219,19 +205,30 @@ pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, film: &
     }
     let rays = camera.rays(w as f32 / h as f32);
     let integrator = Integrator::new(settings, world, camera);
+    let seeds = SampleSeeds::new(settings.seed);
     let first = film.samples();
-    let job = TileJob { world, settings, rays: &rays, integrator: &integrator, width: w, height: h, first, spp };
-    let results: Vec<(Tile, Vec<Vec3>, RenderStats)> = tiles(w, h, settings.tile)
-        .into_par_iter()
-        .map(|t| {
-            let (px, s) = job.run(t);
-            (t, px, s)
-        })
-        .collect();
-    for (t, px, s) in &results {
-        film.add_tile(t.x0, t.y0, t.w, px);
-        stats.merge(s);
-    }
+    let job = TileJob {
+        world,
+        settings,
+        rays: &rays,
+        integrator: &integrator,
+        seeds,
+        width: w,
+        inv_size: Vec2::new(1.0 / w as f32, 1.0 / h as f32),
+        first,
+        spp,
+    };
+    let layout = TileLayout::new(w, h, settings.tile);
+    let mut scratch = film.take_scratch(layout.count() * layout.chunk());
+    let traced = scratch.par_chunks_mut(layout.chunk()).enumerate().map(|(i, px)| job.run(layout.tile(i), px)).reduce(
+        RenderStats::default,
+        |mut a, b| {
+            a.merge(&b);
+            a
+        },
+    );
+    film.add_tiles(&layout, scratch);
+    stats.merge(&traced);
     film.add_samples(spp);
     stats.ms = start.elapsed().as_secs_f64() * 1e3;
     stats
@@ -242,33 +239,50 @@ struct TileJob<'a> {
     settings: &'a RenderSettings,
     rays: &'a CameraRays,
     integrator: &'a Integrator,
+    seeds: SampleSeeds,
     width: u32,
-    height: u32,
+    /// `1 / width, 1 / height`.
+    inv_size: Vec2,
     first: u32,
     spp: u32,
 }
 
 impl TileJob<'_> {
-    fn run(&self, t: Tile) -> (Vec<Vec3>, RenderStats) {
+    /// Traces tile `t` into `out` (its scratch chunk: row-major, stride `t.w`), sample by
+    /// sample; each pixel's samples are summed in sample order.
+    fn run(&self, t: Tile, out: &mut [Vec3]) -> RenderStats {
         let mut tracer = Tracer::new(self.world, self.settings);
-        let mut out = Vec::with_capacity((t.w * t.h) as usize);
-        let (inv_w, inv_h) = (1.0 / self.width as f32, 1.0 / self.height as f32);
-        for y in t.y0..t.y0 + t.h {
-            for x in t.x0..t.x0 + t.w {
-                let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
-                let mut sum = Vec3::ZERO;
-                for k in 0..self.spp {
-                    let mut rng = Rng::for_sample(self.settings.seed, pixel, u64::from(self.first + k));
-                    let j = if self.settings.jitter { rng.next_vec2() } else { Vec2::splat(0.5) };
-                    let ndc = Vec2::new((x as f32 + j.x) * inv_w, (y as f32 + j.y) * inv_h);
-                    let lens = if self.rays.has_lens() { rng.next_vec2() } else { Vec2::ZERO };
-                    let ray = self.rays.ray(ndc, lens);
-                    let c = self.integrator.radiance(&mut tracer, &ray, &mut rng);
-                    sum += if c.is_finite() { c } else { Vec3::ZERO };
+        let out = &mut out[..(t.w * t.h) as usize];
+        out.fill(Vec3::ZERO);
+        let mut batch: [(Ray, Rng); BATCH] =
+            std::array::from_fn(|_| (Ray::new(Vec3::ZERO, Vec3::Z), self.seeds.rng(0, 0)));
+        for k in 0..self.spp {
+            let sample = u64::from(self.first + k);
+            for (dy, row) in out.chunks_mut(t.w as usize).enumerate() {
+                let y = t.y0 + dy as u32;
+                for (run, px) in row.chunks_mut(BATCH).enumerate() {
+                    let x0 = t.x0 + (run * BATCH) as u32;
+                    for (i, b) in batch[..px.len()].iter_mut().enumerate() {
+                        *b = self.camera_sample(x0 + i as u32, y, sample);
+                    }
+                    for (p, (ray, rng)) in px.iter_mut().zip(&mut batch) {
+                        let c = self.integrator.radiance(&mut tracer, ray, rng);
+                        *p += if c.is_finite() { c } else { Vec3::ZERO };
+                    }
                 }
-                out.push(sum);
             }
         }
-        (out, tracer.stats())
+        tracer.stats()
+    }
+
+    /// The camera ray of sample `sample` of pixel `(x, y)` and the RNG that continues it.
+    #[inline]
+    fn camera_sample(&self, x: u32, y: u32, sample: u64) -> (Ray, Rng) {
+        let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        let mut rng = self.seeds.rng(pixel, sample);
+        let j = if self.settings.jitter { rng.next_vec2() } else { Vec2::splat(0.5) };
+        let ndc = Vec2::new((x as f32 + j.x) * self.inv_size.x, (y as f32 + j.y) * self.inv_size.y);
+        let lens = if self.rays.has_lens() { rng.next_vec2() } else { Vec2::ZERO };
+        (self.rays.ray(ndc, lens), rng)
     }
 }

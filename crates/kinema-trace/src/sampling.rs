@@ -21,18 +21,42 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The per-image part of [`Rng::for_sample`], computed once per render: the mixed seed and
+/// the stream increment. `SampleSeeds::new(seed).rng(p, k)` equals `Rng::for_sample(seed, p, k)`.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleSeeds {
+    key: u64,
+    inc: u64,
+}
+
+impl SampleSeeds {
+    /// The seeds of image seed `seed`.
+    #[inline]
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        SampleSeeds { key: mix64(seed), inc: (mix64(seed ^ 0xA076_1D64_78BD_642F) << 1) | 1 }
+    }
+
+    /// The generator for sample `sample` of pixel `pixel` (see [`Rng::for_sample`]).
+    #[inline]
+    #[must_use]
+    pub fn rng(&self, pixel: u64, sample: u64) -> Rng {
+        let key = pixel ^ sample.rotate_left(40);
+        let mut r = Rng { state: mix64(key ^ self.key), inc: self.inc };
+        r.next_u32();
+        r
+    }
+}
+
 impl Rng {
     /// The generator for sample `sample` of pixel `pixel` under image seed `seed`. Distinct
     /// `(pixel, sample)` pairs (pixel below 2^40, sample below 2^24) get distinct states: the
     /// pair is packed into one word and passed through a bijective mix with the seed.
+    /// (Per pixel in a render loop, hoist the seed's part with [`SampleSeeds`].)
     #[inline]
     #[must_use]
     pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
-        let key = pixel ^ sample.rotate_left(40);
-        let state = mix64(key ^ mix64(seed));
-        let mut r = Rng { state, inc: (mix64(seed ^ 0xA076_1D64_78BD_642F) << 1) | 1 };
-        r.next_u32();
-        r
+        SampleSeeds::new(seed).rng(pixel, sample)
     }
 
     /// The next 32 random bits.
@@ -134,6 +158,23 @@ mod tests {
         assert_ne!(a.next_u32(), c.next_u32());
         let mean = (0..10_000).map(|_| a.next_f32()).sum::<f32>() / 10_000.0;
         assert!((mean - 0.5).abs() < 0.02, "{mean}");
+    }
+
+    /// The streams are pinned (values from an independent SplitMix64 + PCG32 XSH-RR script):
+    /// changing them would change every image a seed names.
+    #[test]
+    fn streams_are_pinned_and_seeds_hoist_exactly() {
+        let want: [((u64, u64, u64), [u32; 3]); 3] = [
+            ((7, 11, 3), [3_885_588_713, 532_545_835, 1_599_953_481]),
+            ((0, 0, 0), [757_331_769, 2_817_404_533, 3_750_016_997]),
+            ((7, 1 << 39, 5), [3_641_875_289, 2_196_109_930, 3_105_689_279]),
+        ];
+        for ((seed, p, k), values) in want {
+            let (mut a, mut b) = (SampleSeeds::new(seed).rng(p, k), Rng::for_sample(seed, p, k));
+            for v in values {
+                assert_eq!((a.next_u32(), b.next_u32()), (v, v), "seed {seed} pixel {p} sample {k}");
+            }
+        }
     }
 
     #[test]
