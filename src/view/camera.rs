@@ -2,7 +2,7 @@
 //! lens settings. Angles in radians, distances in scene units (metres).
 
 use glam::Vec3;
-use kinema_trace::Camera;
+use kinema_trace::{Camera, CameraProjection};
 
 /// Pitch stays this far from straight up or down, so `up` is defined.
 const PITCH_LIMIT: f32 = 1.55;
@@ -23,6 +23,8 @@ pub struct OrbitCamera {
     pub aperture: f32,
     /// Focus distance in metres.
     pub focus: f32,
+    /// `Some(h)`: orthographic, the view `2h` metres high (FOV and lens unused).
+    pub ortho_half_height: Option<f32>,
 }
 
 impl Default for OrbitCamera {
@@ -35,6 +37,7 @@ impl Default for OrbitCamera {
             fov_y: 45f32.to_radians(),
             aperture: 0.0,
             focus: 5.0,
+            ortho_half_height: None,
         }
     }
 }
@@ -75,14 +78,33 @@ impl OrbitCamera {
     /// Moves eye and target across the view plane so the point under the
     /// cursor follows it; `viewport_height` in the same pixels as the deltas.
     pub fn pan(&mut self, dx: f32, dy: f32, viewport_height: f32) {
-        let per_pixel = 2.0 * self.distance * (self.fov_y * 0.5).tan() / viewport_height.max(1.0);
+        let per_pixel = 2.0 * self.view_half_height() / viewport_height.max(1.0);
         self.target += (-self.right() * dx + self.up() * dy) * per_pixel;
     }
 
+    /// Half the height of the view at the target's distance, metres.
+    #[must_use]
+    pub fn view_half_height(&self) -> f32 {
+        self.ortho_half_height.unwrap_or_else(|| self.distance * (self.fov_y * 0.5).tan())
+    }
+
+    /// Switches between perspective and orthographic, keeping the target's plane the same
+    /// size on screen.
+    pub fn set_orthographic(&mut self, on: bool) {
+        if on != self.ortho_half_height.is_some() {
+            self.ortho_half_height = on.then(|| (self.distance * (self.fov_y * 0.5).tan()).max(MIN_DISTANCE));
+        }
+    }
+
     /// Moves the eye towards the target by `steps` wheel notches
-    /// (positive: closer), 10% of the distance per notch.
+    /// (positive: closer), 10% of the distance per notch; an orthographic view zooms by as
+    /// much.
     pub fn dolly(&mut self, steps: f32) {
-        self.distance = (self.distance * 0.9f32.powf(steps)).max(MIN_DISTANCE);
+        let f = 0.9f32.powf(steps);
+        self.distance = (self.distance * f).max(MIN_DISTANCE);
+        if let Some(h) = &mut self.ortho_half_height {
+            *h = (*h * f).max(MIN_DISTANCE);
+        }
     }
 
     /// Turns the view around the eye (first-person look) by pixel deltas.
@@ -109,6 +131,9 @@ impl OrbitCamera {
         self.target = center;
         self.distance = radius / (self.fov_y * 0.5).sin().max(0.05) * 1.1;
         self.focus = self.distance;
+        if let Some(h) = &mut self.ortho_half_height {
+            *h = radius * 1.1;
+        }
     }
 
     /// The tracer's camera for this view.
@@ -121,6 +146,10 @@ impl OrbitCamera {
             vfov: self.fov_y,
             aperture: self.aperture,
             focus_distance: self.focus,
+            projection: match self.ortho_half_height {
+                Some(half_height) => CameraProjection::Orthographic { half_height },
+                None => CameraProjection::Perspective,
+            },
         }
     }
 
@@ -139,6 +168,10 @@ impl OrbitCamera {
             fov_y: c.vfov,
             aperture: c.aperture,
             focus: c.focus_distance,
+            ortho_half_height: match c.projection {
+                CameraProjection::Orthographic { half_height } => Some(half_height),
+                CameraProjection::Perspective => None,
+            },
         }
     }
 }
@@ -173,6 +206,20 @@ mod tests {
         assert!(c.distance > 1e-6 && c.distance < 1e-5, "distance {}", c.distance);
         let back = OrbitCamera::from_trace(&c.to_trace());
         assert!((back.distance - c.distance).abs() < 1e-7, "round trip keeps the distance");
+    }
+
+    #[test]
+    fn orthographic_view_keeps_its_size_and_zooms() {
+        let mut c = OrbitCamera { distance: 4.0, fov_y: 90f32.to_radians(), ..OrbitCamera::default() };
+        c.set_orthographic(true);
+        assert!((c.view_half_height() - 4.0).abs() < 1e-5, "{}", c.view_half_height());
+        c.dolly(1.0);
+        assert!((c.view_half_height() - 3.6).abs() < 1e-5);
+        let t = c.to_trace();
+        assert_eq!(t.projection, CameraProjection::Orthographic { half_height: c.view_half_height() });
+        assert_eq!(OrbitCamera::from_trace(&t).ortho_half_height, c.ortho_half_height);
+        c.set_orthographic(false);
+        assert_eq!(c.to_trace().projection, CameraProjection::Perspective);
     }
 
     #[test]

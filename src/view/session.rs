@@ -188,7 +188,12 @@ impl Session {
         }
         if let Some(cam) = self.gltf_camera.and_then(|i| self.pipeline.scene_camera(i)) {
             let lens = self.camera;
-            self.camera = OrbitCamera { fov_y: lens.fov_y, aperture: lens.aperture, ..OrbitCamera::from_trace(&cam) };
+            self.camera = OrbitCamera {
+                fov_y: lens.fov_y,
+                aperture: lens.aperture,
+                ortho_half_height: lens.ortho_half_height,
+                ..OrbitCamera::from_trace(&cam)
+            };
             self.camera.focus = lens.focus;
         }
     }

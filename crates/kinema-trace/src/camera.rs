@@ -1,12 +1,28 @@
-//! A thin-lens perspective camera: placed by hand, by a glTF camera node, or framed from
-//! the scene bounds.
+//! A thin-lens perspective or an orthographic camera: placed by hand, by a glTF camera node,
+//! or framed from the scene bounds.
 
 use crate::sampling::concentric_disk;
 use glam::{Mat4, Vec2, Vec3};
 use kinema_bvh::{Aabb, Ray};
 use kinema_scene::{Projection, Scene};
 
-/// A perspective camera with an optional thin lens (depth of field).
+/// How the camera maps image points to rays.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum CameraProjection {
+    /// Rays fan out from the eye over [`Camera::vfov`], through an optional thin lens.
+    #[default]
+    Perspective,
+    /// Parallel rays along the view direction from a `2 * half_height` metres high window
+    /// centred on the eye (glTF's `ymag` is `half_height`; the width follows the image
+    /// aspect). The field of view and the lens are unused. A non-finite or non-positive
+    /// height traces as 1 m.
+    Orthographic {
+        /// Half the view's height, metres.
+        half_height: f32,
+    },
+}
+
+/// A perspective camera with an optional thin lens (depth of field), or an orthographic one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     /// Eye position, world space.
@@ -21,6 +37,8 @@ pub struct Camera {
     pub aperture: f32,
     /// Distance to the plane in focus, metres (along the view direction).
     pub focus_distance: f32,
+    /// Perspective or orthographic.
+    pub projection: CameraProjection,
 }
 
 impl Default for Camera {
@@ -40,6 +58,7 @@ pub struct CameraRays {
     half_w: f32,
     aperture: f32,
     focus: f32,
+    orthographic: bool,
 }
 
 impl Camera {
@@ -48,13 +67,22 @@ impl Camera {
     #[must_use]
     pub fn look_at(position: Vec3, target: Vec3, vfov: f32) -> Self {
         let focus_distance = (target - position).length().max(f32::MIN_POSITIVE);
-        Camera { position, target, up: Vec3::Y, vfov, aperture: 0.0, focus_distance }
+        Camera {
+            position,
+            target,
+            up: Vec3::Y,
+            vfov,
+            aperture: 0.0,
+            focus_distance,
+            projection: CameraProjection::Perspective,
+        }
     }
 
     /// The camera of glTF camera `index` placed by its node's world matrix in `world_from_node`
     /// (pass `pose.world` to animate it). The node looks down its -Z with +Y up; the target is
-    /// placed at the focus distance. Orthographic cameras become perspective ones with a
-    /// 45° field of view. `None` when no node carries camera `index`.
+    /// placed at the focus distance. Orthographic cameras keep their `ymag` as the half height
+    /// (one with an unusable `ymag` becomes a 45° perspective camera). `None` when no node
+    /// carries camera `index`.
     #[must_use]
     pub fn from_scene(scene: &Scene, index: usize, world_from_node: &[Mat4]) -> Option<Camera> {
         let cam = scene.cameras.get(index)?;
@@ -67,12 +95,19 @@ impl Camera {
             Projection::Perspective { yfov, .. } if yfov.is_finite() && yfov > 0.0 => yfov,
             _ => 45f32.to_radians(),
         };
+        let projection = match cam.projection {
+            Projection::Orthographic { ymag, .. } if ymag.is_finite() && ymag != 0.0 => {
+                CameraProjection::Orthographic { half_height: ymag.abs() }
+            }
+            _ => CameraProjection::Perspective,
+        };
         let focus = cam.focus_distance.filter(|f| f.is_finite() && *f > 0.0).unwrap_or_else(|| {
             let c = scene.rest_bounds().center();
             (c - position).dot(forward).max(0.1)
         });
         let aperture = if cam.aperture.is_finite() { cam.aperture.max(0.0) } else { 0.0 };
-        Some(Camera { position, target: position + forward * focus, up, vfov, aperture, focus_distance: focus })
+        let target = position + forward * focus;
+        Some(Camera { position, target, up, vfov, aperture, focus_distance: focus, projection })
     }
 
     /// A camera that frames `bounds` (for example [`crate::World::bounds`]) from a little
@@ -119,23 +154,31 @@ impl Camera {
         }
         let up = right.cross(forward);
         let vfov = if self.vfov.is_finite() { self.vfov.clamp(1e-3, 3.1) } else { 0.8 };
-        let half_h = (vfov * 0.5).tan();
+        let (half_h, orthographic) = match self.projection {
+            CameraProjection::Perspective => ((vfov * 0.5).tan(), false),
+            CameraProjection::Orthographic { half_height: h } => (if h.is_finite() && h > 0.0 { h } else { 1.0 }, true),
+        };
         let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
         let focus =
             if self.focus_distance.is_finite() && self.focus_distance > 0.0 { self.focus_distance } else { 1.0 };
-        let aperture = if self.aperture.is_finite() { self.aperture.max(0.0) } else { 0.0 };
-        CameraRays { origin: self.position, forward, right, up, half_h, half_w: half_h * aspect, aperture, focus }
+        let aperture = if self.aperture.is_finite() && !orthographic { self.aperture.max(0.0) } else { 0.0 };
+        let half_w = half_h * aspect;
+        CameraRays { origin: self.position, forward, right, up, half_h, half_w, aperture, focus, orthographic }
     }
 }
 
 impl CameraRays {
     /// The ray through image point `ndc` (`[0,1]²`, x right, y down) with lens sample `lens`
     /// (`[0,1]²`, ignored for a pinhole). Directions are unit length, so `t` is in metres.
+    /// Orthographic rays start on the plane through the eye, all along the view direction.
     #[inline]
     #[must_use]
     pub fn ray(&self, ndc: Vec2, lens: Vec2) -> Ray {
         let sx = (2.0 * ndc.x - 1.0) * self.half_w;
         let sy = (1.0 - 2.0 * ndc.y) * self.half_h;
+        if self.orthographic {
+            return Ray::new(self.origin + self.right * sx + self.up * sy, self.forward);
+        }
         let dir = (self.forward + self.right * sx + self.up * sy).normalize();
         if self.aperture <= 0.0 {
             return Ray::new(self.origin, dir);
@@ -182,6 +225,25 @@ mod tests {
         let pa = a.at((0.0 - a.origin.z) / a.dir.z);
         let pb = b.at((0.0 - b.origin.z) / b.dir.z);
         assert!((pa - pb).length() < 1e-4 && a.origin != b.origin);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel_over_the_window() {
+        let cam = Camera {
+            projection: CameraProjection::Orthographic { half_height: 2.0 },
+            aperture: 0.5,
+            ..Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, 1.0)
+        };
+        let rays = cam.rays(2.0);
+        assert!(!rays.has_lens(), "an orthographic camera has no lens");
+        let corner = rays.ray(Vec2::ZERO, Vec2::splat(0.3));
+        let centre = rays.ray(Vec2::splat(0.5), Vec2::ZERO);
+        assert_eq!((corner.dir, centre.dir), (Vec3::NEG_Z, Vec3::NEG_Z));
+        assert!((corner.origin - Vec3::new(-4.0, 2.0, 5.0)).length() < 1e-5, "{}", corner.origin);
+        assert!((centre.origin - cam.position).length() < 1e-6);
+        let bad = Camera { projection: CameraProjection::Orthographic { half_height: f32::NAN }, ..cam };
+        let r = bad.rays(1.0).ray(Vec2::ZERO, Vec2::ZERO);
+        assert!((r.origin - Vec3::new(-1.0, 1.0, 5.0)).length() < 1e-5);
     }
 
     #[test]

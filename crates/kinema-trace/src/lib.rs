@@ -44,7 +44,7 @@ pub mod texture;
 mod tiles;
 mod world;
 
-pub use camera::{Camera, CameraRays};
+pub use camera::{Camera, CameraProjection, CameraRays};
 pub use env::Environment;
 pub use error::TraceError;
 pub use film::{Display, Film, ToneMap};

@@ -1,6 +1,7 @@
 //! The panel's camera section: glTF camera selector, framing and lens.
 
 use super::{Action, Session};
+use crate::view::camera::OrbitCamera;
 
 /// Camera controls for `session.camera`.
 pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
@@ -21,7 +22,24 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>)
             actions.push(Action::FrameScene);
         }
     });
-    let cam = &mut session.camera;
+    lens(ui, &mut session.camera);
+    ui.small("Left drag: orbit · Middle/Shift+left: pan · Wheel: dolly · Right drag: look · WASD/QE: fly");
+}
+
+/// Projection, FOV or view height, aperture and focus.
+fn lens(ui: &mut egui::Ui, cam: &mut OrbitCamera) {
+    let mut ortho = cam.ortho_half_height.is_some();
+    if ui.checkbox(&mut ortho, "orthographic").changed() {
+        cam.set_orthographic(ortho);
+    }
+    if let Some(h) = &mut cam.ortho_half_height {
+        let mut height = *h * 2.0;
+        let big = (height * 10.0).max(100.0);
+        if ui.add(egui::Slider::new(&mut height, 1e-3..=big).text("view height (m)").logarithmic(true)).changed() {
+            *h = height * 0.5;
+        }
+        return;
+    }
     let mut fov = cam.fov_y.to_degrees();
     if ui.add(egui::Slider::new(&mut fov, 5.0..=120.0).text("FOV (°)")).changed() {
         cam.fov_y = fov.to_radians();
@@ -30,7 +48,6 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>)
     ui.add(egui::Slider::new(&mut cam.aperture, 0.0..=wide).text("aperture (m)").logarithmic(true));
     let far = (cam.distance * 4.0).max(100.0);
     ui.add(egui::Slider::new(&mut cam.focus, 0.01..=far).text("focus (m)").logarithmic(true));
-    ui.small("Left drag: orbit · Middle/Shift+left: pan · Wheel: dolly · Right drag: look · WASD/QE: fly");
 }
 
 fn camera_name(name: Option<&str>, index: usize) -> String {
