@@ -137,7 +137,7 @@ fn degenerate_cameras_render() {
 fn textured_box(tex: Texture) -> Scene {
     let mut b = box_scene(Vec3::ONE);
     b.scene.textures.push(tex);
-    let r = Some(TextureRef { texture: 0, tex_coord: 0 });
+    let r = Some(TextureRef::new(0));
     let m = &mut b.scene.materials[0];
     (m.base_color_texture, m.metallic_roughness_texture, m.emissive_texture) = (r, r, r);
     m.emissive = Vec3::splat(0.2);
@@ -168,7 +168,7 @@ fn tiny_huge_aspect_and_empty_textures_render() {
 fn material_and_texture_indices_out_of_range_render() {
     let mut b = box_scene(Vec3::ONE);
     b.scene.meshes[0].primitives[0].material = Some(99);
-    let missing = Some(TextureRef { texture: 7, tex_coord: 3 });
+    let missing = Some(TextureRef { tex_coord: 3, ..TextureRef::new(7) });
     let m = b.material(Material { base_color_texture: missing, normal_texture: missing, ..Material::default() });
     let mesh = b.mesh("other", box_mesh(Vec3::splat(0.2)), Some(m));
     b.instance("other", None, mesh, Vec3::X, Quat::IDENTITY, Vec3::ONE);

@@ -27,6 +27,7 @@ pub fn assets() -> Vec<(&'static str, Scene)> {
         ("deep_hierarchy.glb", deep_hierarchy(72)),
         ("many_joints.glb", skinned_tube(128, 256, 12)),
         ("default_scene.glb", default_scene()),
+        ("materials.glb", crate::showcase::material_showcase()),
     ]
 }
 

@@ -33,6 +33,7 @@ pub mod generated;
 pub mod motion;
 pub mod player;
 pub mod pose;
+pub mod showcase;
 
 pub use bake::bake;
 pub use clips::{AnimError, AnimationSet, ClipCurves, ClipSet, NodeTrack, Track};

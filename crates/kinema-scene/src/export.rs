@@ -323,32 +323,40 @@ fn clip_json(w: &mut Writer, c: &Clip) -> Value {
     json!({"name": c.name, "channels": channels, "samplers": samplers})
 }
 
-fn texinfo(t: &TextureRef) -> Value {
-    if t.tex_coord == 0 {
-        json!({"index": t.texture})
-    } else {
-        json!({"index": t.texture, "texCoord": t.tex_coord})
+fn texinfo(used: &mut std::collections::BTreeSet<&'static str>, t: &TextureRef) -> Value {
+    let mut v = json!({"index": t.texture});
+    if t.tex_coord != 0 {
+        v["texCoord"] = json!(t.tex_coord);
     }
+    if let Some(x) = &t.transform {
+        used.insert("KHR_texture_transform");
+        let ext = json!({"offset": x.offset.to_array(), "rotation": x.rotation, "scale": x.scale.to_array()});
+        v["extensions"] = json!({ "KHR_texture_transform": ext });
+    }
+    v
 }
 
 fn material_json(used: &mut std::collections::BTreeSet<&'static str>, m: &Material) -> Value {
     let mut pbr = json!({"baseColorFactor": m.base_color.to_array(), "metallicFactor": m.metallic, "roughnessFactor": m.roughness});
     if let Some(t) = &m.base_color_texture {
-        pbr["baseColorTexture"] = texinfo(t);
+        pbr["baseColorTexture"] = texinfo(used, t);
     }
     if let Some(t) = &m.metallic_roughness_texture {
-        pbr["metallicRoughnessTexture"] = texinfo(t);
+        pbr["metallicRoughnessTexture"] = texinfo(used, t);
     }
     let mut v = json!({"pbrMetallicRoughness": pbr});
     name_into(&mut v, &m.name);
     if let Some(t) = &m.normal_texture {
-        v["normalTexture"] = texinfo(t);
+        v["normalTexture"] = texinfo(used, t);
+        if t.scale != 1.0 {
+            v["normalTexture"]["scale"] = json!(t.scale);
+        }
     }
     if m.emissive != Vec3::ZERO {
         v["emissiveFactor"] = json!(m.emissive.to_array());
     }
     if let Some(t) = &m.emissive_texture {
-        v["emissiveTexture"] = texinfo(t);
+        v["emissiveTexture"] = texinfo(used, t);
     }
     match m.alpha_mode {
         AlphaMode::Opaque => {}

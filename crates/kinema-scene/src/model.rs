@@ -290,10 +290,52 @@ pub enum AlphaMode {
 }
 
 /// A reference to a texture with the UV set it uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
     pub texture: usize,
     pub tex_coord: u32,
+    /// `normalTexture.scale` (the normal's XY multiplier); 1 for every other texture.
+    pub scale: f32,
+    /// KHR_texture_transform, applied to the UVs before sampling; `None` is the identity.
+    pub transform: Option<UvTransform>,
+}
+
+impl TextureRef {
+    /// Texture `texture` on UV set 0, scale 1, no transform.
+    #[must_use]
+    pub fn new(texture: usize) -> Self {
+        TextureRef { texture, tex_coord: 0, scale: 1.0, transform: None }
+    }
+
+    /// The texture coordinates to sample at for surface UVs `uv`.
+    #[inline]
+    #[must_use]
+    pub fn uv(&self, uv: Vec2) -> Vec2 {
+        self.transform.map_or(uv, |t| t.apply(uv))
+    }
+}
+
+/// KHR_texture_transform: `uv' = offset + R(rotation) * (scale * uv)`, with the rotation
+/// turning the UVs counter-clockwise (the image clockwise) by `rotation` radians:
+/// `R = [[cos, sin], [-sin, cos]]` (rows), as the extension's matrix `translation * rotation *
+/// scale` gives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    pub offset: Vec2,
+    /// Radians.
+    pub rotation: f32,
+    pub scale: Vec2,
+}
+
+impl UvTransform {
+    /// The transformed coordinates of `uv`.
+    #[inline]
+    #[must_use]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let s = uv * self.scale;
+        let (sin, cos) = self.rotation.sin_cos();
+        self.offset + Vec2::new(cos * s.x + sin * s.y, -sin * s.x + cos * s.y)
+    }
 }
 
 /// glTF metallic-roughness material with the transmission, IOR and volume

@@ -119,13 +119,17 @@ fn kitchen_sink() -> Scene {
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::MirroredRepeat,
     });
-    let tex = Some(TextureRef { texture: s.textures.len() - 1, tex_coord: 0 });
+    let tex = Some(TextureRef::new(s.textures.len() - 1));
     s.materials.push(Material {
         name: Some("everything".into()),
         base_color: Vec4::new(0.5, 0.25, 1.0, 0.75),
         base_color_texture: tex,
         metallic_roughness_texture: tex,
-        normal_texture: tex,
+        normal_texture: tex.map(|t| TextureRef {
+            scale: 0.5,
+            transform: Some(UvTransform { offset: Vec2::new(0.25, -1.0), rotation: 0.5, scale: Vec2::new(2.0, -1.0) }),
+            ..t
+        }),
         emissive: Vec3::new(1.0, 0.5, 0.0),
         emissive_strength: 4.0,
         emissive_texture: tex,

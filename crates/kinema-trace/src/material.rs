@@ -49,7 +49,7 @@ impl Shading {
 
 fn tex(world: &World, r: Option<TextureRef>, uv: Vec2, srgb: bool) -> Option<glam::Vec4> {
     let r = r?;
-    world.textures.get(r.texture).map(|t| sample(t, uv, srgb))
+    world.textures.get(r.texture).map(|t| sample(t, r.uv(uv), srgb))
 }
 
 /// The absorption coefficient of KHR_materials_volume: `-ln(colour) / distance` per channel

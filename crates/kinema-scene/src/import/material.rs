@@ -3,11 +3,61 @@
 
 use super::Ctx;
 use crate::error::{Problem, Res};
-use crate::model::{AlphaMode, Material, Texture, TextureRef, Wrap};
-use glam::{Vec3, Vec4};
+use crate::model::{AlphaMode, Material, Texture, TextureRef, UvTransform, Wrap};
+use glam::{Vec2, Vec3, Vec4};
+use serde_json::Value;
 
-fn texref(info: Option<gltf::texture::Info>) -> Option<TextureRef> {
-    info.map(|i| TextureRef { texture: i.texture().index(), tex_coord: i.tex_coord() })
+const TEXTURE_TRANSFORM: &str = "KHR_texture_transform";
+
+fn texref(ctx: &Ctx, element: &str, info: Option<gltf::texture::Info>) -> Option<TextureRef> {
+    let i = info?;
+    let (transform, tex_coord) = texture_transform(ctx, element, i.extension_value(TEXTURE_TRANSFORM), i.tex_coord());
+    Some(TextureRef { texture: i.texture().index(), tex_coord, scale: 1.0, transform })
+}
+
+fn normal_texref(ctx: &Ctx, element: &str, n: Option<gltf::material::NormalTexture>) -> Option<TextureRef> {
+    let n = n?;
+    let (transform, tex_coord) = texture_transform(ctx, element, n.extension_value(TEXTURE_TRANSFORM), n.tex_coord());
+    let scale = if n.scale().is_finite() {
+        n.scale()
+    } else {
+        ctx.warn(element, format!("normalTexture.scale {} is not finite; 1 used", n.scale()));
+        1.0
+    };
+    Some(TextureRef { texture: n.texture().index(), tex_coord, scale, transform })
+}
+
+/// KHR_texture_transform of a textureInfo (and its texCoord override). A malformed one (not
+/// an object, non-finite or wrongly shaped numbers) is dropped with a warning.
+fn texture_transform(ctx: &Ctx, element: &str, ext: Option<&Value>, tex_coord: u32) -> (Option<UvTransform>, u32) {
+    let Some(ext) = ext else { return (None, tex_coord) };
+    let pair = |key: &str, default: Vec2| -> Option<Vec2> {
+        match ext.get(key) {
+            None => Some(default),
+            Some(Value::Array(a)) if a.len() == 2 => {
+                let v = Vec2::new(a[0].as_f64()? as f32, a[1].as_f64()? as f32);
+                v.is_finite().then_some(v)
+            }
+            Some(_) => None,
+        }
+    };
+    let rotation = match ext.get("rotation") {
+        None => Some(0.0),
+        Some(v) => v.as_f64().map(|r| r as f32).filter(|r| r.is_finite()),
+    };
+    let coord = match ext.get("texCoord") {
+        None => Some(tex_coord),
+        Some(v) => v.as_u64().and_then(|c| u32::try_from(c).ok()),
+    };
+    match (ext.is_object(), pair("offset", Vec2::ZERO), rotation, pair("scale", Vec2::ONE), coord) {
+        (true, Some(offset), Some(rotation), Some(scale), Some(coord)) => {
+            (Some(UvTransform { offset, rotation, scale }), coord)
+        }
+        _ => {
+            ctx.warn(&format!("{element}.extensions.{TEXTURE_TRANSFORM}"), "malformed; ignored".into());
+            (None, tex_coord)
+        }
+    }
 }
 
 fn finite_or(v: f32, default: f32) -> f32 {
@@ -22,23 +72,27 @@ fn finite_or(v: f32, default: f32) -> f32 {
 pub(crate) fn read_materials(ctx: &Ctx) -> Vec<Material> {
     ctx.doc
         .materials()
-        .map(|m| {
+        .enumerate()
+        .map(|(k, m)| {
+            let el = format!("materials[{k}]");
             let pbr = m.pbr_metallic_roughness();
             let volume = m.volume();
             let base = Vec4::from(pbr.base_color_factor());
             Material {
                 name: m.name().map(str::to_string),
                 base_color: if base.is_finite() { base } else { Vec4::ONE },
-                base_color_texture: texref(pbr.base_color_texture()),
+                base_color_texture: texref(ctx, &format!("{el}.baseColorTexture"), pbr.base_color_texture()),
                 metallic: finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0),
                 roughness: finite_or(pbr.roughness_factor(), 1.0).clamp(0.0, 1.0),
-                metallic_roughness_texture: texref(pbr.metallic_roughness_texture()),
-                normal_texture: m
-                    .normal_texture()
-                    .map(|n| TextureRef { texture: n.texture().index(), tex_coord: n.tex_coord() }),
+                metallic_roughness_texture: texref(
+                    ctx,
+                    &format!("{el}.metallicRoughnessTexture"),
+                    pbr.metallic_roughness_texture(),
+                ),
+                normal_texture: normal_texref(ctx, &format!("{el}.normalTexture"), m.normal_texture()),
                 emissive: Vec3::from(m.emissive_factor()),
                 emissive_strength: finite_or(m.emissive_strength().unwrap_or(1.0), 1.0),
-                emissive_texture: texref(m.emissive_texture()),
+                emissive_texture: texref(ctx, &format!("{el}.emissiveTexture"), m.emissive_texture()),
                 transmission: m.transmission().map_or(0.0, |t| finite_or(t.transmission_factor(), 0.0).clamp(0.0, 1.0)),
                 ior: finite_or(m.ior().unwrap_or(1.5), 1.5).max(1.0),
                 thickness: volume.as_ref().map_or(0.0, |v| finite_or(v.thickness_factor(), 0.0).max(0.0)),

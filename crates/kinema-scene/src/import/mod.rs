@@ -25,6 +25,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_volume",
     "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
 ];
 
 /// Limits that protect against hostile files.
@@ -126,8 +127,7 @@ pub fn import_slice(
         }
         (bytes, None)
     };
-    let root: gltf::json::Root = gltf::json::deserialize::from_slice(json_bytes)
-        .map_err(|e| src.err("", Problem::NotGltf(format!("invalid glTF JSON: {e}"))))?;
+    let root = parse_root(json_bytes).map_err(|e| src.err("", Problem::NotGltf(format!("invalid glTF JSON: {e}"))))?;
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
     let doc = gltf::Document::from_json_without_validation(root);
@@ -196,6 +196,25 @@ fn check_channels(src: &Source, root: &gltf::json::Root) -> Res<()> {
     Ok(())
 }
 
+/// The glTF JSON. `scene.nodes` is optional in glTF 2.0 (an empty scene has none) but the
+/// `gltf` crate requires it: a file it refuses for that alone is read again with `"nodes": []`
+/// added to such scenes.
+fn parse_root(json: &[u8]) -> Result<gltf::json::Root, gltf::json::Error> {
+    let err = match gltf::json::deserialize::from_slice(json) {
+        Ok(root) => return Ok(root),
+        Err(e) if e.to_string().contains("missing field `nodes`") => e,
+        Err(e) => return Err(e),
+    };
+    let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(err) };
+    for scene in value.get_mut("scenes").and_then(serde_json::Value::as_array_mut).into_iter().flatten() {
+        if let Some(obj) = scene.as_object_mut() {
+            obj.entry("nodes").or_insert_with(|| serde_json::json!([]));
+        }
+    }
+    let Ok(patched) = serde_json::to_vec(&value) else { return Err(err) };
+    gltf::json::deserialize::from_slice(&patched)
+}
+
 /// Analytic spheres and planes that Kinema's writer stores in the chosen
 /// scene's `extras.kinema` (glTF has no such primitives). Bad entries are
 /// skipped; material indices out of range fall back to the default.
@@ -235,9 +254,11 @@ fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     check_channels(src, root)?;
     let mut errors: Vec<(String, VError)> = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push((path().to_string(), error)));
-    // Unknown optional extensions are fine; everything else is an error.
-    let first =
-        errors.into_iter().find(|(path, e)| !(matches!(e, VError::Unsupported) && path.starts_with("extensionsUsed")));
+    // Unknown optional extensions are fine, and required ones were checked against
+    // SUPPORTED_EXTENSIONS already (some of which Kinema reads itself, not the `gltf` crate);
+    // everything else is an error.
+    let listed = |path: &str| path.starts_with("extensionsUsed") || path.starts_with("extensionsRequired");
+    let first = errors.into_iter().find(|(path, e)| !(matches!(e, VError::Unsupported) && listed(path)));
     match first {
         None => Ok(()),
         Some((path, VError::IndexOutOfBounds)) => {

@@ -2,6 +2,7 @@
 //! one per deforming instance), spheres in a BLAS of their own, infinite planes tested beside
 //! a TLAS over all instances, the posed lights, and copies of the materials and textures.
 
+mod alpha;
 mod geometry;
 mod policy;
 mod query;
@@ -119,6 +120,8 @@ pub struct World {
     /// True once any trace time was recorded (the `Auto` policy's cost model is usable).
     pub(crate) calibrated: bool,
     pub(crate) bounds: Aabb,
+    /// Some material is `MASK` or `BLEND`: queries test coverage at each hit.
+    pub(crate) alpha_tested: bool,
 }
 
 fn affine(m: &Mat4) -> Affine3A {
@@ -152,6 +155,7 @@ impl World {
             last_trace_ms: None,
             calibrated: false,
             bounds: Aabb::EMPTY,
+            alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
         };
         let rest = scene.rest_world_matrices();
         let mut shared: Vec<Option<(usize, usize)>> = vec![None; scene.meshes.len()];

@@ -36,11 +36,22 @@ pub struct WorldHit {
 
 impl World {
     /// Closest hit in `[ray.tmin, ray.tmax]`, or `None`. Ties between a plane and an instance
-    /// go to the instance. Deterministic: the same world pose gives bit-identical hits
+    /// go to the instance. Surfaces whose material's alpha leaves them out at the hit (glTF
+    /// `MASK` below the cutoff; `BLEND` stochastically, see `world/alpha.rs`) are passed. Deterministic: the same world pose gives bit-identical hits
     /// whether its BLASes were refitted or rebuilt.
     #[inline]
     #[must_use]
     pub fn intersect(&self, ray: &Ray) -> Option<WorldHit> {
+        let first = self.intersect_all(ray);
+        if !self.alpha_tested {
+            return first;
+        }
+        self.first_covered(ray, first, |r| self.intersect_all(r))
+    }
+
+    /// The closest hit of any surface, covered by its alpha or not.
+    #[inline]
+    fn intersect_all(&self, ray: &Ray) -> Option<WorldHit> {
         let mut hit = Hit::NONE;
         self.tlas.intersect(&self.blases, ray, !0, self.config.triangle_test, &mut hit);
         self.finish(ray, &hit)
@@ -50,16 +61,27 @@ impl World {
     /// are not counted).
     #[must_use]
     pub fn intersect_counted(&self, ray: &Ray, stats: &mut TraversalStats) -> Option<WorldHit> {
-        let mut hit = Hit::NONE;
-        self.tlas.intersect_counted(&self.blases, ray, !0, self.config.triangle_test, &mut hit, stats);
-        self.finish(ray, &hit)
+        let mut query = |r: &Ray| {
+            let mut hit = Hit::NONE;
+            self.tlas.intersect_counted(&self.blases, r, !0, self.config.triangle_test, &mut hit, stats);
+            self.finish(r, &hit)
+        };
+        let first = query(ray);
+        if !self.alpha_tested {
+            return first;
+        }
+        self.first_covered(ray, first, query)
     }
 
     /// True when anything lies in `[ray.tmin, ray.tmax]` (for shadow rays: set `tmax` just
-    /// short of the light).
+    /// short of the light). Surfaces made transparent by their alpha (`MASK`, `BLEND`) let
+    /// the ray through, as in [`World::intersect`].
     #[inline]
     #[must_use]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        if self.alpha_tested {
+            return self.intersect(ray).is_some();
+        }
         self.planes.iter().any(|p| plane_blocks(p, ray))
             || self.tlas.occluded(&self.blases, ray, !0, self.config.triangle_test)
     }

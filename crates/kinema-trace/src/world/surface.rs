@@ -2,8 +2,10 @@
 
 use super::query::{Target, WorldHit};
 use super::{World, DEFAULT_MATERIAL};
+use crate::texture::sample;
 use glam::{Vec2, Vec3};
 use kinema_bvh::Ray;
+use kinema_scene::TextureRef;
 
 /// Relative size of the secondary-ray offset: origins move `OFFSET_REL * max(1, |p|_inf)`
 /// along the geometric normal, so the offset grows with the hit point's magnitude (float
@@ -72,7 +74,50 @@ impl World {
         let ng = if ng.is_finite() && ng != Vec3::ZERO { ng } else { -ray.dir.normalize_or(Vec3::Z) };
         let ns = if ns.is_finite() && ns != Vec3::ZERO { ns } else { ng };
         let ng = if ng.dot(ns) < 0.0 { -ng } else { ng };
+        let ns = match self.material(material).normal_texture {
+            Some(t) => self.normal_mapped(&t, hit, p, uv, ns).filter(|m| m.dot(ng) > 0.0).unwrap_or(ns),
+            None => ns,
+        };
         Surface { p, ng, ns, uv, bary, material, front: ray.dir.dot(ng) < 0.0, target: hit.target }
+    }
+
+    /// `ns` bent by normal texture `t` at `uv`: the tangent frame is `T = dp/du` made
+    /// orthogonal to `ns`, `B = ±ns × T` with the sign that makes `B` point to decreasing `v`
+    /// (glTF's +Y of the normal map is up in the image, and `v` runs down), so mirrored UVs
+    /// keep the right handedness. The frame is the hit face's (per-triangle UV derivatives),
+    /// not a MikkTSpace one from the file's TANGENT attribute, so it follows skinning and
+    /// morphing without extra data. `None` where the UVs give no frame (degenerate UVs, a
+    /// sphere's poles).
+    fn normal_mapped(&self, t: &TextureRef, hit: &WorldHit, p: Vec3, uv: Vec2, ns: Vec3) -> Option<Vec3> {
+        let (dpdu, dpdv) = match hit.target {
+            Target::Triangle { inst, prim } => self.triangle_uv_derivatives(inst as usize, prim as usize)?,
+            Target::Sphere(i) => sphere_uv_derivatives(p - self.spheres.get(i as usize)?.center),
+            Target::Plane(_) => (Vec3::X, Vec3::Z),
+        };
+        let tangent = (dpdu - ns * ns.dot(dpdu)).try_normalize()?;
+        let b = ns.cross(tangent);
+        let b = if b.dot(dpdv) > 0.0 { -b } else { b };
+        let tex = self.textures.get(t.texture)?;
+        let c = sample(tex, t.uv(uv), false);
+        let m = Vec3::new((2.0 * c.x - 1.0) * t.scale, (2.0 * c.y - 1.0) * t.scale, 2.0 * c.z - 1.0);
+        (tangent * m.x + b * m.y + ns * m.z).try_normalize()
+    }
+
+    /// World-space `dp/du` and `dp/dv` of triangle `prim` of instance `inst` from its UVs;
+    /// `None` without UVs or for a degenerate UV mapping.
+    fn triangle_uv_derivatives(&self, inst: usize, prim: usize) -> Option<(Vec3, Vec3)> {
+        let g = self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g))?;
+        let idx = g.indices.get(prim)?.map(|i| i as usize);
+        let (p, t) = (idx.map(|i| g.positions[i]), idx.map(|i| g.uvs[i]));
+        let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], t[1] - t[0], t[2] - t[0]);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if !det.is_normal() {
+            return None;
+        }
+        let m = self.instances[inst].world_from_object.matrix3;
+        let dpdu = (e1 * d2.y - e2 * d1.y) / det;
+        let dpdv = (e2 * d1.x - e1 * d2.x) / det;
+        Some((m.mul_vec3(dpdu), m.mul_vec3(dpdv)))
     }
 
     fn triangle_surface(&self, inst: usize, prim: usize, b: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
@@ -112,4 +157,10 @@ impl World {
         let material = pl.material.filter(|&m| m < self.materials.len()).map_or(DEFAULT_MATERIAL, |m| m as u32);
         (p, pl.normal, pl.normal, Vec2::new(p.x, p.z), material)
     }
+}
+
+/// Directions of increasing `u` (azimuth about +z) and `v` (polar angle from +z) on a sphere
+/// at offset `d` from its centre, as [`kinema_bvh::Hit`] defines them (unnormalised).
+fn sphere_uv_derivatives(d: Vec3) -> (Vec3, Vec3) {
+    (Vec3::new(-d.y, d.x, 0.0), Vec3::new(d.x * d.z, d.y * d.z, -(d.x * d.x + d.y * d.y)))
 }
