@@ -92,12 +92,26 @@ fn posed_primitive(p: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, worl
         positions: d.positions,
         normals: d.normals,
         uvs: p.uvs.clone(),
+        tangents: rigid_tangents(p, joints.is_some(), world),
         indices: p.indices.clone(),
         joints: Vec::new(),
         weights: Vec::new(),
         targets: Vec::new(),
         material: p.material,
     }
+}
+
+/// The primitive's tangents placed by `world` (a tangent is a direction along the surface:
+/// it moves with the 3x3 part; a mirroring `world` flips the handedness). Skinned or morphed
+/// primitives drop theirs: their tangents would have to be deformed too, and the tracer
+/// derives a frame from the UVs where a mesh has none.
+fn rigid_tangents(p: &Primitive, skinned: bool, world: Mat4) -> Vec<glam::Vec4> {
+    if skinned || !p.targets.is_empty() {
+        return Vec::new();
+    }
+    let m = Mat3::from_mat4(world);
+    let flip = m.determinant().signum();
+    p.tangents.iter().map(|t| (m * t.truncate()).normalize_or(t.truncate()).extend(t.w * flip)).collect()
 }
 
 /// The inverse transpose of the 3x3 part; `None` when singular.

@@ -62,13 +62,22 @@ pub fn material_showcase() -> Scene {
 }
 
 /// A quad centred on the origin spanned by `u` and `v` (full edge vectors), facing `u x v`,
-/// with UVs over [0, 1]² (v down the image, along -`v`).
+/// with UVs over [0, 1]² (v down the image, along -`v`) and tangents along `u` (handedness +1:
+/// `n x u` points along `v`, up the image).
 fn quad(u: Vec3, v: Vec3) -> Primitive {
     let (hu, hv) = (u * 0.5, v * 0.5);
     let positions = vec![-hu - hv, hu - hv, hu + hv, -hu + hv];
     let n = u.cross(v).normalize();
     let uvs = vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.0)];
-    Primitive { normals: vec![n; 4], positions, uvs, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
+    let tangents = vec![u.normalize().extend(1.0); 4];
+    Primitive {
+        normals: vec![n; 4],
+        positions,
+        uvs,
+        tangents,
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    }
 }
 
 /// Adds a `TEX x TEX` repeating texture whose texel at `(x, y)` (in [0, 1]², y down) is

@@ -257,6 +257,10 @@ fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
         let flat: Vec<f32> = p.uvs.iter().flat_map(|t| t.to_array()).collect();
         attrs.insert("TEXCOORD_0".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
     }
+    if !p.tangents.is_empty() {
+        let flat: Vec<f32> = p.tangents.iter().flat_map(|t| t.to_array()).collect();
+        attrs.insert("TANGENT".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
+    }
     if !p.joints.is_empty() && !p.weights.is_empty() {
         let bytes: Vec<u8> = p.joints.iter().flatten().flat_map(|j| j.to_le_bytes()).collect();
         attrs.insert("JOINTS_0".into(), json!(w.uints(&bytes, UNSIGNED_SHORT, p.joints.len(), "VEC4", ARRAY_BUFFER)));

@@ -162,6 +162,9 @@ pub struct Primitive {
     pub normals: Vec<Vec3>,
     /// TEXCOORD_0, or empty.
     pub uvs: Vec<Vec2>,
+    /// TANGENT: unit `xyz` along increasing `u`, `w = ±1` the bitangent's sign
+    /// (`bitangent = w * normal x tangent`), or empty.
+    pub tangents: Vec<Vec4>,
     /// Triangles; strips and fans are converted, points and lines dropped.
     pub indices: Vec<[u32; 3]>,
     /// JOINTS_0 (indices into the skin's joint list), or empty.

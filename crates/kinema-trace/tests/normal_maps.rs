@@ -3,7 +3,7 @@
 //! plain and mirrored UVs, through an instance transform; KHR_texture_transform moves the
 //! lookup.
 
-use glam::{Quat, Vec2, Vec3};
+use glam::{Quat, Vec2, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Primitive, Texture, TextureRef, UvTransform, Wrap};
 use kinema_trace::{ClipSelection, Pipeline, Ray, UpdatePolicy, WorldConfig};
@@ -39,10 +39,14 @@ fn normal_texture(n: Vec3) -> Texture {
 /// The shading normal where the ray along -z through (x, y) meets the quad, the quad
 /// turned by `rotation` about its centre.
 fn shading_normal(n: Vec3, tex: TextureRef, mirrored: bool, rotation: Quat, at: Vec2) -> Vec3 {
+    shading_normal_of(quad(mirrored), n, tex, rotation, at)
+}
+
+fn shading_normal_of(prim: Primitive, n: Vec3, tex: TextureRef, rotation: Quat, at: Vec2) -> Vec3 {
     let mut b = SceneBuilder::new("normal map");
     b.scene.textures.push(normal_texture(n));
     let m = b.material(Material { normal_texture: Some(tex), ..Material::diffuse("bumpy", Vec3::ONE) });
-    let mesh = b.mesh("quad", quad(mirrored), Some(m));
+    let mesh = b.mesh("quad", prim, Some(m));
     b.instance("quad", None, mesh, Vec3::ZERO, rotation, Vec3::ONE);
     let config = WorldConfig { default_light: false, ..Default::default() };
     let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
@@ -107,4 +111,18 @@ fn texture_transform_moves_the_lookup() {
     };
     let n = shading_normal(Vec3::new(0.6, 0.0, 0.8), moved, false, Quat::IDENTITY, at);
     assert!(close(n, Vec3::Z), "the flat texel: {n}");
+}
+
+#[test]
+fn the_files_tangents_win_over_the_uv_frame() {
+    // Tangents along +y (the UVs say +x): the map's +x comes out along +y, and its +y along
+    // w * n x t = -x.
+    let with = |w: f32| Primitive { tangents: vec![Vec4::new(0.0, 1.0, 0.0, w); 4], ..quad(false) };
+    let at = Vec2::new(0.25, 0.1);
+    let x = shading_normal_of(with(1.0), Vec3::new(0.6, 0.0, 0.8), first_texel(), Quat::IDENTITY, at);
+    assert!(close(x, Vec3::new(0.0, 0.6, 0.8)), "{x}");
+    let y = shading_normal_of(with(1.0), Vec3::new(0.0, 0.6, 0.8), first_texel(), Quat::IDENTITY, at);
+    assert!(close(y, Vec3::new(-0.6, 0.0, 0.8)), "{y}");
+    let flipped = shading_normal_of(with(-1.0), Vec3::new(0.0, 0.6, 0.8), first_texel(), Quat::IDENTITY, at);
+    assert!(close(flipped, Vec3::new(0.6, 0.0, 0.8)), "w = -1 flips the bitangent: {flipped}");
 }

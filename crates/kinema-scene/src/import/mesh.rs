@@ -3,7 +3,7 @@
 use super::Ctx;
 use crate::error::{Problem, Res};
 use crate::model::{Mesh, MorphTarget, Primitive};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use gltf::mesh::Mode;
 use gltf::Semantic;
 
@@ -72,9 +72,32 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
         None => Vec::new(),
     };
     check_len(ctx, element, "TEXCOORD_0", uvs.len(), n)?;
+    let tangents = read_tangents(ctx, element, p, n)?;
     let (joints, weights) = read_skinning(ctx, element, p, n)?;
     let targets = read_targets(ctx, element, p, n)?;
-    Ok(Some(Primitive { positions, normals, uvs, indices, joints, weights, targets, material: p.material().index() }))
+    let material = p.material().index();
+    Ok(Some(Primitive { positions, normals, uvs, tangents, indices, joints, weights, targets, material }))
+}
+
+/// TANGENT (VEC4 float). Tangents that are not finite, not unit-able or without a `±1`
+/// handedness are a warning and drop the whole attribute (shading then derives its own).
+fn read_tangents(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<Vec4>> {
+    let Some(acc) = p.get(&Semantic::Tangents) else { return Ok(Vec::new()) };
+    let d = ctx.read_floats(acc.index(), 4, "TANGENT")?;
+    let mut t: Vec<Vec4> = (0..d.count()).map(|i| Vec4::from(d.element::<4>(i))).collect();
+    check_len(ctx, element, "TANGENT", t.len(), vertices)?;
+    let mut bad = 0;
+    for v in &mut t {
+        match v.truncate().try_normalize() {
+            Some(xyz) if v.w.is_finite() && v.w != 0.0 => *v = xyz.extend(v.w.signum()),
+            _ => bad += 1,
+        }
+    }
+    if bad > 0 {
+        ctx.warn(element, format!("{bad} TANGENT values are degenerate or non-finite; TANGENT ignored"));
+        t.clear();
+    }
+    Ok(t)
 }
 
 fn read_indices(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<[u32; 3]>> {

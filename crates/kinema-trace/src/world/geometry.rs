@@ -1,7 +1,7 @@
 //! One mesh's triangles as the renderer shades them: every primitive concatenated into one
 //! vertex and index list, with a material per triangle.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use kinema_anim::DeformedMesh;
 use kinema_scene::Mesh;
 
@@ -17,6 +17,9 @@ pub(crate) struct MeshGeom {
     pub normals: Vec<Vec3>,
     /// Texture coordinates (zero where a primitive has none).
     pub uvs: Vec<Vec2>,
+    /// The file's TANGENTs (object space, `w` the handedness) when every primitive has them;
+    /// empty otherwise, and for posed meshes (their tangents would need deforming too).
+    pub tangents: Vec<Vec4>,
     /// Triangles, indices into the concatenated vertices; the BLAS's primitive order.
     pub indices: Vec<[u32; 3]>,
     /// Material index per triangle, or [`DEFAULT_MATERIAL`].
@@ -31,12 +34,16 @@ impl MeshGeom {
     pub fn from_mesh(mesh: &Mesh, material_count: usize) -> Self {
         let mut g = MeshGeom::default();
         let all_normals = mesh.primitives.iter().all(|p| p.normals.len() == p.positions.len());
+        let all_tangents = mesh.primitives.iter().all(|p| p.tangents.len() == p.positions.len());
         for p in &mesh.primitives {
             let base = g.positions.len();
             g.prim_vertex_start.push(base);
             g.positions.extend_from_slice(&p.positions);
             if all_normals {
                 g.normals.extend_from_slice(&p.normals);
+            }
+            if all_tangents {
+                g.tangents.extend_from_slice(&p.tangents);
             }
             if p.uvs.len() == p.positions.len() {
                 g.uvs.extend_from_slice(&p.uvs);

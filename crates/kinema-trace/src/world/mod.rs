@@ -190,7 +190,10 @@ impl World {
         deform: Option<(usize, bool)>,
     ) -> Result<(usize, usize), TraceError> {
         let m = &scene.meshes[mesh];
-        let geom = MeshGeom::from_mesh(m, scene.materials.len());
+        let mut geom = MeshGeom::from_mesh(m, scene.materials.len());
+        if deform.is_some() {
+            geom.tangents.clear();
+        }
         let name = m.name.clone().unwrap_or_else(|| format!("mesh {mesh}"));
         let start = Instant::now();
         let blas = Blas::build(&geom.positions, &geom.indices, &self.config.build)

@@ -81,43 +81,55 @@ impl World {
         Surface { p, ng, ns, uv, bary, material, front: ray.dir.dot(ng) < 0.0, target: hit.target }
     }
 
-    /// `ns` bent by normal texture `t` at `uv`: the tangent frame is `T = dp/du` made
-    /// orthogonal to `ns`, `B = ±ns × T` with the sign that makes `B` point to decreasing `v`
-    /// (glTF's +Y of the normal map is up in the image, and `v` runs down), so mirrored UVs
-    /// keep the right handedness. The frame is the hit face's (per-triangle UV derivatives),
-    /// not a MikkTSpace one from the file's TANGENT attribute, so it follows skinning and
-    /// morphing without extra data. `None` where the UVs give no frame (degenerate UVs, a
-    /// sphere's poles).
+    /// `ns` bent by normal texture `t` at `uv`, in the frame `T` (along increasing `u`) made
+    /// orthogonal to `ns`, `B = ±ns × T` (the sign that agrees with the frame's bitangent,
+    /// glTF's "up in the image", i.e. towards decreasing `v`). The frame comes from the file's
+    /// TANGENTs (bitangent `w * n × t`, moved to world space by the instance, mirroring
+    /// included) where the mesh has them and is never posed; otherwise from the hit face's UV
+    /// derivatives, which follow skinning and morphing without extra data. `None` where
+    /// neither gives a frame (degenerate UVs, a sphere's poles).
     fn normal_mapped(&self, t: &TextureRef, hit: &WorldHit, p: Vec3, uv: Vec2, ns: Vec3) -> Option<Vec3> {
-        let (dpdu, dpdv) = match hit.target {
-            Target::Triangle { inst, prim } => self.triangle_uv_derivatives(inst as usize, prim as usize)?,
-            Target::Sphere(i) => sphere_uv_derivatives(p - self.spheres.get(i as usize)?.center),
-            Target::Plane(_) => (Vec3::X, Vec3::Z),
+        let (t_hint, b_hint) = match hit.target {
+            Target::Triangle { inst, prim } => self.triangle_frame(inst as usize, prim as usize, hit)?,
+            Target::Sphere(i) => {
+                let (dpdu, dpdv) = sphere_uv_derivatives(p - self.spheres.get(i as usize)?.center);
+                (dpdu, -dpdv)
+            }
+            Target::Plane(_) => (Vec3::X, Vec3::NEG_Z),
         };
-        let tangent = (dpdu - ns * ns.dot(dpdu)).try_normalize()?;
+        let tangent = (t_hint - ns * ns.dot(t_hint)).try_normalize()?;
         let b = ns.cross(tangent);
-        let b = if b.dot(dpdv) > 0.0 { -b } else { b };
+        let b = if b.dot(b_hint) < 0.0 { -b } else { b };
         let tex = self.textures.get(t.texture)?;
         let c = sample(tex, t.uv(uv), false);
         let m = Vec3::new((2.0 * c.x - 1.0) * t.scale, (2.0 * c.y - 1.0) * t.scale, 2.0 * c.z - 1.0);
         (tangent * m.x + b * m.y + ns * m.z).try_normalize()
     }
 
-    /// World-space `dp/du` and `dp/dv` of triangle `prim` of instance `inst` from its UVs;
-    /// `None` without UVs or for a degenerate UV mapping.
-    fn triangle_uv_derivatives(&self, inst: usize, prim: usize) -> Option<(Vec3, Vec3)> {
+    /// World-space tangent and bitangent directions of triangle `prim` of instance `inst` at
+    /// `hit`: interpolated TANGENTs where the mesh has them, else `dp/du` and `-dp/dv` from
+    /// its UVs; `None` for a degenerate UV mapping.
+    fn triangle_frame(&self, inst: usize, prim: usize, hit: &WorldHit) -> Option<(Vec3, Vec3)> {
         let g = self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g))?;
         let idx = g.indices.get(prim)?.map(|i| i as usize);
-        let (p, t) = (idx.map(|i| g.positions[i]), idx.map(|i| g.uvs[i]));
-        let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], t[1] - t[0], t[2] - t[0]);
+        let m = self.instances.get(inst)?.world_from_object.matrix3;
+        let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
+        if !g.tangents.is_empty() && g.normals.len() == g.positions.len() {
+            let t = idx.map(|i| g.tangents[i]);
+            let tangent = (0..3).map(|k| t[k].truncate() * w[k]).sum::<Vec3>();
+            let normal = (0..3).map(|k| g.normals[idx[k]] * w[k]).sum::<Vec3>();
+            let bitangent = normal.cross(tangent) * t[0].w.signum();
+            return Some((m.mul_vec3(tangent), m.mul_vec3(bitangent)));
+        }
+        let (p, uv) = (idx.map(|i| g.positions[i]), idx.map(|i| g.uvs[i]));
+        let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
         let det = d1.x * d2.y - d2.x * d1.y;
         if !det.is_normal() {
             return None;
         }
-        let m = self.instances[inst].world_from_object.matrix3;
         let dpdu = (e1 * d2.y - e2 * d1.y) / det;
         let dpdv = (e2 * d1.x - e1 * d2.x) / det;
-        Some((m.mul_vec3(dpdu), m.mul_vec3(dpdv)))
+        Some((m.mul_vec3(dpdu), -m.mul_vec3(dpdv)))
     }
 
     fn triangle_surface(&self, inst: usize, prim: usize, b: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
