@@ -1,5 +1,5 @@
 //! Lights as the integrators see them: punctual lights posed by their nodes (or a default
-//! sun), and the emissive triangles for next-event estimation.
+//! sun), and the emissive triangles for next-event estimation, sampled by power.
 
 use crate::world::World;
 use glam::{Mat4, Vec2, Vec3};
@@ -95,9 +95,13 @@ pub(crate) struct EmissiveTri {
     pub inst: u32,
     pub prim: u32,
     pub v: [Vec3; 3],
+    /// Area density (m⁻²) of a point on this triangle under [`Lights::sample_emissive`]:
+    /// `(power / total power) / area`.
+    pub pdf_area: f32,
 }
 
-/// A point sampled on the emissive triangles, uniformly by area.
+/// A point sampled on the emissive triangles: a triangle chosen by power, then a point
+/// uniform over it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct EmissiveSample {
     pub p: Vec3,
@@ -106,6 +110,8 @@ pub(crate) struct EmissiveSample {
     pub inst: u32,
     pub prim: u32,
     pub bary: Vec2,
+    /// Area density of `p`, m⁻² (see [`EmissiveTri::pdf_area`]); > 0.
+    pub pdf_area: f32,
 }
 
 /// Every light of the world.
@@ -115,10 +121,14 @@ pub(crate) struct Lights {
     /// `(node, light)` for each light-carrying node of the scene.
     sources: Vec<(usize, Light)>,
     default_sun: bool,
-    /// `(instance, triangle)` of every triangle whose material emits; found at first pose.
-    candidates: Option<Vec<(u32, u32)>>,
+    /// `(instance, triangle, power factor)` of every triangle whose material emits, sorted
+    /// by `(instance, triangle)`; found at first pose. The factor is the luminance of the
+    /// material's emissive factor times its strength (W·sr⁻¹·m⁻² as luminance); an emissive
+    /// texture is not looked at, so a textured emitter is weighed by its factor alone.
+    candidates: Option<Vec<(u32, u32, f32)>>,
+    /// The emitting triangles of positive power, sorted by `(inst, prim)`.
     pub emissive: Vec<EmissiveTri>,
-    /// Cumulative areas of `emissive`.
+    /// Cumulative powers (area × luminance) of `emissive`.
     cdf: Vec<f32>,
 }
 
@@ -147,44 +157,95 @@ impl Lights {
                 radius: 0.01,
             });
         }
-        let candidates = self.candidates.get_or_insert_with(|| world.emissive_triangles());
-        self.emissive = candidates
-            .iter()
-            .map(|&(inst, prim)| EmissiveTri { inst, prim, v: world.world_triangle(inst as usize, prim as usize) })
-            .collect();
-        self.cdf = self.cdf_from_emissive();
+        let candidates = self.candidates.get_or_insert_with(|| emissive_candidates(world));
+        self.emissive.clear();
+        self.cdf.clear();
+        let mut total = 0.0f64;
+        for &(inst, prim, lum) in candidates.iter() {
+            let v = world.world_triangle(inst as usize, prim as usize);
+            let a = area(&v);
+            let power = f64::from(a) * f64::from(lum);
+            // Degenerate (zero-area or non-finite) triangles get no share and are never chosen.
+            if power.is_nan() || power <= 0.0 || power.is_infinite() {
+                continue;
+            }
+            total += power;
+            // The area for now; the density is set below.
+            self.emissive.push(EmissiveTri { inst, prim, v, pdf_area: a });
+            self.cdf.push(total as f32);
+        }
+        let total = self.emissive_power();
+        if total.is_nan() || total <= 0.0 || total == f32::INFINITY {
+            self.emissive.clear();
+            self.cdf.clear();
+        }
+        // Density per m² on triangle i: (power_i / total) / area_i, with power_i read back from
+        // the f32 steps the sampler searches, so a triangle whose share rounds away gets
+        // density 0 and is treated as never chosen by both NEE and MIS.
+        let mut prev = 0.0f32;
+        for (t, &c) in self.emissive.iter_mut().zip(&self.cdf) {
+            let share = f64::from(c - prev) / f64::from(total);
+            t.pdf_area = (share / f64::from(t.pdf_area)) as f32;
+            prev = c;
+        }
     }
 
-    fn cdf_from_emissive(&self) -> Vec<f32> {
-        let mut acc = 0.0;
-        self.emissive
-            .iter()
-            .map(|t| {
-                acc += area(&t.v);
-                acc
-            })
-            .collect()
-    }
-
-    /// Total emissive area, m² (0 without emitters).
-    pub fn emissive_area(&self) -> f32 {
+    /// Total emitted power factor, `Σ area × luminance(emission)` (W·sr⁻¹ as luminance;
+    /// times π for a one-sided Lambertian emitter's watts); 0 without emitters.
+    pub fn emissive_power(&self) -> f32 {
         self.cdf.last().copied().unwrap_or(0.0)
     }
 
-    /// A point uniform over the emissive area (pdf `1 / emissive_area()` per m²).
+    /// Area density (m⁻²) with which [`Lights::sample_emissive`] picks points on triangle
+    /// `prim` of instance `inst`; 0 for a triangle it never picks (not emissive, zero area).
+    pub fn emissive_pdf_area(&self, inst: u32, prim: u32) -> f32 {
+        match self.emissive.binary_search_by_key(&(inst, prim), |t| (t.inst, t.prim)) {
+            Ok(i) => self.emissive[i].pdf_area,
+            Err(_) => 0.0,
+        }
+    }
+
+    /// A point on the emissive triangles: triangle `i` chosen with probability
+    /// `power_i / emissive_power()` by `u_select` in `[0, 1)`, then uniform over it by `u`
+    /// (density [`EmissiveSample::pdf_area`] per m²). `None` without emitters (and, in the
+    /// rare case that `u_select` rounds onto a triangle of rounded-away share, that sample).
     pub fn sample_emissive(&self, u_select: f32, u: Vec2) -> Option<EmissiveSample> {
-        let total = self.emissive_area();
+        let total = self.emissive_power();
+        let last = self.emissive.len().checked_sub(1)?;
         if total.is_nan() || total <= 0.0 {
             return None;
         }
         let x = u_select * total;
-        let i = self.cdf.partition_point(|&c| c <= x).min(self.emissive.len() - 1);
-        let t = &self.emissive[i];
+        let i = self.cdf.partition_point(|&c| c <= x).min(last);
+        let t = self.emissive.get(i).filter(|t| t.pdf_area > 0.0)?;
         let b = crate::sampling::uniform_triangle(u);
         let p = t.v[0] * (1.0 - b.x - b.y) + t.v[1] * b.x + t.v[2] * b.y;
         let n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize_or_zero();
-        Some(EmissiveSample { p, n, inst: t.inst, prim: t.prim, bary: b })
+        Some(EmissiveSample { p, n, inst: t.inst, prim: t.prim, bary: b, pdf_area: t.pdf_area })
     }
+}
+
+/// Luminance of linear RGB (Rec. 709 weights).
+fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
+/// The emitting triangles of `world` with their power factor (see [`Lights`]'s `candidates`),
+/// sorted by `(instance, triangle)`; triangles of zero luminance are left out.
+fn emissive_candidates(world: &World) -> Vec<(u32, u32, f32)> {
+    let mut out: Vec<(u32, u32, f32)> = world
+        .emissive_triangles()
+        .into_iter()
+        .filter_map(|(inst, prim)| {
+            let slot = world.slots.get(inst as usize)?;
+            let geom = world.geoms.get(slot.geom?)?;
+            let m = world.material(*geom.tri_material.get(prim as usize)?);
+            let lum = luminance((m.emissive * m.emissive_strength.max(0.0)).max(Vec3::ZERO));
+            (lum.is_finite() && lum > 0.0).then_some((inst, prim, lum))
+        })
+        .collect();
+    out.sort_unstable_by_key(|&(inst, prim, _)| (inst, prim));
+    out
 }
 
 fn area(v: &[Vec3; 3]) -> f32 {
@@ -203,5 +264,101 @@ fn place(l: &Light, m: Option<&Mat4>) -> PunctualLight {
         intensity,
         range: l.range,
         radius,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{ClipSelection, Pipeline, UpdatePolicy, WorldConfig};
+    use glam::{Quat, Vec2, Vec3};
+    use kinema_scene::procedural::SceneBuilder;
+    use kinema_scene::{Material, Primitive};
+
+    fn quad(x: f32, half: f32) -> Primitive {
+        let positions = vec![
+            Vec3::new(x - half, 1.0, -half),
+            Vec3::new(x + half, 1.0, -half),
+            Vec3::new(x + half, 1.0, half),
+            Vec3::new(x - half, 1.0, half),
+        ];
+        Primitive { positions, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
+    }
+
+    /// Instances: 0 bright small quad, 1 dim large quad, 2 a non-emitting quad, 3 an emitter
+    /// whose second triangle is degenerate (zero area), 4 a quad emitting with strength 0.
+    fn pipeline() -> Pipeline {
+        let mut b = SceneBuilder::new("emitters");
+        let emit = |b: &mut SceneBuilder, le: f32, strength: f32| {
+            b.material(Material {
+                emissive: Vec3::new(le, 0.5 * le, 0.0),
+                emissive_strength: strength,
+                ..Material::diffuse("lamp", Vec3::ZERO)
+            })
+        };
+        let (bright, dim, plain) = (emit(&mut b, 8.0, 2.0), emit(&mut b, 1.0, 1.0), b.material(Material::default()));
+        let off = emit(&mut b, 5.0, 0.0);
+        let mut degenerate = quad(6.0, 0.5);
+        degenerate.indices[1] = [0, 0, 2];
+        for (i, (prim, m)) in [
+            (quad(0.0, 0.1), bright),
+            (quad(2.0, 1.0), dim),
+            (quad(4.0, 0.5), plain),
+            (degenerate, dim),
+            (quad(8.0, 0.5), off),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mesh = b.mesh(&format!("m{i}"), prim, Some(m));
+            b.instance(&format!("i{i}"), None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
+        }
+        let config = WorldConfig { default_light: false, ..Default::default() };
+        let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
+        let _ = p.update(0.0, &UpdatePolicy::Refit);
+        p
+    }
+
+    #[test]
+    fn triangles_are_chosen_by_power_and_the_lookup_agrees() {
+        let p = pipeline();
+        let lights = &p.world.lights;
+        // Luminances: bright 16 × (0.2126 + 0.5 × 0.7152), dim 1 × the same; areas 0.04, 4, 0.5.
+        let lum = 0.2126 + 0.5 * 0.7152;
+        let want = [(0u32, 0.02 * 16.0 * lum), (0, 0.02 * 16.0 * lum), (1, 2.0 * lum), (1, 2.0 * lum), (3, 0.5 * lum)];
+        let total: f32 = want.iter().map(|w| w.1).sum();
+        assert_eq!(lights.emissive.len(), 5, "{:?}", lights.emissive);
+        assert!((lights.emissive_power() - total).abs() < 1e-4 * total);
+        let n = 100_000;
+        let mut count = std::collections::HashMap::new();
+        for k in 0..n {
+            let s = lights.sample_emissive((k as f32 + 0.5) / n as f32, Vec2::new(0.3, 0.4)).unwrap();
+            assert!(s.inst != 2 && s.inst != 4 && !(s.inst == 3 && s.prim == 1), "{s:?}");
+            assert_eq!(s.pdf_area, lights.emissive_pdf_area(s.inst, s.prim));
+            *count.entry(s.inst).or_insert(0) += 1;
+        }
+        for inst in [0u32, 1, 3] {
+            let share: f32 = want.iter().filter(|w| w.0 == inst).map(|w| w.1).sum::<f32>() / total;
+            let got = count[&inst] as f32 / n as f32;
+            assert!((got - share).abs() < 1e-3, "instance {inst}: {got} vs {share}");
+        }
+        // The area densities integrate to one over the chosen triangles.
+        let sum: f32 = lights.emissive.iter().map(|t| t.pdf_area * super::area(&t.v)).sum();
+        assert!((sum - 1.0).abs() < 1e-5, "{sum}");
+        // Never-chosen triangles have no density.
+        assert_eq!(lights.emissive_pdf_area(2, 0), 0.0);
+        assert_eq!(lights.emissive_pdf_area(3, 1), 0.0);
+        assert_eq!(lights.emissive_pdf_area(4, 0), 0.0);
+        assert_eq!(lights.emissive_pdf_area(99, 0), 0.0);
+        // The end of the unit interval stays on a triangle with power.
+        let s = lights.sample_emissive(1.0, Vec2::ZERO).unwrap();
+        assert!(s.pdf_area > 0.0);
+    }
+
+    #[test]
+    fn no_emitters_no_samples() {
+        let lights = super::Lights::default();
+        assert!(lights.sample_emissive(0.5, Vec2::splat(0.5)).is_none());
+        assert_eq!(lights.emissive_pdf_area(0, 0), 0.0);
+        assert_eq!(lights.emissive_power(), 0.0);
     }
 }

@@ -1,7 +1,11 @@
-//! Progressive path tracing: the layered BSDF (Lambert + GGX metallic-roughness + smooth
-//! dielectric), next-event estimation for punctual lights (soft shadows for lights with a
-//! radius) and emissive triangles (MIS with BSDF sampling, power heuristic), Beer absorption
-//! inside dielectrics, Russian roulette after three bounces.
+//! Progressive path tracing: the layered BSDF (Lambert + GGX metallic-roughness + smooth or
+//! rough dielectric), next-event estimation for punctual lights (soft shadows for lights with
+//! a radius) and emissive triangles chosen by power (MIS with BSDF sampling, power
+//! heuristic), through rough transmission too, Beer absorption inside dielectrics, Russian
+//! roulette after three bounces.
+//!
+//! Not modelled: Beer absorption along a shadow ray that runs inside a volume (a light inside
+//! glass lit through its wall); the camera-side segment's absorption is applied as usual.
 
 use super::Tracer;
 use crate::bsdf::Bsdf;
@@ -56,17 +60,20 @@ pub(crate) fn radiance(tr: &mut Tracer, ray: &Ray, rng: &mut Rng) -> Vec3 {
     l
 }
 
-/// MIS weight of emission found by BSDF sampling (1 for camera rays and delta bounces).
+/// MIS weight of emission found by BSDF sampling (1 for camera rays, delta bounces and
+/// emitters that next-event estimation never picks). The light pdf is that of the triangle
+/// hit: its power-proportional area density converted to solid angle, `pdf_A * t² / cos_l`.
 fn emission_weight(tr: &Tracer, ray: &Ray, hit: &WorldHit, s: &Surface, prev_pdf: f32) -> f32 {
-    if prev_pdf <= 0.0 || !matches!(hit.target, Target::Triangle { .. }) {
+    let Target::Triangle { inst, prim } = hit.target else { return 1.0 };
+    if prev_pdf <= 0.0 {
         return 1.0;
     }
-    let area = tr.world.lights.emissive_area();
+    let pdf_area = tr.world.lights.emissive_pdf_area(inst, prim);
     let cos_l = s.ng.dot(ray.dir).abs();
-    if area.is_nan() || area <= 0.0 || cos_l <= 0.0 {
+    if pdf_area.is_nan() || pdf_area <= 0.0 || cos_l <= 0.0 {
         return 1.0;
     }
-    let light_pdf = hit.t * hit.t / (cos_l * area);
+    let light_pdf = pdf_area * hit.t * hit.t / cos_l;
     power(prev_pdf, light_pdf)
 }
 
@@ -79,6 +86,14 @@ fn power(a: f32, b: f32) -> f32 {
     }
 }
 
+/// True when next-event estimation may light `wi`: above the surface (viewer's side), or
+/// below it for a BSDF that transmits diffusely; the geometric and shading normals must agree
+/// on the side, so shadow rays leave from the side the BSDF scatters to.
+fn lightable(bsdf: &Bsdf, ng: Vec3, wi: Vec3) -> bool {
+    let (g, n) = (wi.dot(ng), wi.dot(bsdf.normal()));
+    (g > 0.0 && n > 0.0) || (g < 0.0 && n < 0.0 && bsdf.transmits())
+}
+
 /// Next-event estimation: every punctual light, plus one emissive-triangle sample.
 fn direct(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, rng: &mut Rng) -> Vec3 {
     let ng = if s.front { s.ng } else { -s.ng };
@@ -87,7 +102,7 @@ fn direct(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, rng: &mut Rng) ->
         let light = tr.world.lights.punctual[i];
         let u = rng.next_vec2();
         let Some(ls) = light.sample(s.p, Some(u)) else { continue };
-        if ls.wi.dot(ng) <= 0.0 {
+        if !lightable(bsdf, ng, ls.wi) {
             continue;
         }
         let (f, _) = bsdf.eval(wo, ls.wi);
@@ -103,7 +118,8 @@ fn visible(tr: &mut Tracer, s: &Surface, wi: Vec3, dist: f32) -> bool {
     !tr.occluded(&ray)
 }
 
-/// One area sample of the emissive triangles, MIS-weighted against BSDF sampling.
+/// One sample of the emissive triangles (chosen by power, then uniform by area),
+/// MIS-weighted against BSDF sampling.
 fn emissive(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, ng: Vec3, rng: &mut Rng) -> Vec3 {
     let (u_sel, u) = (rng.next_f32(), rng.next_vec2());
     let Some(es) = tr.world.lights.sample_emissive(u_sel, u) else { return Vec3::ZERO };
@@ -115,14 +131,14 @@ fn emissive(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, ng: Vec3, rng: 
     let dist = d2.sqrt();
     let wi = to / dist;
     let cos_l = es.n.dot(wi).abs();
-    if cos_l <= 0.0 || wi.dot(ng) <= 0.0 {
+    if cos_l.is_nan() || cos_l <= 0.0 || !lightable(bsdf, ng, wi) {
         return Vec3::ZERO;
     }
     let (f, pdf_b) = bsdf.eval(wo, wi);
     if f.max_element() <= 0.0 {
         return Vec3::ZERO;
     }
-    let light_pdf = d2 / (cos_l * tr.world.lights.emissive_area());
+    let light_pdf = es.pdf_area * d2 / cos_l;
     let hit =
         WorldHit { t: dist, u: es.bary.x, v: es.bary.y, target: Target::Triangle { inst: es.inst, prim: es.prim } };
     let probe = Ray::new(s.p, wi);

@@ -1,10 +1,24 @@
 //! Scattering: Fresnel terms, the GGX microfacet lobe, and the layered glTF-style BSDF the
-//! path tracer samples (Lambert + GGX metallic-roughness + smooth dielectric).
+//! path tracer samples (Lambert + GGX metallic-roughness + a dielectric that is smooth below
+//! [`SMOOTH_ROUGHNESS`](crate::material::SMOOTH_ROUGHNESS) and a GGX microfacet BRDF + BTDF
+//! above it, Walter et al. 2007).
+//!
+//! Conventions: directions are unit vectors pointing away from the surface (`wo` towards the
+//! viewer, `wi` towards where light comes from); values are `f * |cos(n, wi)|` (sr⁻¹) and pdfs
+//! are per steradian of `wi`.
+
+mod dielectric;
+#[cfg(test)]
+mod tests;
 
 use crate::material::Shading;
 use crate::sampling::{basis, cosine_hemisphere, Rng};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
+
+/// `|eta - 1|` below which a dielectric counts as index-matched: it cannot bend light at any
+/// roughness, so its transmission is a straight-through delta lobe.
+const INDEX_MATCHED: f32 = 1e-3;
 
 /// Schlick's approximation with normal-incidence reflectance `f0`.
 #[inline]
@@ -94,7 +108,8 @@ pub struct BsdfSample {
     pub wi: Vec3,
     /// `f * |cos| / pdf`.
     pub weight: Vec3,
-    /// Solid-angle pdf; 0 for a delta (mirror or smooth dielectric) choice.
+    /// Solid-angle pdf (sr⁻¹) of the whole BSDF for `wi`, as [`Bsdf::eval`] gives it; 0 for
+    /// a delta choice (mirror, smooth or index-matched dielectric, thin-walled transmission).
     pub pdf: f32,
     /// The ray passed into the other side of the surface.
     pub transmitted: bool,
@@ -106,12 +121,13 @@ pub struct Bsdf {
     n: Vec3,
     sh: Shading,
     a2: f32,
-    /// Probability of the smooth dielectric (transmission) branch.
+    /// Probability of the dielectric (transmission) branch.
     p_trans: f32,
     /// Probability of the specular lobe within the opaque branch.
     p_spec: f32,
-    /// The viewer is outside (entering the volume if transmitted).
-    outside: bool,
+    /// Relative index `n_other / n_viewer` of the dielectric branch (`ior` from outside or for
+    /// thin walls, `1 / ior` from inside).
+    eta: f32,
 }
 
 impl Bsdf {
@@ -128,50 +144,90 @@ impl Bsdf {
         // A floor keeps the specular lobe sampled where it matters; a lobe with (almost) no
         // Fresnel weight is never sampled, so a pure Lambert material has zero variance.
         let p_spec = if fs > 1e-4 { p_spec.max(0.05) } else { 0.0 };
-        Bsdf { n, sh: *sh, a2: (alpha * alpha).max(1e-7), p_trans, p_spec, outside }
+        let eta = if outside || sh.thin { sh.ior } else { 1.0 / sh.ior };
+        Bsdf { n, sh: *sh, a2: (alpha * alpha).max(1e-7), p_trans, p_spec, eta }
     }
 
-    /// True when no lobe can be evaluated for light sampling (mirror or glass only).
+    /// The viewer-side shading normal the BSDF was made with.
+    #[must_use]
+    pub fn normal(&self) -> Vec3 {
+        self.n
+    }
+
+    /// True when no lobe can be evaluated for light sampling: a perfect mirror, or a fully
+    /// transmissive dielectric that is smooth or index-matched (`ior` ≈ 1). A rough
+    /// dielectric (thin-walled included: its reflection lobe is rough) is not delta.
     #[must_use]
     pub fn is_delta(&self) -> bool {
-        self.p_trans >= 1.0 || (self.sh.is_smooth() && self.sh.metallic >= 1.0)
+        (self.p_trans >= 1.0 && self.dielectric_is_delta()) || (self.sh.is_smooth() && self.sh.metallic >= 1.0)
+    }
+
+    /// True when [`Bsdf::eval`] can be non-zero for `wi` on the far side of the surface (a
+    /// rough, non-thin dielectric with some transmission).
+    #[must_use]
+    pub fn transmits(&self) -> bool {
+        self.p_trans > 0.0 && !self.sh.thin && !self.dielectric_is_delta()
+    }
+
+    /// The dielectric branch is a pair of delta lobes (smooth, or index-matched).
+    fn dielectric_is_delta(&self) -> bool {
+        self.sh.is_smooth() || (self.eta - 1.0).abs() < INDEX_MATCHED
     }
 
     fn fresnel(&self, cos: f32) -> Vec3 {
         Vec3::splat(fresnel_dielectric(cos, self.sh.ior)).lerp(fresnel_schlick(self.sh.base, cos), self.sh.metallic)
     }
 
-    /// `f * cos(n, wi)` and the solid-angle pdf [`Bsdf::sample`] would give `wi`, for the
-    /// non-delta lobes only (zero below the surface).
+    /// `f * |cos(n, wi)|` (sr⁻¹, per channel) and the solid-angle pdf (sr⁻¹) that
+    /// [`Bsdf::sample`] gives `wi`, for the non-delta lobes only: the opaque lobes above the
+    /// surface, and the rough dielectric's reflection above and transmission below it. Zero
+    /// (value and pdf) when `wo` is not above the shading normal, at grazing or NaN input, and
+    /// for every delta lobe.
     #[must_use]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
         let (nv, nl) = (self.n.dot(wo), self.n.dot(wi));
-        if nv <= 0.0 || nl <= 0.0 {
+        if nv.is_nan() || nl.is_nan() || nv <= 0.0 || nl == 0.0 {
             return (Vec3::ZERO, 0.0);
         }
+        let (mut value, mut pdf) = (Vec3::ZERO, 0.0);
+        if self.p_trans > 0.0 && !self.dielectric_is_delta() {
+            let (v, p) = self.eval_dielectric(wo, wi, nv, nl);
+            value += v * self.p_trans;
+            pdf += p * self.p_trans;
+        }
         let opaque = 1.0 - self.p_trans;
+        if nl < 0.0 || opaque <= 0.0 {
+            return (value, pdf);
+        }
         let h = (wo + wi).normalize();
         let vh = wo.dot(h).max(0.0);
         let f = self.fresnel(vh);
         let fd = Vec3::ONE - Vec3::splat(fresnel_dielectric(vh, self.sh.ior));
         let diffuse = self.sh.base * (1.0 - self.sh.metallic) * fd * FRAC_1_PI;
-        let mut value = diffuse * nl;
-        let mut pdf = (1.0 - self.p_spec) * nl * FRAC_1_PI;
+        let mut o_value = diffuse * nl;
+        let mut o_pdf = (1.0 - self.p_spec) * nl * FRAC_1_PI;
         if !self.sh.is_smooth() {
             let nh = self.n.dot(h).max(0.0);
             let d = ggx_d(nh, self.a2);
             let g1v = smith_g1(nv, self.a2);
-            value += f * (d * g1v * smith_g1(nl, self.a2) / (4.0 * nv));
-            pdf += self.p_spec * g1v * d / (4.0 * nv);
+            o_value += f * (d * g1v * smith_g1(nl, self.a2) / (4.0 * nv));
+            o_pdf += self.p_spec * g1v * d / (4.0 * nv);
         }
-        (value * opaque, pdf * opaque)
+        (value + o_value * opaque, pdf + o_pdf * opaque)
     }
 
     /// Samples an incident direction for outgoing `wo`; `None` when the sample is absorbed
-    /// (below the surface).
+    /// (below the surface, or lost by a microfacet that sends it to the wrong side) or the
+    /// input degenerates (`wo` not above the shading normal for a rough dielectric, NaN).
     pub fn sample(&self, wo: Vec3, rng: &mut Rng) -> Option<BsdfSample> {
+        if !wo.is_finite() {
+            return None;
+        }
         if self.p_trans > 0.0 && rng.next_f32() < self.p_trans {
-            return Some(self.sample_dielectric(wo, rng));
+            if self.dielectric_is_delta() {
+                return Some(self.sample_dielectric(wo, rng));
+            }
+            return self.sample_rough_dielectric(wo, rng);
         }
         let u = rng.next_vec2();
         let (t, b) = basis(self.n);
@@ -189,18 +245,34 @@ impl Bsdf {
             let l = cosine_hemisphere(u);
             t * l.x + b * l.y + self.n * l.z
         };
-        let (f, pdf) = self.eval(wo, wi);
-        (pdf > 0.0).then(|| BsdfSample { wi, weight: f / pdf, pdf, transmitted: false })
+        // An opaque lobe's direction below the surface is absorbed: `eval` counts only the
+        // mass above, so weighting it against the transmission lobe would bias the estimate.
+        if wi.dot(self.n) <= 0.0 {
+            return None;
+        }
+        self.weighted(wo, wi)
     }
 
+    /// The sample of `wi` weighted by the whole BSDF's `f * |cos| / pdf` (one-sample MIS
+    /// over the lobes); `None` for a zero or non-finite pdf or weight.
+    fn weighted(&self, wo: Vec3, wi: Vec3) -> Option<BsdfSample> {
+        let (f, pdf) = self.eval(wo, wi);
+        if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
+            return None;
+        }
+        let weight = f / pdf;
+        weight.is_finite().then_some(BsdfSample { wi, weight, pdf, transmitted: wi.dot(self.n) < 0.0 })
+    }
+
+    /// The smooth (or index-matched) dielectric: Fresnel-chosen mirror reflection or
+    /// refraction (straight through for thin walls and `eta == 1`).
     fn sample_dielectric(&self, wo: Vec3, rng: &mut Rng) -> BsdfSample {
-        let eta = if self.outside || self.sh.thin { self.sh.ior } else { 1.0 / self.sh.ior };
         let cos = wo.dot(self.n).max(0.0);
-        let fr = fresnel_dielectric(cos, eta);
+        let fr = fresnel_dielectric(cos, self.eta);
         if rng.next_f32() < fr {
             return BsdfSample { wi: reflect(wo, self.n), weight: Vec3::ONE, pdf: 0.0, transmitted: false };
         }
-        let wi = if self.sh.thin { -wo } else { refract(wo, self.n, eta).unwrap_or(-wo) };
+        let wi = if self.sh.thin { -wo } else { refract(wo, self.n, self.eta).unwrap_or(-wo) };
         BsdfSample { wi, weight: self.sh.base, pdf: 0.0, transmitted: true }
     }
 }
@@ -212,49 +284,5 @@ trait LerpVec {
 impl LerpVec for f32 {
     fn lerp_vec(self, other: Vec3, t: f32) -> Vec3 {
         Vec3::splat(self).lerp(other, t)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fresnel_limits() {
-        assert!((fresnel_dielectric(1.0, 1.5) - 0.04).abs() < 1e-4);
-        assert_eq!(fresnel_dielectric(0.7, 1.0), 0.0);
-        assert_eq!(fresnel_dielectric(0.1, 1.0 / 1.5), 1.0);
-        assert!((fresnel_schlick(Vec3::splat(0.04), 1.0).x - 0.04).abs() < 1e-6);
-    }
-
-    #[test]
-    fn refraction_obeys_snell() {
-        let n = Vec3::Y;
-        let wo = Vec3::new(0.6, 0.8, 0.0);
-        let t = refract(wo, n, 1.5).unwrap();
-        let sin_i = 0.6;
-        let sin_t = t.x.abs();
-        assert!((sin_i - 1.5 * sin_t).abs() < 1e-5 && t.y < 0.0);
-        assert!(refract(Vec3::new(0.9, 0.436, 0.0).normalize(), n, 1.0 / 1.5).is_none());
-    }
-
-    #[test]
-    fn lambert_sampling_weight_is_albedo() {
-        let sh = Shading {
-            base: Vec3::splat(0.8),
-            metallic: 0.0,
-            roughness: 1.0,
-            emission: Vec3::ZERO,
-            transmission: 0.0,
-            ior: 1.0,
-            thin: false,
-            sigma_a: Vec3::ZERO,
-        };
-        let bsdf = Bsdf::new(&sh, Vec3::Z, Vec3::new(0.3, 0.0, 0.95).normalize(), true);
-        let mut rng = Rng::for_sample(1, 2, 3);
-        for _ in 0..100 {
-            let s = bsdf.sample(Vec3::new(0.3, 0.0, 0.95).normalize(), &mut rng).unwrap();
-            assert!((s.weight - Vec3::splat(0.8)).abs().max_element() < 1e-4, "{:?}", s.weight);
-        }
     }
 }
