@@ -40,6 +40,7 @@ impl PunctualLight {
     /// The light as seen from `p`; `u` jitters the emitter over its radius (soft shadows),
     /// `None` uses its centre. `None` when the point gets no light (outside a spot cone or
     /// the range, or at the light's own position).
+    #[inline]
     #[must_use]
     pub fn sample(&self, p: Vec3, u: Option<Vec2>) -> Option<LightSample> {
         match self.kind {
@@ -55,6 +56,7 @@ impl PunctualLight {
         }
     }
 
+    #[inline]
     fn sample_local(&self, p: Vec3, u: Option<Vec2>) -> Option<LightSample> {
         let mut target = self.position;
         if let (Some(u), true) = (u, self.radius > 0.0) {

@@ -12,6 +12,9 @@ use kinema_bvh::Ray;
 /// Branches whose weight falls below this are not traced.
 const CUTOFF: f32 = 0.01;
 
+/// Punctual lights sampled together before their shadow rays are traced.
+const LIGHT_BATCH: usize = 8;
+
 /// Radiance along camera ray `ray`.
 pub(crate) fn radiance(tr: &mut Tracer, ray: &Ray) -> Vec3 {
     trace(tr, ray, 0, Vec3::ONE)
@@ -76,19 +79,30 @@ fn opaque(tr: &mut Tracer, s: &Surface, sh: &Shading, wo: Vec3, depth: u32, weig
     let opaque = 1.0 - sh.transmission * (1.0 - sh.metallic);
     let lobe = Lobe::new(sh, n, wo, opaque);
     let mut l = Vec3::ZERO;
-    for light in &tr.world.lights.punctual {
-        let Some(ls) = light.sample(s.p, None) else { continue };
-        let nl = ls.wi.dot(n);
-        if ls.wi.dot(ng) <= 0.0 || nl <= 0.0 {
-            continue;
+    // Light samples and BRDF values first, a batch at a time, then the shadow rays: the
+    // square roots and divisions of several lights overlap instead of each waiting for the
+    // previous light's shadow ray.
+    for lights in tr.world.lights.punctual.chunks(LIGHT_BATCH) {
+        let mut lit = [(Vec3::ZERO, Vec3::ZERO, 0.0f32); LIGHT_BATCH];
+        let mut n_lit = 0;
+        for light in lights {
+            let Some(ls) = light.sample(s.p, None) else { continue };
+            let nl = ls.wi.dot(n);
+            if ls.wi.dot(ng) <= 0.0 || nl <= 0.0 {
+                continue;
+            }
+            let f = lobe.eval_cos(wo, ls.wi, nl);
+            if f.max_element() <= 0.0 {
+                continue;
+            }
+            lit[n_lit] = (f * ls.irradiance, ls.wi, ls.dist);
+            n_lit += 1;
         }
-        let f = lobe.eval_cos(wo, ls.wi, nl);
-        if f.max_element() <= 0.0 {
-            continue;
-        }
-        let shadow = Ray::with_range(s.spawn(ls.wi), ls.wi, 0.0, ls.dist * (1.0 - 1e-4));
-        if !tr.occluded(&shadow) {
-            l += f * ls.irradiance;
+        for &(contribution, wi, dist) in &lit[..n_lit] {
+            let shadow = Ray::with_range(s.spawn(wi), wi, 0.0, dist * (1.0 - 1e-4));
+            if !tr.occluded(&shadow) {
+                l += contribution;
+            }
         }
     }
     let env = &tr.settings.environment;
