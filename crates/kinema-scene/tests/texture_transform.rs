@@ -90,3 +90,30 @@ fn malformed_transforms_are_dropped_with_a_warning() {
         assert!(w.contains("materials[0].baseColorTexture.extensions.KHR_texture_transform"), "{bad}: {w}");
     }
 }
+
+#[test]
+fn bad_tangents_and_normal_scales_are_dropped_with_a_warning() {
+    use kinema_scene::{Mesh, Node, Primitive};
+    let mut s = Scene::default();
+    let prim = Primitive {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        normals: vec![Vec3::Z; 3],
+        tangents: vec![glam::Vec4::new(1.0, 0.0, 0.0, 1.0), glam::Vec4::ZERO, glam::Vec4::new(0.0, 1.0, 0.0, 0.0)],
+        indices: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    s.meshes.push(Mesh { name: None, primitives: vec![prim], weights: Vec::new() });
+    let mut node = Node::new("tri");
+    node.mesh = Some(0);
+    s.nodes.push(node);
+    s.roots.push(0);
+    let glb = write_glb(&s);
+    let back = import_slice(&glb, "tangents.glb", None, &ImportOptions::default()).unwrap();
+    assert!(back.meshes[0].primitives[0].tangents.is_empty());
+    assert!(back.warnings.iter().any(|w| w.contains("2 TANGENT values are degenerate")), "{:?}", back.warnings);
+
+    let glb = glb_with(|d| d["materials"][0]["normalTexture"]["scale"] = json!(1e39));
+    let back = import_slice(&glb, "scale.glb", None, &ImportOptions::default()).unwrap();
+    assert_eq!(back.materials[0].normal_texture.unwrap().scale, 1.0);
+    assert!(back.warnings.iter().any(|w| w.contains("normalTexture.scale")), "{:?}", back.warnings);
+}

@@ -118,3 +118,26 @@ fn opaque_ignores_alpha_and_blend_at_one_is_solid() {
     let p = world_with(solid_blend, None);
     assert!((0..100).all(|i| hits_quad(&p, &down_z(i as f32 / 60.0 - 0.8, 0.1))));
 }
+
+#[test]
+fn a_stack_of_cut_out_layers_is_looked_through_up_to_the_cap() {
+    let mut b = SceneBuilder::new("stack");
+    let m = b.material(Material {
+        alpha_mode: AlphaMode::Mask,
+        base_color: Vec4::new(1.0, 1.0, 1.0, 0.0),
+        ..Material::diffuse("clear", Vec3::ONE)
+    });
+    let mesh = b.mesh("quad", quad(), Some(m));
+    for i in 0..300 {
+        b.instance("layer", None, mesh, Vec3::new(0.0, 0.0, -0.01 * i as f32), Quat::IDENTITY, Vec3::ONE);
+    }
+    let config = WorldConfig { default_light: false, ..Default::default() };
+    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
+    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    // 256 layers are looked through; the 257th (z = -2.56) counts as opaque.
+    let hit = p.world.intersect(&down_z(0.2, 0.3)).expect("the layer past the cap");
+    assert!((hit.t - 7.56).abs() < 1e-3, "t {}", hit.t);
+    // A shorter stack is seen through entirely.
+    let short = Ray::with_range(Vec3::new(0.2, 0.3, 5.0), Vec3::NEG_Z, 0.0, 6.0);
+    assert!(p.world.intersect(&short).is_none());
+}
