@@ -92,6 +92,8 @@ fn posed_primitive(p: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, worl
         positions: d.positions,
         normals: d.normals,
         uvs: p.uvs.clone(),
+        uvs1: p.uvs1.clone(),
+        colors: p.colors.clone(),
         tangents: rigid_tangents(p, joints.is_some(), world),
         indices: p.indices.clone(),
         joints: Vec::new(),

@@ -257,6 +257,14 @@ fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
         let flat: Vec<f32> = p.uvs.iter().flat_map(|t| t.to_array()).collect();
         attrs.insert("TEXCOORD_0".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
     }
+    if !p.uvs1.is_empty() {
+        let flat: Vec<f32> = p.uvs1.iter().flat_map(|t| t.to_array()).collect();
+        attrs.insert("TEXCOORD_1".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
+    }
+    if !p.colors.is_empty() {
+        let flat: Vec<f32> = p.colors.iter().flat_map(|c| c.to_array()).collect();
+        attrs.insert("COLOR_0".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
+    }
     if !p.tangents.is_empty() {
         let flat: Vec<f32> = p.tangents.iter().flat_map(|t| t.to_array()).collect();
         attrs.insert("TANGENT".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));

@@ -162,6 +162,11 @@ pub struct Primitive {
     pub normals: Vec<Vec3>,
     /// TEXCOORD_0, or empty.
     pub uvs: Vec<Vec2>,
+    /// TEXCOORD_1, or empty (textures with `tex_coord: 1` read it).
+    pub uvs1: Vec<Vec2>,
+    /// COLOR_0 as linear RGBA in [0, 1] (a VEC3 attribute gets alpha 1), or empty; it
+    /// multiplies the base colour and its alpha.
+    pub colors: Vec<Vec4>,
     /// TANGENT: unit `xyz` along increasing `u`, `w = ±1` the bitangent's sign
     /// (`bitangent = w * normal x tangent`), or empty.
     pub tangents: Vec<Vec4>,

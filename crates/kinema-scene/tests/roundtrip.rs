@@ -97,7 +97,7 @@ fn export_is_deterministic_and_well_formed() {
 /// One of everything the writer handles, including what no shared asset
 /// has: STEP and CUBICSPLINE samplers, a matrix node, a spot light, an
 /// orthographic camera, every material extension, a texture with a
-/// KHR_texture_transform, tangents, morph
+/// KHR_texture_transform, tangents, TEXCOORD_1, COLOR_0, morph
 /// normals, node weights.
 fn kitchen_sink() -> Scene {
     use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
@@ -107,6 +107,8 @@ fn kitchen_sink() -> Scene {
         positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
         normals: vec![Vec3::Z; 3],
         uvs: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+        uvs1: vec![Vec2::ONE, Vec2::Y, Vec2::new(0.25, 0.5)],
+        colors: vec![Vec4::new(1.0, 0.5, 0.25, 1.0), Vec4::ONE, Vec4::new(0.0, 0.2, 0.4, 0.6)],
         tangents: vec![Vec4::new(1.0, 0.0, 0.0, -1.0), Vec4::new(0.0, 1.0, 0.0, 1.0), Vec4::X.with_w(1.0)],
         indices: vec![[0, 1, 2]],
         targets: vec![MorphTarget { positions: vec![Vec3::Z * 0.5; 3], normals: vec![Vec3::X * 0.25; 3] }],

@@ -117,3 +117,24 @@ fn bad_tangents_and_normal_scales_are_dropped_with_a_warning() {
     assert_eq!(back.materials[0].normal_texture.unwrap().scale, 1.0);
     assert!(back.warnings.iter().any(|w| w.contains("normalTexture.scale")), "{:?}", back.warnings);
 }
+
+#[test]
+fn vertex_colours_outside_the_unit_range_are_clamped_with_a_warning() {
+    use kinema_scene::{Mesh, Node, Primitive};
+    let mut s = Scene::default();
+    let prim = Primitive {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        normals: vec![Vec3::Z; 3],
+        colors: vec![glam::Vec4::new(1.5, 0.5, -0.25, 1.0), glam::Vec4::ONE, glam::Vec4::splat(0.5)],
+        indices: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    s.meshes.push(Mesh { name: None, primitives: vec![prim], weights: Vec::new() });
+    let mut node = Node::new("tri");
+    node.mesh = Some(0);
+    s.nodes.push(node);
+    s.roots.push(0);
+    let back = import_slice(&write_glb(&s), "colours.glb", None, &ImportOptions::default()).unwrap();
+    assert_eq!(back.meshes[0].primitives[0].colors[0], glam::Vec4::new(1.0, 0.5, 0.0, 1.0));
+    assert!(back.warnings.iter().any(|w| w.contains("1 COLOR_0 values outside [0, 1]")), "{:?}", back.warnings);
+}

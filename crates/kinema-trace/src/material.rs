@@ -3,7 +3,7 @@
 
 use crate::texture::sample;
 use crate::world::{Surface, World};
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use kinema_scene::{Material, TextureRef};
 
 /// The smallest GGX roughness (alpha = roughness²) treated as rough; below it the surface is
@@ -47,8 +47,10 @@ impl Shading {
     }
 }
 
-fn tex(world: &World, r: Option<TextureRef>, uv: Vec2, srgb: bool) -> Option<glam::Vec4> {
+/// Texture `r` at surface `s` (on the UV set it names: 1 is TEXCOORD_1, any other 0).
+fn tex(world: &World, r: Option<TextureRef>, s: &Surface, srgb: bool) -> Option<glam::Vec4> {
     let r = r?;
+    let uv = if r.tex_coord == 1 { s.uv1 } else { s.uv };
     world.textures.get(r.texture).map(|t| sample(t, r.uv(uv), srgb))
 }
 
@@ -62,22 +64,23 @@ fn sigma_a(m: &Material) -> Vec3 {
     Vec3::new(-c.x.ln(), -c.y.ln(), -c.z.ln()) / m.attenuation_distance
 }
 
-/// Evaluates material `s.material` at surface `s` (texture lookups included; UV set 0).
+/// Evaluates material `s.material` at surface `s`: factors times textures (each on its UV
+/// set and KHR_texture_transform) times the vertex colour for the base colour.
 #[must_use]
 pub fn shade(world: &World, s: &Surface) -> Shading {
     let m = world.material(s.material);
-    let mut base = m.base_color.truncate();
-    if let Some(t) = tex(world, m.base_color_texture, s.uv, true) {
+    let mut base = m.base_color.truncate() * s.color.truncate();
+    if let Some(t) = tex(world, m.base_color_texture, s, true) {
         base *= t.truncate();
     }
     let (mut metallic, mut roughness) = (m.metallic, m.roughness);
-    if let Some(t) = tex(world, m.metallic_roughness_texture, s.uv, false) {
+    if let Some(t) = tex(world, m.metallic_roughness_texture, s, false) {
         roughness *= t.y;
         metallic *= t.z;
     }
     let mut emission = m.emissive * m.emissive_strength.max(0.0);
     if emission != Vec3::ZERO {
-        if let Some(t) = tex(world, m.emissive_texture, s.uv, true) {
+        if let Some(t) = tex(world, m.emissive_texture, s, true) {
             emission *= t.truncate();
         }
     }

@@ -64,19 +64,42 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
     } else {
         fix_normals(ctx, element, &mut normals);
     }
-    let uvs = match p.get(&Semantic::TexCoords(0)) {
-        Some(acc) => {
-            let d = ctx.read_floats(acc.index(), 2, "TEXCOORD_0")?;
-            (0..d.count()).map(|i| Vec2::from(d.element::<2>(i))).collect()
-        }
-        None => Vec::new(),
-    };
-    check_len(ctx, element, "TEXCOORD_0", uvs.len(), n)?;
+    let uvs = read_uvs(ctx, element, p, 0, n)?;
+    let uvs1 = read_uvs(ctx, element, p, 1, n)?;
+    let colors = read_colors(ctx, element, p, n)?;
     let tangents = read_tangents(ctx, element, p, n)?;
     let (joints, weights) = read_skinning(ctx, element, p, n)?;
     let targets = read_targets(ctx, element, p, n)?;
     let material = p.material().index();
-    Ok(Some(Primitive { positions, normals, uvs, tangents, indices, joints, weights, targets, material }))
+    Ok(Some(Primitive { positions, normals, uvs, uvs1, colors, tangents, indices, joints, weights, targets, material }))
+}
+
+/// TEXCOORD_`set` (VEC2; float or normalised integers), or empty.
+fn read_uvs(ctx: &Ctx, element: &str, p: &gltf::Primitive, set: u32, vertices: usize) -> Res<Vec<Vec2>> {
+    let Some(acc) = p.get(&Semantic::TexCoords(set)) else { return Ok(Vec::new()) };
+    let what = format!("TEXCOORD_{set}");
+    let d = ctx.read_floats(acc.index(), 2, &what)?;
+    let uvs: Vec<Vec2> = (0..d.count()).map(|i| Vec2::from(d.element::<2>(i))).collect();
+    check_len(ctx, element, &what, uvs.len(), vertices)?;
+    Ok(uvs)
+}
+
+/// COLOR_0 (VEC3 or VEC4; float or normalised integers) as RGBA; values outside [0, 1] are
+/// clamped with a warning.
+fn read_colors(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<Vec4>> {
+    let Some(acc) = p.get(&Semantic::Colors(0)) else { return Ok(Vec::new()) };
+    let dims = if acc.dimensions() == gltf::accessor::Dimensions::Vec3 { 3 } else { 4 };
+    let d = ctx.read_floats(acc.index(), dims, "COLOR_0")?;
+    let mut colors: Vec<Vec4> = (0..d.count())
+        .map(|i| if dims == 3 { Vec3::from(d.element::<3>(i)).extend(1.0) } else { Vec4::from(d.element::<4>(i)) })
+        .collect();
+    check_len(ctx, element, "COLOR_0", colors.len(), vertices)?;
+    let outside = colors.iter().filter(|c| c.min_element() < 0.0 || c.max_element() > 1.0).count();
+    if outside > 0 {
+        ctx.warn(element, format!("{outside} COLOR_0 values outside [0, 1]; clamped"));
+        colors.iter_mut().for_each(|c| *c = c.clamp(Vec4::ZERO, Vec4::ONE));
+    }
+    Ok(colors)
 }
 
 /// TANGENT (VEC4 float). Tangents that are not finite, not unit-able or without a `±1`

@@ -49,11 +49,12 @@ impl World {
 
     /// True when the surface at `hit` (a hit of `ray`) is there under its material's alpha.
     pub(crate) fn covers(&self, ray: &Ray, hit: &WorldHit) -> bool {
-        let (material, uv) = self.material_and_uv(ray, hit);
+        let (material, uvs, vertex_alpha) = self.material_and_uv(ray, hit);
         let m = self.material(material);
         let alpha = || {
             let tex = m.base_color_texture.and_then(|t| self.textures.get(t.texture).map(|x| (t, x)));
-            let a = m.base_color.w * tex.map_or(1.0, |(t, x)| sample(x, t.uv(uv), true).w);
+            let at = |t: kinema_scene::TextureRef| if t.tex_coord == 1 { uvs[1] } else { uvs[0] };
+            let a = m.base_color.w * vertex_alpha * tex.map_or(1.0, |(t, x)| sample(x, t.uv(at(t)), true).w);
             if a.is_nan() {
                 1.0
             } else {
@@ -70,27 +71,27 @@ impl World {
         }
     }
 
-    /// Material and texture coordinates at `hit`, without the rest of the surface record.
-    fn material_and_uv(&self, ray: &Ray, hit: &WorldHit) -> (u32, Vec2) {
-        let fallback = (super::DEFAULT_MATERIAL, Vec2::ZERO);
+    /// Material, texture coordinates of sets 0 and 1, and the vertex colour's alpha at `hit`,
+    /// without the rest of the surface record.
+    fn material_and_uv(&self, ray: &Ray, hit: &WorldHit) -> (u32, [Vec2; 2], f32) {
+        let fallback = (super::DEFAULT_MATERIAL, [Vec2::ZERO; 2], 1.0);
         match hit.target {
             Target::Triangle { inst, prim } => {
                 let Some(g) = self.slots.get(inst as usize).and_then(|s| s.geom).and_then(|g| self.geoms.get(g)) else {
                     return fallback;
                 };
-                let Some(idx) = g.indices.get(prim as usize) else { return fallback };
-                let [a, b, c] = idx.map(|i| g.uvs[i as usize]);
-                let uv = a * (1.0 - hit.u - hit.v) + b * hit.u + c * hit.v;
-                (g.tri_material[prim as usize], uv)
+                let Some(&material) = g.tri_material.get(prim as usize) else { return fallback };
+                let (uvs, color) = g.attributes(prim as usize, Vec2::new(hit.u, hit.v));
+                (material, uvs, color.w)
             }
             Target::Sphere(i) => {
                 let m = self.spheres.get(i as usize).and_then(|s| s.material);
-                (self.checked_material(m), Vec2::new(hit.u, hit.v))
+                (self.checked_material(m), [Vec2::new(hit.u, hit.v); 2], 1.0)
             }
             Target::Plane(i) => {
                 let p = ray.at(hit.t);
                 let m = self.planes.get(i as usize).and_then(|pl| pl.material);
-                (self.checked_material(m), Vec2::new(p.x, p.z))
+                (self.checked_material(m), [Vec2::new(p.x, p.z); 2], 1.0)
             }
         }
     }

@@ -17,6 +17,10 @@ pub(crate) struct MeshGeom {
     pub normals: Vec<Vec3>,
     /// Texture coordinates (zero where a primitive has none).
     pub uvs: Vec<Vec2>,
+    /// TEXCOORD_1 when some primitive has it (others repeat their set 0); empty otherwise.
+    pub uvs1: Vec<Vec2>,
+    /// COLOR_0 when some primitive has it (others white); empty otherwise.
+    pub colors: Vec<Vec4>,
     /// The file's TANGENTs (object space, `w` the handedness) when every primitive has them;
     /// empty otherwise, and for posed meshes (their tangents would need deforming too).
     pub tangents: Vec<Vec4>,
@@ -35,6 +39,8 @@ impl MeshGeom {
         let mut g = MeshGeom::default();
         let all_normals = mesh.primitives.iter().all(|p| p.normals.len() == p.positions.len());
         let all_tangents = mesh.primitives.iter().all(|p| p.tangents.len() == p.positions.len());
+        let any_uvs1 = mesh.primitives.iter().any(|p| !p.uvs1.is_empty());
+        let any_colors = mesh.primitives.iter().any(|p| !p.colors.is_empty());
         for p in &mesh.primitives {
             let base = g.positions.len();
             g.prim_vertex_start.push(base);
@@ -49,6 +55,17 @@ impl MeshGeom {
                 g.uvs.extend_from_slice(&p.uvs);
             } else {
                 g.uvs.resize(g.positions.len(), Vec2::ZERO);
+            }
+            if any_uvs1 {
+                let own = p.uvs1.len() == p.positions.len();
+                g.uvs1.extend_from_slice(if own { &p.uvs1 } else { &g.uvs[base..] });
+            }
+            if any_colors {
+                if p.colors.len() == p.positions.len() {
+                    g.colors.extend_from_slice(&p.colors);
+                } else {
+                    g.colors.resize(g.positions.len(), Vec4::ONE);
+                }
             }
             let material = p.material.filter(|&m| m < material_count).map_or(DEFAULT_MATERIAL, |m| m as u32);
             let base = base as u32;
@@ -82,6 +99,22 @@ impl MeshGeom {
             }
         }
         true
+    }
+
+    /// Texture coordinates of sets 0 and 1 and the vertex colour at barycentrics `b` of
+    /// triangle `prim` (set 1 is set 0 and the colour white where the mesh has none).
+    #[inline]
+    pub fn attributes(&self, prim: usize, b: Vec2) -> ([Vec2; 2], Vec4) {
+        let Some(idx) = self.indices.get(prim).map(|t| t.map(|i| i as usize)) else {
+            return ([Vec2::ZERO; 2], Vec4::ONE);
+        };
+        let w = 1.0 - b.x - b.y;
+        let lerp2 = |a: &[Vec2]| a[idx[0]] * w + a[idx[1]] * b.x + a[idx[2]] * b.y;
+        let uv = lerp2(&self.uvs);
+        let uv1 = if self.uvs1.is_empty() { uv } else { lerp2(&self.uvs1) };
+        let c = &self.colors;
+        let color = if c.is_empty() { Vec4::ONE } else { c[idx[0]] * w + c[idx[1]] * b.x + c[idx[2]] * b.y };
+        ([uv, uv1], color)
     }
 
     /// Number of triangles.

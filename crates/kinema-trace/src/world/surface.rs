@@ -3,7 +3,7 @@
 use super::query::{Target, WorldHit};
 use super::{World, DEFAULT_MATERIAL};
 use crate::texture::sample;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use kinema_bvh::Ray;
 use kinema_scene::TextureRef;
 
@@ -24,6 +24,10 @@ pub struct Surface {
     pub ns: Vec3,
     /// Texture coordinates (TEXCOORD_0; spherical for spheres; world x, z for planes).
     pub uv: Vec2,
+    /// TEXCOORD_1 where the mesh has it, else `uv`.
+    pub uv1: Vec2,
+    /// Interpolated COLOR_0 (linear RGBA), white where the mesh has none.
+    pub color: Vec4,
     /// Hit coordinates as in [`WorldHit`].
     pub bary: Vec2,
     /// Material index, or `u32::MAX` for the default material.
@@ -74,11 +78,31 @@ impl World {
         let ng = if ng.is_finite() && ng != Vec3::ZERO { ng } else { -ray.dir.normalize_or(Vec3::Z) };
         let ns = if ns.is_finite() && ns != Vec3::ZERO { ns } else { ng };
         let ng = if ng.dot(ns) < 0.0 { -ng } else { ng };
+        let (uv1, color) = match hit.target {
+            Target::Triangle { inst, prim } => self.triangle_extras(inst as usize, prim as usize, bary, uv),
+            _ => (uv, Vec4::ONE),
+        };
         let ns = match self.material(material).normal_texture {
-            Some(t) => self.normal_mapped(&t, hit, p, uv, ns).filter(|m| m.dot(ng) > 0.0).unwrap_or(ns),
+            Some(t) => {
+                let at = if t.tex_coord == 1 { uv1 } else { uv };
+                self.normal_mapped(&t, hit, p, at, ns).filter(|m| m.dot(ng) > 0.0).unwrap_or(ns)
+            }
             None => ns,
         };
-        Surface { p, ng, ns, uv, bary, material, front: ray.dir.dot(ng) < 0.0, target: hit.target }
+        let front = ray.dir.dot(ng) < 0.0;
+        Surface { p, ng, ns, uv, uv1, color, bary, material, front, target: hit.target }
+    }
+
+    /// TEXCOORD_1 and COLOR_0 at barycentrics `b` of a triangle (`uv` and white where the mesh
+    /// has none: the common case costs two length checks).
+    fn triangle_extras(&self, inst: usize, prim: usize, b: Vec2, uv: Vec2) -> (Vec2, Vec4) {
+        match self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g)) {
+            Some(g) if !g.uvs1.is_empty() || !g.colors.is_empty() => {
+                let ([_, uv1], color) = g.attributes(prim, b);
+                (uv1, color)
+            }
+            _ => (uv, Vec4::ONE),
+        }
     }
 
     /// `ns` bent by normal texture `t` at `uv`, in the frame `T` (along increasing `u`) made
@@ -90,7 +114,7 @@ impl World {
     /// neither gives a frame (degenerate UVs, a sphere's poles).
     fn normal_mapped(&self, t: &TextureRef, hit: &WorldHit, p: Vec3, uv: Vec2, ns: Vec3) -> Option<Vec3> {
         let (t_hint, b_hint) = match hit.target {
-            Target::Triangle { inst, prim } => self.triangle_frame(inst as usize, prim as usize, hit)?,
+            Target::Triangle { inst, prim } => self.triangle_frame(inst as usize, prim as usize, hit, t.tex_coord)?,
             Target::Sphere(i) => {
                 let (dpdu, dpdv) = sphere_uv_derivatives(p - self.spheres.get(i as usize)?.center);
                 (dpdu, -dpdv)
@@ -108,8 +132,8 @@ impl World {
 
     /// World-space tangent and bitangent directions of triangle `prim` of instance `inst` at
     /// `hit`: interpolated TANGENTs where the mesh has them, else `dp/du` and `-dp/dv` from
-    /// its UVs; `None` for a degenerate UV mapping.
-    fn triangle_frame(&self, inst: usize, prim: usize, hit: &WorldHit) -> Option<(Vec3, Vec3)> {
+    /// its UV set `set`; `None` for a degenerate UV mapping.
+    fn triangle_frame(&self, inst: usize, prim: usize, hit: &WorldHit, set: u32) -> Option<(Vec3, Vec3)> {
         let g = self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g))?;
         let idx = g.indices.get(prim)?.map(|i| i as usize);
         let m = self.instances.get(inst)?.world_from_object.matrix3;
@@ -121,7 +145,8 @@ impl World {
             let bitangent = normal.cross(tangent) * t[0].w.signum();
             return Some((m.mul_vec3(tangent), m.mul_vec3(bitangent)));
         }
-        let (p, uv) = (idx.map(|i| g.positions[i]), idx.map(|i| g.uvs[i]));
+        let uvs = if set == 1 && !g.uvs1.is_empty() { &g.uvs1 } else { &g.uvs };
+        let (p, uv) = (idx.map(|i| g.positions[i]), idx.map(|i| uvs[i]));
         let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
         let det = d1.x * d2.y - d2.x * d1.y;
         if !det.is_normal() {
