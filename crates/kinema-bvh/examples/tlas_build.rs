@@ -1,0 +1,46 @@
+//! Times `Tlas::build` (binned SAH) and the LBVH TLAS over N random instances of one small
+//! BLAS (for profiling the TLAS build: `perf record` this).
+//!
+//! `cargo run --release -p kinema-bvh --example tlas_build [-- N [REPEATS]]`
+
+use glam::{Affine3A, EulerRot, Quat, Vec3};
+use kinema_bvh::{Blas, BuildConfig, Builder, Instance, Tlas};
+use std::time::Instant;
+
+fn hash(mut x: u32) -> f32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    x as f32 / u32::MAX as f32
+}
+
+fn main() {
+    let args: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let n = args.first().copied().unwrap_or(16_000) as u32;
+    let repeats = args.get(1).copied().unwrap_or(50);
+    let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+    let indices = vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
+    let blases = vec![Blas::build(&positions, &indices, &BuildConfig::balanced()).expect("a tetrahedron")];
+    let instances: Vec<Instance> = (0..n)
+        .map(|i| {
+            let h = |k: u32| hash(i * 8 + k);
+            let q = Quat::from_euler(EulerRot::XYZ, 6.3 * h(0), 6.3 * h(1), 6.3 * h(2));
+            let t = Vec3::new(h(3), h(4), h(5)) * 2000.0;
+            Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
+        })
+        .collect();
+    for (name, builder) in [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)] {
+        let mut ms: Vec<f64> = (0..repeats)
+            .map(|_| {
+                let t = Instant::now();
+                let tlas = Tlas::build_with(&instances, &blases, builder);
+                std::hint::black_box(&tlas);
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        ms.sort_by(f64::total_cmp);
+        println!("{name:>10}: {n} instances, median {:.3} ms, min {:.3} ms", ms[ms.len() / 2], ms[0]);
+    }
+}
