@@ -1,4 +1,5 @@
-//! Every shared asset renders in every mode: finite, not black, on a few frames of its clip.
+//! Every shared asset, and the project's material showcase, renders in every mode: finite,
+//! not black, on a few frames of its clip.
 
 use kinema_scene::{import_file, ImportOptions};
 use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
@@ -20,8 +21,11 @@ const ASSETS: [&str; 11] = [
 
 #[test]
 fn every_shared_asset_renders_in_every_mode() {
-    for rel in ASSETS {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf").join(rel);
+    let shared = ASSETS.map(|rel| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf").join(rel));
+    // Normal maps, texture transforms, alpha MASK and BLEND, tangents.
+    let showcase = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/materials.glb");
+    for path in shared.iter().chain([&showcase]) {
+        let rel = path.display();
         let scene = import_file(&path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).unwrap();
         let duration = p.duration();
