@@ -26,7 +26,7 @@ fn every_shared_asset_renders_in_every_mode() {
     let showcase = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/materials.glb");
     for path in shared.iter().chain([&showcase]) {
         let rel = path.display();
-        let scene = import_file(&path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let scene = import_file(path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).unwrap();
         let duration = p.duration();
         for (i, mode) in RenderMode::ALL.into_iter().enumerate() {
