@@ -102,8 +102,9 @@ fn read_colors(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -
     Ok(colors)
 }
 
-/// TANGENT (VEC4 float). Tangents that are not finite, not unit-able or without a `±1`
-/// handedness are a warning and drop the whole attribute (shading then derives its own).
+/// TANGENT (VEC4 float). Tangents of zero length or without a handedness (`w = 0`) are a
+/// warning and drop the whole attribute (shading then derives its own frame); non-finite
+/// values are refused by the accessor reader, as for every float attribute.
 fn read_tangents(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<Vec4>> {
     let Some(acc) = p.get(&Semantic::Tangents) else { return Ok(Vec::new()) };
     let d = ctx.read_floats(acc.index(), 4, "TANGENT")?;
