@@ -34,3 +34,19 @@ fn default_scene_motion_and_reasons() {
     let text = String::from_utf8_lossy(&kinema(&["info"]).stdout).into_owned();
     assert!(text.contains("motion     1 static, 4 rigid, 1 skinned, 0 morphed"), "{text}");
 }
+
+#[test]
+fn material_features_of_the_showcase_and_the_default() {
+    let showcase = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/materials.glb");
+    let f = info_json(&showcase)["features"].clone();
+    let n = |k: &str| f[k].as_u64().unwrap_or_else(|| panic!("features.{k}"));
+    assert_eq!((n("normal_maps"), n("alpha_mask"), n("alpha_blend")), (1, 1, 1));
+    assert_eq!((n("texture_transforms"), n("tangents"), n("vertex_colors")), (2, 3, 0));
+    let text = String::from_utf8_lossy(&kinema(&["info", showcase.to_str().unwrap()]).stdout).into_owned();
+    assert!(
+        text.contains("features   normal maps 1, alpha MASK 1, alpha BLEND 1, texture transforms 2, tangents 3"),
+        "{text}"
+    );
+    let default = String::from_utf8_lossy(&kinema(&["info"]).stdout).into_owned();
+    assert!(default.contains("features   transmission 1\n"), "{default}");
+}

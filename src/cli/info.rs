@@ -60,6 +60,79 @@ struct BoundsInfo {
     max: [f32; 3],
 }
 
+/// What of glTF's material and vertex feature set a scene uses (and the tracer renders).
+#[derive(Serialize, Default)]
+struct Features {
+    /// Materials with a normal texture.
+    normal_maps: usize,
+    /// Materials with alpha mode MASK.
+    alpha_mask: usize,
+    /// Materials with alpha mode BLEND.
+    alpha_blend: usize,
+    /// Materials with transmission > 0.
+    transmission: usize,
+    /// Materials that emit.
+    emissive: usize,
+    /// Texture references with a KHR_texture_transform.
+    texture_transforms: usize,
+    /// Primitives with TANGENT.
+    tangents: usize,
+    /// Primitives with TEXCOORD_1.
+    texcoord_1: usize,
+    /// Primitives with COLOR_0.
+    vertex_colors: usize,
+    /// Orthographic cameras.
+    orthographic_cameras: usize,
+}
+
+impl Features {
+    fn of(scene: &Scene) -> Self {
+        let mut f = Features::default();
+        for m in &scene.materials {
+            f.normal_maps += usize::from(m.normal_texture.is_some());
+            f.alpha_mask += usize::from(m.alpha_mode == kinema_scene::AlphaMode::Mask);
+            f.alpha_blend += usize::from(m.alpha_mode == kinema_scene::AlphaMode::Blend);
+            f.transmission += usize::from(m.transmission > 0.0);
+            f.emissive += usize::from(m.emissive != glam::Vec3::ZERO && m.emissive_strength > 0.0);
+            let refs = [m.base_color_texture, m.metallic_roughness_texture, m.normal_texture, m.emissive_texture];
+            f.texture_transforms += refs.iter().flatten().filter(|t| t.transform.is_some()).count();
+        }
+        for p in scene.meshes.iter().flat_map(|m| &m.primitives) {
+            f.tangents += usize::from(!p.tangents.is_empty());
+            f.texcoord_1 += usize::from(!p.uvs1.is_empty());
+            f.vertex_colors += usize::from(!p.colors.is_empty());
+        }
+        f.orthographic_cameras = scene
+            .cameras
+            .iter()
+            .filter(|c| matches!(c.projection, kinema_scene::Projection::Orthographic { .. }))
+            .count();
+        f
+    }
+
+    /// The non-zero counts as `name n` items.
+    fn summary(&self) -> String {
+        let items = [
+            ("normal maps", self.normal_maps),
+            ("alpha MASK", self.alpha_mask),
+            ("alpha BLEND", self.alpha_blend),
+            ("transmission", self.transmission),
+            ("emissive", self.emissive),
+            ("texture transforms", self.texture_transforms),
+            ("tangents", self.tangents),
+            ("TEXCOORD_1", self.texcoord_1),
+            ("vertex colours", self.vertex_colors),
+            ("orthographic cameras", self.orthographic_cameras),
+        ];
+        let used: Vec<String> = items.iter().filter(|(_, n)| *n > 0).map(|(k, n)| format!("{k} {n}")).collect();
+        if used.is_empty() {
+            "none".into()
+        } else {
+            used.join(", ")
+        }
+    }
+}
+
 /// The JSON document of `kinema info --json`.
 #[derive(Serialize)]
 struct Info {
@@ -78,6 +151,7 @@ struct Info {
     cameras: usize,
     spheres: usize,
     planes: usize,
+    features: Features,
     bounds: BoundsInfo,
     motion: MotionInfo,
     instances: Vec<InstanceInfo>,
@@ -127,6 +201,7 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
         cameras: scene.cameras.len(),
         spheres: scene.spheres.len(),
         planes: scene.planes.len(),
+        features: Features::of(scene),
         bounds: BoundsInfo { min, max },
         motion,
         instances,
@@ -168,6 +243,7 @@ fn print_text(i: &Info) {
     );
     println!("materials  {}   textures {}   lights {}   cameras {}", i.materials, i.textures, i.lights, i.cameras);
     println!("analytic   {} spheres, {} planes", i.spheres, i.planes);
+    println!("features   {}", i.features.summary());
     println!(
         "bounds     [{:.3}, {:.3}, {:.3}] .. [{:.3}, {:.3}, {:.3}]",
         i.bounds.min[0], i.bounds.min[1], i.bounds.min[2], i.bounds.max[0], i.bounds.max[1], i.bounds.max[2]
