@@ -19,8 +19,9 @@ pub struct Surface {
     pub p: Vec3,
     /// Unit geometric normal, turned to agree with the shading normal (the "outside").
     pub ng: Vec3,
-    /// Unit shading normal: interpolated (deformed) vertex normals, or `ng` where the mesh
-    /// has none or they degenerate.
+    /// Unit shading normal: interpolated (deformed) vertex normals, bent by the material's
+    /// normal texture if it has one (never to below the geometric surface), or `ng` where the
+    /// mesh has none or they degenerate.
     pub ns: Vec3,
     /// Texture coordinates (TEXCOORD_0; spherical for spheres; world x, z for planes).
     pub uv: Vec2,
