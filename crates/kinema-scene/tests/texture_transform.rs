@@ -3,7 +3,9 @@
 
 use glam::{Vec2, Vec3};
 use kinema_scene::export::write_glb;
-use kinema_scene::{import_slice, ImportOptions, Material, Scene, Texture, TextureRef, UvTransform, Wrap};
+use kinema_scene::{
+    import_slice, ImportOptions, Material, Mesh, Node, Primitive, Scene, Texture, TextureRef, UvTransform, Wrap,
+};
 use serde_json::{json, Value};
 
 #[test]
@@ -91,22 +93,33 @@ fn malformed_transforms_are_dropped_with_a_warning() {
     }
 }
 
-#[test]
-fn bad_tangents_and_normal_scales_are_dropped_with_a_warning() {
-    use kinema_scene::{Mesh, Node, Primitive};
-    let mut s = Scene::default();
-    let prim = Primitive {
+/// One triangle in the plane z = 0.
+fn triangle() -> Primitive {
+    Primitive {
         positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
         normals: vec![Vec3::Z; 3],
-        tangents: vec![glam::Vec4::new(1.0, 0.0, 0.0, 1.0), glam::Vec4::ZERO, glam::Vec4::new(0.0, 1.0, 0.0, 0.0)],
         indices: vec![[0, 1, 2]],
         ..Default::default()
-    };
+    }
+}
+
+/// A scene whose one root node shows `prim`.
+fn one_triangle(prim: Primitive) -> Scene {
+    let mut s = Scene::default();
     s.meshes.push(Mesh { name: None, primitives: vec![prim], weights: Vec::new() });
     let mut node = Node::new("tri");
     node.mesh = Some(0);
     s.nodes.push(node);
     s.roots.push(0);
+    s
+}
+
+#[test]
+fn bad_tangents_and_normal_scales_are_dropped_with_a_warning() {
+    let s = one_triangle(Primitive {
+        tangents: vec![glam::Vec4::new(1.0, 0.0, 0.0, 1.0), glam::Vec4::ZERO, glam::Vec4::new(0.0, 1.0, 0.0, 0.0)],
+        ..triangle()
+    });
     let glb = write_glb(&s);
     let back = import_slice(&glb, "tangents.glb", None, &ImportOptions::default()).unwrap();
     assert!(back.meshes[0].primitives[0].tangents.is_empty());
@@ -120,20 +133,10 @@ fn bad_tangents_and_normal_scales_are_dropped_with_a_warning() {
 
 #[test]
 fn vertex_colours_outside_the_unit_range_are_clamped_with_a_warning() {
-    use kinema_scene::{Mesh, Node, Primitive};
-    let mut s = Scene::default();
-    let prim = Primitive {
-        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-        normals: vec![Vec3::Z; 3],
+    let s = one_triangle(Primitive {
         colors: vec![glam::Vec4::new(1.5, 0.5, -0.25, 1.0), glam::Vec4::ONE, glam::Vec4::splat(0.5)],
-        indices: vec![[0, 1, 2]],
-        ..Default::default()
-    };
-    s.meshes.push(Mesh { name: None, primitives: vec![prim], weights: Vec::new() });
-    let mut node = Node::new("tri");
-    node.mesh = Some(0);
-    s.nodes.push(node);
-    s.roots.push(0);
+        ..triangle()
+    });
     let back = import_slice(&write_glb(&s), "colours.glb", None, &ImportOptions::default()).unwrap();
     assert_eq!(back.meshes[0].primitives[0].colors[0], glam::Vec4::new(1.0, 0.5, 0.0, 1.0));
     assert!(back.warnings.iter().any(|w| w.contains("1 COLOR_0 values outside [0, 1]")), "{:?}", back.warnings);

@@ -2,23 +2,13 @@
 //! `BLEND` covers a fraction alpha of the rays that reach it (deterministically), `OPAQUE`
 //! ignores alpha.
 
-use glam::{Quat, Vec2, Vec3, Vec4};
-use kinema_scene::procedural::SceneBuilder;
-use kinema_scene::{AlphaMode, Material, Plane, Primitive, Texture, TextureRef, Wrap};
-use kinema_trace::{ClipSelection, Pipeline, Ray, Target, UpdatePolicy, WorldConfig};
+mod common;
 
-/// A unit quad in the plane z = 0 over x, y in [-1, 1], facing +z, u = (x + 1) / 2 and
-/// v = (1 - y) / 2 (v down, as glTF).
-fn quad() -> Primitive {
-    let positions = vec![
-        Vec3::new(-1.0, -1.0, 0.0),
-        Vec3::new(1.0, -1.0, 0.0),
-        Vec3::new(1.0, 1.0, 0.0),
-        Vec3::new(-1.0, 1.0, 0.0),
-    ];
-    let uvs = positions.iter().map(|p| Vec2::new((p.x + 1.0) * 0.5, (1.0 - p.y) * 0.5)).collect();
-    Primitive { normals: vec![Vec3::Z; 4], positions, uvs, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
-}
+use common::quad_z;
+use glam::{Quat, Vec3, Vec4};
+use kinema_scene::procedural::SceneBuilder;
+use kinema_scene::{AlphaMode, Material, Plane, Texture, TextureRef, Wrap};
+use kinema_trace::{ClipSelection, Pipeline, Ray, Target, UpdatePolicy, WorldConfig};
 
 /// The quad with `material` in front of a floor-like backstop plane at z = -2.
 fn world_with(material: Material, texture: Option<Texture>) -> Pipeline {
@@ -26,7 +16,7 @@ fn world_with(material: Material, texture: Option<Texture>) -> Pipeline {
     b.scene.textures.extend(texture);
     let m = b.material(material);
     let back = b.material(Material::diffuse("back", Vec3::ONE));
-    let mesh = b.mesh("quad", quad(), Some(m));
+    let mesh = b.mesh("quad", quad_z(false), Some(m));
     b.instance("quad", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     b.scene.planes.push(Plane { normal: Vec3::Z, offset: -2.0, material: Some(back) });
     let config = WorldConfig { default_light: false, ..Default::default() };
@@ -127,7 +117,7 @@ fn a_stack_of_cut_out_layers_is_looked_through_up_to_the_cap() {
         base_color: Vec4::new(1.0, 1.0, 1.0, 0.0),
         ..Material::diffuse("clear", Vec3::ONE)
     });
-    let mesh = b.mesh("quad", quad(), Some(m));
+    let mesh = b.mesh("quad", quad_z(false), Some(m));
     for i in 0..300 {
         b.instance("layer", None, mesh, Vec3::new(0.0, 0.0, -0.01 * i as f32), Quat::IDENTITY, Vec3::ONE);
     }

@@ -3,24 +3,13 @@
 //! plain and mirrored UVs, through an instance transform; KHR_texture_transform moves the
 //! lookup.
 
+mod common;
+
+use common::quad_z;
 use glam::{Quat, Vec2, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Primitive, Texture, TextureRef, UvTransform, Wrap};
 use kinema_trace::{ClipSelection, Pipeline, Ray, UpdatePolicy, WorldConfig};
-
-/// The quad z = 0 over x, y in [-1, 1] facing +z; `u` increases with x (or with -x when
-/// `mirrored`), `v` decreases with y (image rows run down).
-fn quad(mirrored: bool) -> Primitive {
-    let positions = vec![
-        Vec3::new(-1.0, -1.0, 0.0),
-        Vec3::new(1.0, -1.0, 0.0),
-        Vec3::new(1.0, 1.0, 0.0),
-        Vec3::new(-1.0, 1.0, 0.0),
-    ];
-    let s = if mirrored { -1.0 } else { 1.0 };
-    let uvs = positions.iter().map(|p| Vec2::new((s * p.x + 1.0) * 0.5, (1.0 - p.y) * 0.5)).collect();
-    Primitive { normals: vec![Vec3::Z; 4], positions, uvs, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
-}
 
 /// One texel encoding tangent-space normal `n` (the usual `(n + 1) / 2` bytes), then a
 /// second, flat texel (for the transform test).
@@ -39,7 +28,7 @@ fn normal_texture(n: Vec3) -> Texture {
 /// The shading normal where the ray along -z through (x, y) meets the quad, the quad
 /// turned by `rotation` about its centre.
 fn shading_normal(n: Vec3, tex: TextureRef, mirrored: bool, rotation: Quat, at: Vec2) -> Vec3 {
-    shading_normal_of(quad(mirrored), n, tex, rotation, at)
+    shading_normal_of(quad_z(mirrored), n, tex, rotation, at)
 }
 
 fn shading_normal_of(prim: Primitive, n: Vec3, tex: TextureRef, rotation: Quat, at: Vec2) -> Vec3 {
@@ -117,7 +106,7 @@ fn texture_transform_moves_the_lookup() {
 fn the_files_tangents_win_over_the_uv_frame() {
     // Tangents along +y (the UVs say +x): the map's +x comes out along +y, and its +y along
     // w * n x t = -x.
-    let with = |w: f32| Primitive { tangents: vec![Vec4::new(0.0, 1.0, 0.0, w); 4], ..quad(false) };
+    let with = |w: f32| Primitive { tangents: vec![Vec4::new(0.0, 1.0, 0.0, w); 4], ..quad_z(false) };
     let at = Vec2::new(0.25, 0.1);
     let x = shading_normal_of(with(1.0), Vec3::new(0.6, 0.0, 0.8), first_texel(), Quat::IDENTITY, at);
     assert!(close(x, Vec3::new(0.0, 0.6, 0.8)), "{x}");

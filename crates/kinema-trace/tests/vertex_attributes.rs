@@ -1,22 +1,13 @@
 //! COLOR_0 multiplies the base colour and its alpha; textures on UV set 1 read TEXCOORD_1.
 
+mod common;
+
+use common::quad_z;
 use glam::{Quat, Vec2, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{AlphaMode, Material, Primitive, Texture, TextureRef, Wrap};
 use kinema_trace::material::shade;
 use kinema_trace::{ClipSelection, Pipeline, Ray, Target, UpdatePolicy, WorldConfig};
-
-/// The quad z = 0 over x, y in [-1, 1] facing +z with UV set 0 = (x + 1) / 2, (1 - y) / 2.
-fn quad() -> Primitive {
-    let positions = vec![
-        Vec3::new(-1.0, -1.0, 0.0),
-        Vec3::new(1.0, -1.0, 0.0),
-        Vec3::new(1.0, 1.0, 0.0),
-        Vec3::new(-1.0, 1.0, 0.0),
-    ];
-    let uvs = positions.iter().map(|p| Vec2::new((p.x + 1.0) * 0.5, (1.0 - p.y) * 0.5)).collect();
-    Primitive { normals: vec![Vec3::Z; 4], positions, uvs, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
-}
 
 fn pipeline(prim: Primitive, material: Material, textures: Vec<Texture>) -> Pipeline {
     let mut b = SceneBuilder::new("attributes");
@@ -49,7 +40,7 @@ fn vertex_colours_multiply_the_base_colour_and_alpha() {
         Vec4::new(0.0, 0.0, 1.0, 1.0),
         Vec4::new(1.0, 0.0, 0.0, 0.0),
     ];
-    let prim = Primitive { colors, ..quad() };
+    let prim = Primitive { colors, ..quad_z(false) };
     let grey = Material::diffuse("grey", Vec3::splat(0.5));
     let p = pipeline(prim.clone(), grey.clone(), Vec::new());
     assert!((base_at(&p, -1.0 + 1e-3, 0.3) - Vec3::new(0.5, 0.0, 0.0)).length() < 1e-3);
@@ -73,8 +64,8 @@ fn textures_on_set_one_read_texcoord_1() {
         wrap_t: Wrap::ClampToEdge,
     };
     // Set 1 is set 0 mirrored in u.
-    let uvs1 = quad().uvs.iter().map(|t| Vec2::new(1.0 - t.x, t.y)).collect();
-    let prim = Primitive { uvs1, ..quad() };
+    let uvs1 = quad_z(false).uvs.iter().map(|t| Vec2::new(1.0 - t.x, t.y)).collect();
+    let prim = Primitive { uvs1, ..quad_z(false) };
     let on = |set: u32| Material {
         base_color_texture: Some(TextureRef { tex_coord: set, ..TextureRef::new(0) }),
         ..Material::diffuse("textured", Vec3::ONE)
