@@ -23,6 +23,9 @@ pub struct PunctualLight {
     pub range: Option<f32>,
     /// Emitter radius (metres) or, for directional lights, angular radius (radians).
     pub radius: f32,
+    /// Spot lights: `(cos outer, 1 / (cos inner - cos outer))` of `kind`'s cones, computed
+    /// once when the light is placed rather than per shadow sample.
+    spot_cos: (f32, f32),
 }
 
 /// A light's contribution towards a point.
@@ -77,18 +80,25 @@ impl PunctualLight {
         if let Some(r) = self.range.filter(|r| *r > 0.0) {
             scale *= (1.0 - (dist / r).powi(4)).clamp(0.0, 1.0).powi(2);
         }
-        if let LightKind::Spot { inner_cone, outer_cone } = self.kind {
-            scale *= spot_falloff(self.direction.dot(-wi), inner_cone, outer_cone);
+        if let LightKind::Spot { .. } = self.kind {
+            let (cos_outer, inv_width) = self.spot_cos;
+            scale *= ((self.direction.dot(-wi) - cos_outer) * inv_width).clamp(0.0, 1.0).powi(2);
         }
         (scale > 0.0).then(|| LightSample { wi, dist, irradiance: self.intensity * scale })
     }
 }
 
-/// glTF's recommended smooth spot falloff between the cone angles (radians).
-fn spot_falloff(cos_angle: f32, inner: f32, outer: f32) -> f32 {
-    let (ci, co) = (inner.cos(), outer.cos());
-    let scale = 1.0 / (ci - co).max(1e-3);
-    ((cos_angle - co) * scale).clamp(0.0, 1.0).powi(2)
+/// The constants of glTF's recommended smooth spot falloff between the cone angles (radians):
+/// `(cos outer, 1 / (cos inner - cos outer))`, the falloff being
+/// `clamp((cos angle - cos outer) * that, 0, 1)²`; `(0, 0)` for other kinds.
+fn spot_constants(kind: LightKind) -> (f32, f32) {
+    match kind {
+        LightKind::Spot { inner_cone, outer_cone } => {
+            let (ci, co) = (inner_cone.cos(), outer_cone.cos());
+            (co, 1.0 / (ci - co).max(1e-3))
+        }
+        _ => (0.0, 0.0),
+    }
 }
 
 /// An emissive triangle in world space.
@@ -157,6 +167,7 @@ impl Lights {
                 intensity: Vec3::splat(2.5),
                 range: None,
                 radius: 0.01,
+                spot_cos: (0.0, 0.0),
             });
         }
         let candidates = self.candidates.get_or_insert_with(|| emissive_candidates(world));
@@ -266,6 +277,7 @@ fn place(l: &Light, m: Option<&Mat4>) -> PunctualLight {
         intensity,
         range: l.range,
         radius,
+        spot_cos: spot_constants(l.kind),
     }
 }
 

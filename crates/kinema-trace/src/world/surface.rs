@@ -71,7 +71,7 @@ impl World {
     #[must_use]
     pub fn surface(&self, ray: &Ray, hit: &WorldHit) -> Surface {
         let bary = Vec2::new(hit.u, hit.v);
-        let (p, ng, ns, uv, material) = match hit.target {
+        let Local { p, ng, ns, uv, uv1, color, material } = match hit.target {
             Target::Triangle { inst, prim } => self.triangle_surface(inst as usize, prim as usize, bary),
             Target::Sphere(i) => self.sphere_surface(i as usize, ray, hit.t, bary),
             Target::Plane(i) => self.plane_surface(i as usize, ray, hit.t),
@@ -79,10 +79,6 @@ impl World {
         let ng = if ng.is_finite() && ng != Vec3::ZERO { ng } else { -ray.dir.normalize_or(Vec3::Z) };
         let ns = if ns.is_finite() && ns != Vec3::ZERO { ns } else { ng };
         let ng = if ng.dot(ns) < 0.0 { -ng } else { ng };
-        let (uv1, color) = match hit.target {
-            Target::Triangle { inst, prim } => self.triangle_extras(inst as usize, prim as usize, bary, uv),
-            _ => (uv, Vec4::ONE),
-        };
         let ns = match self.material(material).normal_texture {
             Some(t) => {
                 let at = if t.tex_coord == 1 { uv1 } else { uv };
@@ -92,18 +88,6 @@ impl World {
         };
         let front = ray.dir.dot(ng) < 0.0;
         Surface { p, ng, ns, uv, uv1, color, bary, material, front, target: hit.target }
-    }
-
-    /// TEXCOORD_1 and COLOR_0 at barycentrics `b` of a triangle (`uv` and white where the mesh
-    /// has none: the common case costs two length checks).
-    fn triangle_extras(&self, inst: usize, prim: usize, b: Vec2, uv: Vec2) -> (Vec2, Vec4) {
-        match self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g)) {
-            Some(g) if !g.uvs1.is_empty() || !g.colors.is_empty() => {
-                let ([_, uv1], color) = g.attributes(prim, b);
-                (uv1, color)
-            }
-            _ => (uv, Vec4::ONE),
-        }
     }
 
     /// `ns` bent by normal texture `t` at `uv`, in the frame `T` (along increasing `u`) made
@@ -158,9 +142,9 @@ impl World {
         Some((m.mul_vec3(dpdu), -m.mul_vec3(dpdv)))
     }
 
-    fn triangle_surface(&self, inst: usize, prim: usize, b: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
+    fn triangle_surface(&self, inst: usize, prim: usize, b: Vec2) -> Local {
         let Some(g) = self.slots.get(inst).and_then(|s| s.geom).and_then(|g| self.geoms.get(g)) else {
-            return (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec2::ZERO, DEFAULT_MATERIAL);
+            return Local::unknown(Vec3::ZERO, Vec2::ZERO);
         };
         let m = &self.instances[inst];
         let idx = g.indices[prim].map(|i| i as usize);
@@ -175,25 +159,42 @@ impl World {
         } else {
             ng
         };
-        let uv = g.uvs[idx[0]] * w + g.uvs[idx[1]] * b.x + g.uvs[idx[2]] * b.y;
-        (p, ng, ns, uv, g.tri_material[prim])
+        let ([uv, uv1], color) = g.attributes(prim, b);
+        Local { p, ng, ns, uv, uv1, color, material: g.tri_material[prim] }
     }
 
-    fn sphere_surface(&self, i: usize, ray: &Ray, t: f32, uv: Vec2) -> (Vec3, Vec3, Vec3, Vec2, u32) {
-        let Some(s) = self.spheres.get(i) else {
-            return (ray.at(t), Vec3::ZERO, Vec3::ZERO, uv, DEFAULT_MATERIAL);
-        };
+    fn sphere_surface(&self, i: usize, ray: &Ray, t: f32, uv: Vec2) -> Local {
+        let Some(s) = self.spheres.get(i) else { return Local::unknown(ray.at(t), uv) };
         let n = (ray.at(t) - s.center).normalize_or_zero();
         let material = s.material.filter(|&m| m < self.materials.len()).map_or(DEFAULT_MATERIAL, |m| m as u32);
-        (s.center + n * s.radius, n, n, uv, material)
+        Local { p: s.center + n * s.radius, ng: n, ns: n, uv, uv1: uv, color: Vec4::ONE, material }
     }
 
-    fn plane_surface(&self, i: usize, ray: &Ray, t: f32) -> (Vec3, Vec3, Vec3, Vec2, u32) {
+    fn plane_surface(&self, i: usize, ray: &Ray, t: f32) -> Local {
         let pl = &self.planes[i];
         let p = ray.at(t);
         let p = p - pl.normal * (pl.normal.dot(p) - pl.offset);
         let material = pl.material.filter(|&m| m < self.materials.len()).map_or(DEFAULT_MATERIAL, |m| m as u32);
-        (p, pl.normal, pl.normal, Vec2::new(p.x, p.z), material)
+        let uv = Vec2::new(p.x, p.z);
+        Local { p, ng: pl.normal, ns: pl.normal, uv, uv1: uv, color: Vec4::ONE, material }
+    }
+}
+
+/// What each kind of primitive gives [`World::surface`] before the shared clean-up.
+struct Local {
+    p: Vec3,
+    ng: Vec3,
+    ns: Vec3,
+    uv: Vec2,
+    uv1: Vec2,
+    color: Vec4,
+    material: u32,
+}
+
+impl Local {
+    /// A hit on data that is gone: zero normals (repaired by the caller), default material.
+    fn unknown(p: Vec3, uv: Vec2) -> Self {
+        Local { p, ng: Vec3::ZERO, ns: Vec3::ZERO, uv, uv1: uv, color: Vec4::ONE, material: DEFAULT_MATERIAL }
     }
 }
 
