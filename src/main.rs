@@ -4,21 +4,44 @@
 //! go to stderr as one line plus the cause chain, with a non-zero exit.
 
 mod cli;
+mod panics;
 mod view;
 
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    panics::install_quiet_hook();
     let args = cli::Cli::parse();
-    match cli::run(args) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e}");
+    match std::panic::catch_unwind(|| cli::run(args)) {
+        Ok(Ok(code)) => code,
+        Ok(Err(e)) => {
+            let internal = e.chain().any(is_internal);
+            let note = if internal { panics::location_note() } else { String::new() };
+            eprintln!("error: {e}{note}");
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
             ExitCode::FAILURE
         }
+        Err(payload) => {
+            let message = kinema_scene::guard::panic_message(payload.as_ref());
+            eprintln!(
+                "error: internal error (a bug in Kinema, please report it): {message}{}",
+                panics::location_note()
+            );
+            ExitCode::FAILURE
+        }
     }
+}
+
+/// Whether an error in the chain reports a panic the libraries caught.
+fn is_internal(e: &(dyn std::error::Error + 'static)) -> bool {
+    if let Some(i) = e.downcast_ref::<kinema_scene::ImportError>() {
+        return matches!(i.problem, kinema_scene::Problem::Internal(_));
+    }
+    if let Some(t) = e.downcast_ref::<kinema_trace::TraceError>() {
+        return matches!(t, kinema_trace::TraceError::Internal(_));
+    }
+    e.downcast_ref::<kinema_anim::AnimError>().is_some_and(|a| matches!(a, kinema_anim::AnimError::Internal(_)))
 }

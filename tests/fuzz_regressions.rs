@@ -1,7 +1,7 @@
 //! Every input that once crashed a fuzz target, replayed: each must import
 //! (or fail) without a panic. Files live in tests/fuzz-regressions/TARGET/.
 
-use kinema_scene::{import_slice, ImportOptions};
+use kinema_scene::{import_slice, ImportOptions, Problem};
 use std::path::Path;
 
 #[path = "fuzz_support/bvh.rs"]
@@ -26,7 +26,12 @@ fn import_crashers_no_longer_panic() {
     for (name, bytes) in cases {
         let result =
             std::panic::catch_unwind(|| import_slice(&bytes, &name, None, &ImportOptions::default()).map(|_| ()));
-        assert!(result.is_ok(), "{name} panics the importer");
+        // The importer catches panics itself (Problem::Internal): that net must not be reached.
+        match result {
+            Err(_) => panic!("{name} panics the importer"),
+            Ok(Err(e)) if matches!(e.problem, Problem::Internal(_)) => panic!("{name} reaches the panic net: {e}"),
+            Ok(_) => {}
+        }
     }
 }
 

@@ -8,7 +8,7 @@
 
 pub mod args;
 mod edges;
-mod font;
+pub(crate) mod font;
 mod measure;
 mod plot;
 pub mod rays;

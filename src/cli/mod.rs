@@ -2,6 +2,7 @@
 
 mod bake;
 mod bench;
+mod farm;
 mod info;
 mod load;
 mod raybench;
@@ -38,6 +39,8 @@ pub enum Command {
     Bake(bake::BakeArgs),
     /// Trace the standard benchmark rays (shared/bench/MANIFEST.md) through one file's triangles.
     Raybench(raybench::RaybenchArgs),
+    /// Gather the frame sidecars of sharded renders in DIR: missing frames, slowest, CPU time, plot.
+    FarmReport(farm::FarmReportArgs),
 }
 
 /// Runs the parsed command line.
@@ -45,6 +48,10 @@ pub enum Command {
 /// # Errors
 /// Any failure, with context naming the file and the problem.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    // A deliberate panic, for the test of the binary's panic report (docs/robustness.md).
+    if std::env::var_os("KINEMA_DEBUG_PANIC").is_some() {
+        panic!("deliberate panic (KINEMA_DEBUG_PANIC is set)");
+    }
     match cli.command {
         Some(Command::Info(args)) => info::run(&args),
         None => view::run(&view::ViewArgs::default()),
@@ -54,5 +61,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Verify(args)) => verify::run(&args),
         Some(Command::Bake(args)) => bake::run(&args),
         Some(Command::Raybench(args)) => raybench::run(&args),
+        Some(Command::FarmReport(args)) => farm::run(&args),
     }
 }

@@ -14,6 +14,10 @@ pub enum AnimError {
     BadNode { clip: usize, channel: usize, node: usize, nodes: usize },
     #[error("clips[{clip}].channels[{channel}]: weights with {count} values per key")]
     BadWeights { clip: usize, channel: usize, count: usize },
+    /// A panic while converting the clips, caught at [`AnimationSet::new`]: a bug, reported
+    /// with the panic's message instead of a crash.
+    #[error("internal error while preparing the clips (a bug, please report it): {0}")]
+    Internal(String),
 }
 
 /// A typed curve and the node property it drives.
@@ -89,7 +93,13 @@ impl AnimationSet {
     /// [`AnimError`] naming the clip and channel: a curve that fails
     /// [`Curve::new`], a channel targeting a missing node, or weights with
     /// zero values per key.
+    ///
+    /// Never panics: a panic below (a bug) is caught and returned as [`AnimError::Internal`].
     pub fn new(scene: &Scene) -> Result<Self, AnimError> {
+        kinema_scene::guard::catch_panic(|| Self::new_unguarded(scene)).unwrap_or_else(|m| Err(AnimError::Internal(m)))
+    }
+
+    fn new_unguarded(scene: &Scene) -> Result<Self, AnimError> {
         let mut clips = Vec::with_capacity(scene.clips.len());
         for (ci, clip) in scene.clips.iter().enumerate() {
             let mut tracks = Vec::with_capacity(clip.channels.len());

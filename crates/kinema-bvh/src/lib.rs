@@ -59,6 +59,19 @@ pub use sphere::intersect_sphere;
 pub use tlas::Tlas;
 pub use tri::{intersect_triangle, triangle_normal, TriangleTest};
 
+/// The instruction set the traversal kernels run on this machine, for reports (render
+/// sidecars, benchmark JSON): `"sse2"` on x86-64 (the baseline's two 4-wide SSE halves per
+/// 8-wide node), `"portable"` elsewhere. Only the baseline is compiled today (see
+/// `traverse.rs`), so this is the same on every machine of an architecture.
+#[must_use]
+pub fn kernel_isa() -> &'static str {
+    if cfg!(target_arch = "x86_64") {
+        "sse2"
+    } else {
+        "portable"
+    }
+}
+
 /// Node layout facts for documentation and benches.
 pub mod layout {
     /// Bytes per traced 8-wide node.

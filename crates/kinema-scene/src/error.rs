@@ -31,6 +31,10 @@ pub enum Problem {
     TooLarge(String),
     #[error("{0}")]
     Invalid(String),
+    /// A panic inside the importer or a library it calls, caught at the entry point: a bug,
+    /// reported with the panic's message instead of a crash.
+    #[error("internal error (a bug in Kinema or a library it uses, please report it): {0}")]
+    Internal(String),
 }
 
 /// A refused import: `file: element: problem`.

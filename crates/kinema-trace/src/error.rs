@@ -20,4 +20,8 @@ pub enum TraceError {
     /// The motion plan and the scene disagree (plan made for another scene).
     #[error("the motion plan does not fit the scene: {0}")]
     PlanMismatch(String),
+    /// A panic while building the world, caught at [`crate::World::new`]: a bug, reported with
+    /// the panic's message instead of a crash.
+    #[error("internal error while building the world (a bug, please report it): {0}")]
+    Internal(String),
 }

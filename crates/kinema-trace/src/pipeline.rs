@@ -35,13 +35,18 @@ impl Pipeline {
     /// built by `config`, posed at time 0 (the first [`Pipeline::update`] poses it anew).
     ///
     /// # Errors
-    /// Invalid clips ([`TraceError::Anim`]) or meshes a BVH cannot hold ([`TraceError::Bvh`]).
+    /// Invalid clips ([`TraceError::Anim`]) or meshes a BVH cannot hold ([`TraceError::Bvh`]);
+    /// a panic below (a bug) is caught and returned as [`TraceError::Internal`].
     pub fn new(scene: Scene, clip: ClipSelection, config: &WorldConfig) -> Result<Self, TraceError> {
-        let anims = AnimationSet::new(&scene)?;
-        let plan = MotionPlan::new(&scene, &anims, clip);
-        let world = World::new(&scene, &plan, config)?;
+        let (anims, plan, world, deformed) = kinema_scene::guard::catch_panic(|| -> Result<_, TraceError> {
+            let anims = AnimationSet::new(&scene)?;
+            let plan = MotionPlan::new(&scene, &anims, clip);
+            let world = World::new(&scene, &plan, config)?;
+            let deformed = Deformed::new(&scene, &plan);
+            Ok((anims, plan, world, deformed))
+        })
+        .unwrap_or_else(|m| Err(TraceError::Internal(m)))?;
         let pose = Pose::rest(&scene);
-        let deformed = Deformed::new(&scene, &plan);
         Ok(Pipeline { scene, anims, clip, plan, pose, deformed, world })
     }
 
@@ -56,10 +61,14 @@ impl Pipeline {
     /// # Errors
     /// As [`Pipeline::new`]; on error nothing changes.
     pub fn set_clip(&mut self, clip: ClipSelection) -> Result<(), TraceError> {
-        let plan = MotionPlan::new(&self.scene, &self.anims, clip);
-        let world = World::new(&self.scene, &plan, self.world.config())?;
-        self.deformed = Deformed::new(&self.scene, &plan);
-        (self.clip, self.plan, self.world) = (clip, plan, world);
+        let (plan, world, deformed) = kinema_scene::guard::catch_panic(|| -> Result<_, TraceError> {
+            let plan = MotionPlan::new(&self.scene, &self.anims, clip);
+            let world = World::new(&self.scene, &plan, self.world.config())?;
+            let deformed = Deformed::new(&self.scene, &plan);
+            Ok((plan, world, deformed))
+        })
+        .unwrap_or_else(|m| Err(TraceError::Internal(m)))?;
+        (self.clip, self.plan, self.world, self.deformed) = (clip, plan, world, deformed);
         Ok(())
     }
 

@@ -66,7 +66,8 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
 
 /// Loads every buffer, checking each is at least its declared byteLength.
 pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]>) -> Res<Vec<Vec<u8>>> {
-    let declared: u64 = doc.buffers().map(|b| b.length() as u64).sum();
+    // Saturating: byteLengths near u64::MAX must not overflow the sum (found by the audit).
+    let declared: u64 = doc.buffers().fold(0u64, |sum, b| sum.saturating_add(b.length() as u64));
     if declared > ctx.options.max_bytes {
         return Err(ctx.err(
             "buffers",

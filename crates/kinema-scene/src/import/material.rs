@@ -124,15 +124,20 @@ fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
     }
 }
 
-/// Decodes every texture's image to RGBA8 (PNG and JPEG), refusing images
+/// Decodes every texture's image to RGBA8 (PNG, JPEG and WebP, the last through
+/// `EXT_texture_webp`), refusing images
 /// over the texel cap before decoding.
 pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
     let mut decoded: Vec<Option<(u32, u32, Vec<u8>)>> = vec![None; ctx.doc.images().len()];
     ctx.doc
         .textures()
         .map(|t| {
-            let image = t.source();
-            let i = image.index();
+            let i = super::precheck::texture_image(ctx.doc.as_json(), t.index());
+            let Some(image) = ctx.doc.images().nth(i) else {
+                return Err(
+                    ctx.err(&format!("textures[{}]", t.index()), Problem::InvalidReference(format!("images[{i}]")))
+                );
+            };
             if decoded[i].is_none() {
                 decoded[i] = Some(decode_image(ctx, &image)?);
             }

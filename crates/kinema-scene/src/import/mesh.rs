@@ -195,8 +195,13 @@ fn read_skinning(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res
     if jd.dims != 4 {
         return Err(ctx.err(&format!("accessors[{}]", j.index()), Problem::Invalid("JOINTS_0 must be VEC4".into())));
     }
-    check_len(ctx, element, "JOINTS_0", jd.count(), n)?;
-    check_len(ctx, element, "WEIGHTS_0", wd.count(), n)?;
+    // Exact counts: unlike optional attributes, skinning data cannot be empty for a skinned
+    // primitive (an empty JOINTS_0 was read past its end: found by the dependency audit).
+    for (what, len) in [("JOINTS_0", jd.count()), ("WEIGHTS_0", wd.count())] {
+        if len != n {
+            return Err(ctx.err(element, Problem::Invalid(format!("{what} has {len} entries for {n} vertices"))));
+        }
+    }
     let joints: Vec<[u16; 4]> = (0..n).map(|i| jd.element::<4>(i).map(|v| v.min(u16::MAX as u32) as u16)).collect();
     let mut weights: Vec<[f32; 4]> = (0..n).map(|i| wd.element::<4>(i)).collect();
     let mut renormalised = 0usize;

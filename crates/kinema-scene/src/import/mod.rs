@@ -12,6 +12,7 @@ mod material;
 mod mesh;
 pub use mesh::compute_normals;
 mod nodes;
+mod precheck;
 
 use crate::error::{ImportError, Problem, Res};
 use crate::model::Scene;
@@ -26,6 +27,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_volume",
     "KHR_materials_emissive_strength",
     "KHR_texture_transform",
+    "EXT_texture_webp",
 ];
 
 /// Limits that protect against hostile files.
@@ -83,10 +85,18 @@ impl Ctx<'_> {
 
 /// Imports a .gltf or .glb file.
 ///
+/// Never panics: a panic below (a bug) is caught and returned as [`Problem::Internal`].
+///
 /// # Errors
 /// An [`ImportError`] naming `path`, the element and the problem.
 pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
     let label = path.display().to_string();
+    crate::guard::catch_panic(|| import_file_unguarded(path, &label, options))
+        .unwrap_or_else(|message| Err(ImportError::new(&label, "", Problem::Internal(message))))
+}
+
+fn import_file_unguarded(path: &Path, label: &str, options: &ImportOptions) -> Result<Scene, ImportError> {
+    let label = label.to_string();
     let meta = std::fs::metadata(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
     if meta.is_dir() {
         return Err(ImportError::new(&label, "", Problem::Unreadable("is a directory".into())));
@@ -100,7 +110,7 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, Import
     }
     let bytes = std::fs::read(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
     let base = path.parent().map(Path::to_path_buf);
-    let mut scene = import_slice(&bytes, &label, base.as_deref(), options)?;
+    let mut scene = import_slice_unguarded(&bytes, &label, base.as_deref(), options)?;
     scene.name = path.file_name().map_or(label, |n| n.to_string_lossy().into_owned());
     Ok(scene)
 }
@@ -108,9 +118,21 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, Import
 /// Imports glTF or GLB bytes. `label` names the data in errors; external
 /// URIs resolve against `base_dir` (none: they are refused).
 ///
+/// Never panics: a panic below (a bug) is caught and returned as [`Problem::Internal`].
+///
 /// # Errors
 /// An [`ImportError`] naming `label`, the element and the problem.
 pub fn import_slice(
+    bytes: &[u8],
+    label: &str,
+    base_dir: Option<&Path>,
+    options: &ImportOptions,
+) -> Result<Scene, ImportError> {
+    crate::guard::catch_panic(|| import_slice_unguarded(bytes, label, base_dir, options))
+        .unwrap_or_else(|message| Err(ImportError::new(label, "", Problem::Internal(message))))
+}
+
+fn import_slice_unguarded(
     bytes: &[u8],
     label: &str,
     base_dir: Option<&Path>,
@@ -156,44 +178,6 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
     read_analytic(ctx, &mut scene);
     scene.warnings = ctx.warnings.take();
     Ok(scene)
-}
-
-/// gltf-json's validator indexes `accessors` with the POSITION attribute
-/// unchecked (found by fuzzing): check those indices first.
-fn check_position_indices(src: &Source, root: &gltf::json::Root) -> Res<()> {
-    use gltf::json::validation::Checked;
-    for (m, mesh) in root.meshes.iter().enumerate() {
-        for (p, prim) in mesh.primitives.iter().enumerate() {
-            if let Some(acc) = prim.attributes.get(&Checked::Valid(gltf::Semantic::Positions)) {
-                if acc.value() >= root.accessors.len() {
-                    return Err(src.err(
-                        &format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
-                        Problem::InvalidReference(format!("accessors[{}] does not exist", acc.value())),
-                    ));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// gltf-json does not validate animation channels (found by fuzzing): an
-/// unknown target path or node index would panic later. Check them here.
-fn check_channels(src: &Source, root: &gltf::json::Root) -> Res<()> {
-    use gltf::json::validation::Checked;
-    for (a, anim) in root.animations.iter().enumerate() {
-        for (c, ch) in anim.channels.iter().enumerate() {
-            let element = format!("animations[{a}].channels[{c}].target");
-            if matches!(ch.target.path, Checked::Invalid) {
-                return Err(src.err(&element, Problem::Invalid("unknown target path".into())));
-            }
-            if ch.target.node.value() >= root.nodes.len() {
-                let msg = format!("node {} does not exist ({} nodes)", ch.target.node.value(), root.nodes.len());
-                return Err(src.err(&element, Problem::InvalidReference(msg)));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The glTF JSON. `scene.nodes` is optional in glTF 2.0 (an empty scene has none) but the
@@ -250,15 +234,19 @@ fn check_required_extensions(src: &Source, root: &gltf::json::Root) -> Res<()> {
 /// Runs the gltf crate's structural validation and reports the first error.
 fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     use gltf::json::validation::{Error as VError, Validate};
-    check_position_indices(src, root)?;
-    check_channels(src, root)?;
+    precheck::check_root(src, root)?;
     let mut errors: Vec<(String, VError)> = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push((path().to_string(), error)));
     // Unknown optional extensions are fine, and required ones were checked against
     // SUPPORTED_EXTENSIONS already (some of which Kinema reads itself, not the `gltf` crate);
     // everything else is an error.
     let listed = |path: &str| path.starts_with("extensionsUsed") || path.starts_with("extensionsRequired");
-    let first = errors.into_iter().find(|(path, e)| !(matches!(e, VError::Unsupported) && listed(path)));
+    // A texture without `source` was checked by precheck: it has an EXT_texture_webp image.
+    let excused = |path: &str, e: &VError| {
+        (matches!(e, VError::Unsupported) && listed(path))
+            || (matches!(e, VError::Missing) && precheck::is_webp_only_source(path))
+    };
+    let first = errors.into_iter().find(|(path, e)| !excused(path, e));
     match first {
         None => Ok(()),
         Some((path, VError::IndexOutOfBounds)) => {

@@ -135,8 +135,14 @@ impl World {
     ///
     /// # Errors
     /// [`TraceError::PlanMismatch`] when `plan` does not fit `scene`; [`TraceError::Bvh`] when
-    /// a mesh cannot be built (non-finite data, too many triangles).
+    /// a mesh cannot be built (non-finite data, too many triangles). Never panics: a panic
+    /// below (a bug) is caught and returned as [`TraceError::Internal`].
     pub fn new(scene: &Scene, plan: &MotionPlan, config: &WorldConfig) -> Result<World, TraceError> {
+        kinema_scene::guard::catch_panic(|| Self::new_unguarded(scene, plan, config))
+            .unwrap_or_else(|m| Err(TraceError::Internal(m)))
+    }
+
+    fn new_unguarded(scene: &Scene, plan: &MotionPlan, config: &WorldConfig) -> Result<World, TraceError> {
         check_plan(scene, plan)?;
         let mut w = World {
             blases: Vec::new(),

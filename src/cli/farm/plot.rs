@@ -1,0 +1,93 @@
+//! The farm report's plot: each frame's wall time as a bar, coloured by the host that
+//! rendered it, one panel per job; missing frames are marked in red under the axis.
+
+use super::JobReport;
+use crate::cli::bench::font::{draw_text, text_width};
+use anyhow::Context;
+use image::{Rgb, RgbImage};
+use std::path::Path;
+
+const WIDTH: u32 = 1000;
+const PANEL_H: u32 = 300;
+const LEFT: i32 = 80;
+const RIGHT: i32 = 24;
+const TOP: i32 = 40;
+const BOTTOM: i32 = 50;
+const PALETTE: [[u8; 3]; 6] =
+    [[31, 119, 180], [44, 160, 44], [255, 127, 14], [148, 103, 189], [23, 190, 207], [140, 86, 75]];
+const INK: Rgb<u8> = Rgb([30, 30, 30]);
+const MISSING: Rgb<u8> = Rgb([214, 39, 40]);
+
+/// Draws one panel per job into a PNG at `path`.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write(reports: &[JobReport], path: &Path) -> anyhow::Result<()> {
+    let mut img = RgbImage::from_pixel(WIDTH, PANEL_H * reports.len().max(1) as u32, Rgb([255, 255, 255]));
+    for (i, r) in reports.iter().enumerate() {
+        panel(&mut img, i as i32 * PANEL_H as i32, r);
+    }
+    img.save(path).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn fill(img: &mut RgbImage, x: i32, y: i32, w: i32, h: i32, c: Rgb<u8>) {
+    for yy in y.max(0)..(y + h).min(img.height() as i32) {
+        for xx in x.max(0)..(x + w).min(img.width() as i32) {
+            img.put_pixel(xx as u32, yy as u32, c);
+        }
+    }
+}
+
+fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, c: Rgb<u8>) {
+    let (w, h) = (img.width() as i32, img.height() as i32);
+    draw_text(s, x, y, 2, |px, py| {
+        if (0..w).contains(&px) && (0..h).contains(&py) {
+            img.put_pixel(px as u32, py as u32, c);
+        }
+    });
+}
+
+fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
+    let title = format!("{}: frame wall time (ms), {} of {} frames", r.job, r.complete, r.expected);
+    text(img, &title, LEFT, y0 + 10, INK);
+    let (x0, x1) = (LEFT, WIDTH as i32 - RIGHT);
+    let (top, bottom) = (y0 + TOP, y0 + PANEL_H as i32 - BOTTOM);
+    fill(img, x0, top, 1, bottom - top, INK);
+    fill(img, x0, bottom, x1 - x0, 1, INK);
+    let max = r.frames.iter().map(|f| f.wall_ms).fold(0.0f64, f64::max).max(1e-9);
+    text(img, &format!("{max:.0}"), x0 - 8 - text_width(&format!("{max:.0}"), 2) as i32, top, INK);
+    text(img, "0", x0 - 20, bottom - 14, INK);
+    let first = r.frames.first().map_or(0, |f| f.frame).min(parse_start(&r.job));
+    let n = r.expected.max(1) as f64;
+    let bar_w = (((x1 - x0) as f64 / n).floor() as i32).max(1);
+    let hosts: Vec<&String> = r.hosts.keys().collect();
+    let colour = |h: &str| Rgb(PALETTE[hosts.iter().position(|k| *k == h).unwrap_or(0) % PALETTE.len()]);
+    for f in &r.frames {
+        let x = x0 + 1 + (((f.frame - first) as f64) / n * (x1 - x0) as f64) as i32;
+        let h = ((f.wall_ms / max) * (bottom - top) as f64) as i32;
+        fill(img, x, bottom - h, (bar_w - 1).max(1), h, colour(&f.host));
+    }
+    for m in &r.missing {
+        let (a, b) = m.split_once('-').unwrap_or((m, m));
+        let (Ok(a), Ok(b)) = (a.parse::<u32>(), b.parse::<u32>()) else { continue };
+        let xa = x0 + 1 + ((a.saturating_sub(first)) as f64 / n * (x1 - x0) as f64) as i32;
+        let xb = x0 + 1 + ((b + 1).saturating_sub(first) as f64 / n * (x1 - x0) as f64) as i32;
+        fill(img, xa, bottom + 3, (xb - xa).max(2), 6, MISSING);
+    }
+    let mut lx = LEFT;
+    for h in &hosts {
+        fill(img, lx, bottom + 22, 20, 8, colour(h));
+        text(img, h, lx + 26, bottom + 19, INK);
+        lx += 40 + text_width(h, 2) as i32;
+    }
+    if !r.missing.is_empty() {
+        fill(img, lx, bottom + 22, 20, 8, MISSING);
+        text(img, "missing", lx + 26, bottom + 19, INK);
+    }
+}
+
+/// The range start from the job line (`frames A..B`), for placing bars when early frames are
+/// missing.
+fn parse_start(job: &str) -> u32 {
+    job.split("frames ").nth(1).and_then(|s| s.split("..").next()).and_then(|a| a.parse().ok()).unwrap_or(0)
+}
