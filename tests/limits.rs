@@ -73,3 +73,40 @@ fn a_skin_with_five_thousand_joints_works() {
     let pose = play(&scene);
     assert!(pose.joint_matrices[0].iter().all(|m| m.is_finite()));
 }
+
+/// A node chain `depth` deep as glTF JSON (no meshes, no clips): the shape of the issue's
+/// 2.8 MB, 100,000-deep file.
+fn chain_json(depth: usize) -> Vec<u8> {
+    let nodes: Vec<serde_json::Value> = (0..depth)
+        .map(|i| if i + 1 < depth { serde_json::json!({ "children": [i + 1] }) } else { serde_json::json!({}) })
+        .collect();
+    serde_json::to_vec(&serde_json::json!({
+        "asset": { "version": "2.0" }, "scene": 0, "scenes": [{ "nodes": [0] }], "nodes": nodes
+    }))
+    .expect("json")
+}
+
+/// Import and the motion plan (what `kinema info` and every other command do first), seconds:
+/// the best of three runs.
+fn import_and_plan_s(json: &[u8]) -> f64 {
+    (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            let scene = import_slice(json, "chain.gltf", None, &ImportOptions::default()).expect("imports");
+            let anims = AnimationSet::new(&scene).expect("no clips");
+            let plan = MotionPlan::new(&scene, &anims, ClipSelection::All);
+            assert_eq!(plan.moving_nodes.len(), scene.nodes.len());
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn import_time_grows_linearly_with_the_depth_of_a_node_chain() {
+    // A ratio, not a wall-clock limit: ten times the depth must cost about ten times the time.
+    // The motion plan walked every node's ancestors (quadratic: 100x here, 60 s at 100k).
+    let small = import_and_plan_s(&chain_json(10_000));
+    let large = import_and_plan_s(&chain_json(100_000));
+    let ratio = large / small;
+    assert!(ratio < 30.0, "10k deep: {small:.3} s, 100k deep: {large:.3} s, ratio {ratio:.1} (linear is ~10)");
+}
