@@ -26,6 +26,10 @@ fn main() -> ExitCode {
         }
         Err(payload) => {
             let message = kinema_scene::guard::panic_message(payload.as_ref());
+            if panics::is_broken_pipe(&message) {
+                // The reader of stdout went away (`| head`): stop as `cat` would, quietly.
+                return ExitCode::from(141);
+            }
             eprintln!(
                 "error: internal error (a bug in Kinema, please report it): {message}{}",
                 panics::location_note()

@@ -24,10 +24,21 @@ pub fn install_quiet_hook() {
         if let Ok(mut last) = LAST_LOCATION.lock() {
             *last = info.location().map(|l| format!("{}:{}:{}", l.file(), l.line(), l.column()));
         }
-        if backtrace_wanted() {
+        if backtrace_wanted() && !is_broken_pipe(&panic_text(info)) {
             default(info);
         }
     }));
+}
+
+/// The message of a panic being reported.
+fn panic_text(info: &PanicHookInfo<'_>) -> String {
+    kinema_scene::guard::panic_message(info.payload())
+}
+
+/// Whether a panic is `print!` failing because the reader of stdout went away (`kinema info
+/// | head`): not a bug, and reported by exiting quietly.
+pub fn is_broken_pipe(message: &str) -> bool {
+    message.starts_with("failed printing to stdout") && message.contains("Broken pipe")
 }
 
 /// Where the last panic of the process happened, if one did.

@@ -1,5 +1,6 @@
 //! The farm report's plot: each frame's wall time as a bar, coloured by the host that
-//! rendered it, one panel per job; missing frames are marked in red under the axis.
+//! rendered it (by shard when one host did everything), one panel per job; missing frames
+//! are marked in red under the axis.
 
 use super::JobReport;
 use crate::cli::bench::font::{draw_text, text_width};
@@ -11,7 +12,7 @@ const WIDTH: u32 = 1000;
 const PANEL_H: u32 = 300;
 const LEFT: i32 = 80;
 const RIGHT: i32 = 24;
-const TOP: i32 = 40;
+const TOP: i32 = 48;
 const BOTTOM: i32 = 50;
 const PALETTE: [[u8; 3]; 6] =
     [[31, 119, 180], [44, 160, 44], [255, 127, 14], [148, 103, 189], [23, 190, 207], [140, 86, 75]];
@@ -48,8 +49,11 @@ fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, c: Rgb<u8>) {
 }
 
 fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
-    let title = format!("{}: frame wall time (ms), {} of {} frames", r.job, r.complete, r.expected);
-    text(img, &title, LEFT, y0 + 10, INK);
+    text(img, &r.job, LEFT, y0 + 4, INK);
+    let by_host = r.hosts.len() > 1;
+    let what = if by_host { "host" } else { "shard" };
+    let title = format!("frame wall time (ms) by {what}, {} of {} frames complete", r.complete, r.expected);
+    text(img, &title, LEFT, y0 + 22, INK);
     let (x0, x1) = (LEFT, WIDTH as i32 - RIGHT);
     let (top, bottom) = (y0 + TOP, y0 + PANEL_H as i32 - BOTTOM);
     fill(img, x0, top, 1, bottom - top, INK);
@@ -60,29 +64,36 @@ fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
     let first = r.frames.first().map_or(0, |f| f.frame).min(parse_start(&r.job));
     let n = r.expected.max(1) as f64;
     let bar_w = (((x1 - x0) as f64 / n).floor() as i32).max(1);
-    let hosts: Vec<&String> = r.hosts.keys().collect();
-    let colour = |h: &str| Rgb(PALETTE[hosts.iter().position(|k| *k == h).unwrap_or(0) % PALETTE.len()]);
+    let key = |f: &super::FrameLine| if by_host { f.host.clone() } else { f.shard.clone() };
+    let mut groups: Vec<String> = r.frames.iter().map(key).collect();
+    groups.sort();
+    groups.dedup();
+    let colour = |g: &str| Rgb(PALETTE[groups.iter().position(|k| k == g).unwrap_or(0) % PALETTE.len()]);
     for f in &r.frames {
         let x = x0 + 1 + (((f.frame - first) as f64) / n * (x1 - x0) as f64) as i32;
         let h = ((f.wall_ms / max) * (bottom - top) as f64) as i32;
-        fill(img, x, bottom - h, (bar_w - 1).max(1), h, colour(&f.host));
+        fill(img, x, bottom - h, (bar_w - 1).max(1), h, colour(&key(f)));
     }
+    let last = first + r.expected.max(1) as u32 - 1;
+    text(img, &first.to_string(), x0, bottom + 8, INK);
+    let lw = text_width(&last.to_string(), 2) as i32;
+    text(img, &last.to_string(), x1 - lw, bottom + 8, INK);
     for m in &r.missing {
         let (a, b) = m.split_once('-').unwrap_or((m, m));
         let (Ok(a), Ok(b)) = (a.parse::<u32>(), b.parse::<u32>()) else { continue };
         let xa = x0 + 1 + ((a.saturating_sub(first)) as f64 / n * (x1 - x0) as f64) as i32;
         let xb = x0 + 1 + ((b + 1).saturating_sub(first) as f64 / n * (x1 - x0) as f64) as i32;
-        fill(img, xa, bottom + 3, (xb - xa).max(2), 6, MISSING);
+        fill(img, xa, bottom + 2, (xb - xa).max(2), 4, MISSING);
     }
     let mut lx = LEFT;
-    for h in &hosts {
-        fill(img, lx, bottom + 22, 20, 8, colour(h));
-        text(img, h, lx + 26, bottom + 19, INK);
-        lx += 40 + text_width(h, 2) as i32;
+    for g in &groups {
+        fill(img, lx, bottom + 28, 20, 8, colour(g));
+        text(img, g, lx + 26, bottom + 25, INK);
+        lx += 40 + text_width(g, 2) as i32;
     }
     if !r.missing.is_empty() {
-        fill(img, lx, bottom + 22, 20, 8, MISSING);
-        text(img, "missing", lx + 26, bottom + 19, INK);
+        fill(img, lx, bottom + 28, 20, 8, MISSING);
+        text(img, "missing", lx + 26, bottom + 25, INK);
     }
 }
 
