@@ -1,18 +1,104 @@
 #!/usr/bin/env bash
-# Runs every fuzz target for SECONDS (default 600) each, seeding corpora
-# from ../shared (assets are not copied into the repository).
-# Needs cargo-fuzz (`cargo install cargo-fuzz`); stable Rust works with
-# RUSTC_BOOTSTRAP=1, which this script sets.
-set -euo pipefail
+# fuzz/run.sh SECONDS [TARGET...]: builds the fuzz targets, then runs each
+# named target (default: all) for SECONDS, one after the other, and prints
+# one summary line per target (executions, final cov: and ft:, crashed or
+# not). Exits non-zero if any target crashed (panic, timeout, OOM).
+#
+# Corpora: fuzz/corpus/TARGET (written to; seed it with make_corpus.sh) plus
+# read-only seed dirs: fuzz/seeds/spec-edge (import_gltf) and
+# tests/fuzz-regressions/TARGET. import_gltf uses the glTF dictionary
+# dict/gltf.dict. Logs: fuzz/logs-TARGET.txt.
+#
+# A crash artifact is copied into tests/fuzz-regressions/TARGET/. For
+# import_structured the input is replayed with KINEMA_FUZZ_DUMP to write the
+# .gltf and .glb it generated, and those go into
+# tests/fuzz-regressions/import_gltf/ (which tests/fuzz_regressions.rs replays).
+#
+# Needs cargo-fuzz; stable Rust works with RUSTC_BOOTSTRAP=1, set here.
+# The targets are built without a sanitizer (everything they reach is safe
+# Rust; ASan made them 4x slower) but with debug assertions, so arithmetic
+# overflow panics: FUZZ_SANITIZER=address brings ASan back.
+# FUZZ_LOCK=FILE wraps the build in `flock FILE` (a shared machine).
+set -uo pipefail
 cd "$(dirname "$0")"
+repo=$(cd .. && pwd)
 secs=${1:-600}
+shift || true
 export RUSTC_BOOTSTRAP=1
-shared=../../shared
-mkdir -p corpus/import_gltf
-cp -n "$shared"/assets/gltf/*/*.gl* "$shared"/bench/legocar.glb corpus/import_gltf/ 2>/dev/null || true
-for target in $(cargo fuzz list); do
-  mkdir -p corpus/"$target"
+lock=()
+[ -n "${FUZZ_LOCK:-}" ] && lock=(flock "$FUZZ_LOCK")
+
+if [ $# -gt 0 ]; then
+  targets=("$@")
+else
+  mapfile -t targets < <(cargo fuzz list)
+fi
+
+sanitizer=${FUZZ_SANITIZER:-none}
+echo "== building ${targets[*]} (sanitizer: $sanitizer)"
+t0=$(date +%s)
+build=()
+[ ${#targets[@]} = 1 ] && build=("${targets[0]}")
+"${lock[@]}" cargo fuzz build -s "$sanitizer" "${build[@]}" >logs-build.txt 2>&1 || { tail -40 logs-build.txt; echo "fuzz build failed" >&2; exit 2; }
+echo "== built in $(( $(date +%s) - t0 ))s"
+triple=$(rustc -vV | sed -n 's/^host: //p')
+bindir=target/$triple/release
+
+failed=0
+summaries=()
+for target in "${targets[@]}"; do
+  exe=$bindir/$target
+  [ -x "$exe" ] || { echo "no such target: $target" >&2; failed=1; continue; }
+  corpus=corpus/$target
+  mkdir -p "$corpus" "artifacts/$target"
+  extra=()
+  [ "$target" = import_gltf ] && extra+=(seeds/spec-edge)
+  [ -d "$repo/tests/fuzz-regressions/$target" ] && extra+=("$repo/tests/fuzz-regressions/$target")
+  opts=(-max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
+        -artifact_prefix="artifacts/$target/")
+  case $target in
+    import_gltf) opts+=(-dict=dict/gltf.dict) ;;
+    import_structured) opts+=(-max_len=16384) ;;
+  esac
+  marker=$(mktemp)
   echo "== $target for ${secs}s"
-  cargo fuzz run "$target" corpus/"$target" -- -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 2>&1 \
-    | tee "logs-$target.txt" | grep -E "^(#[0-9]+ +DONE|Done|==[0-9]+== ERROR|SUMMARY)" || true
+  "$exe" "${opts[@]}" "$corpus" "${extra[@]}" >"logs-$target.txt" 2>&1
+  rc=$?
+  log=logs-$target.txt
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+  last=$(grep -E '^#[0-9]+[[:space:]].*cov: ' "$log" | tail -1)
+  cov=$(sed -nE 's/.* cov: ([0-9]+).*/\1/p' <<<"$last")
+  ft=$(sed -nE 's/.* ft: ([0-9]+).*/\1/p' <<<"$last")
+  corp=$(sed -nE 's/.* corp: ([0-9]+\/[0-9A-Za-z]+).*/\1/p' <<<"$last")
+  status=ok
+  if [ $rc -ne 0 ]; then
+    status="CRASHED (exit $rc)"
+    failed=1
+    dest=$repo/tests/fuzz-regressions/$target
+    mkdir -p "$dest"
+    while IFS= read -r art; do
+      cp "$art" "$dest/"
+      status+=" -> tests/fuzz-regressions/$target/$(basename "$art")"
+      if [ "$target" = import_structured ]; then
+        dump=$(mktemp -d)
+        KINEMA_FUZZ_DUMP=$dump "$exe" "$art" >/dev/null 2>&1
+        for ext in gltf glb; do
+          [ -s "$dump/structured.$ext" ] && cp "$dump/structured.$ext" \
+            "$repo/tests/fuzz-regressions/import_gltf/structured-$(basename "$art").$ext"
+        done
+        status+=" (+ import_gltf/structured-$(basename "$art").{gltf,glb})"
+        rm -rf "$dump"
+      fi
+    done < <(find "artifacts/$target" -type f -newer "$marker")
+    grep -m1 -A1 -E "panicked at|ERROR: libFuzzer|ERROR: AddressSanitizer" "$log" | sed 's/^/    /'
+  fi
+  rm -f "$marker"
+  line=$(printf '%-18s %10s execs  cov: %-6s ft: %-7s corp: %-12s %s' "$target" "${execs:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" "$status")
+  echo "$line"
+  summaries+=("$line")
 done
+
+echo "== summary (${secs}s each)"
+printf '%s\n' "${summaries[@]}"
+exit $failed

@@ -181,3 +181,11 @@ fn the_audit_finds_are_refused_with_one_line() {
         expect_refused(&dir.join(file), element, words);
     }
 }
+
+#[test]
+fn a_utf8_byte_order_mark_is_tolerated() {
+    let mut bytes = vec![0xEF, 0xBB, 0xBF];
+    bytes.extend(serde_json::to_vec(&triangle_gltf()).expect("json"));
+    let scene = import_slice(&bytes, "bom.gltf", None, &ImportOptions::default()).expect("imports with a BOM");
+    assert_eq!(scene.triangle_count(), 1);
+}

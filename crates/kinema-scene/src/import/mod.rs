@@ -149,6 +149,8 @@ fn import_slice_unguarded(
         }
         (bytes, None)
     };
+    // A UTF-8 byte-order mark is tolerated (editors write one), in .gltf files and GLB chunks.
+    let json_bytes = json_bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(json_bytes);
     let root = parse_root(json_bytes).map_err(|e| src.err("", Problem::NotGltf(format!("invalid glTF JSON: {e}"))))?;
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
