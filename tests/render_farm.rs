@@ -294,3 +294,32 @@ fn video_output_without_ffmpeg_is_a_clear_error() {
     assert!(err.contains("needs ffmpeg on PATH") && err.lines().count() == 1, "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn video_output_goes_through_ffmpeg_when_it_is_installed() {
+    let has = |tool: &str| Command::new(tool).arg("-version").output().is_ok_and(|o| o.status.success());
+    if !(has("ffmpeg") && has("ffprobe")) {
+        // .ci/run installs ffmpeg, so CI always runs this; elsewhere say what is skipped.
+        assert!(std::env::var_os("CI").is_none(), "ffmpeg/ffprobe missing under CI");
+        eprintln!("SKIPPED video_output_goes_through_ffmpeg_when_it_is_installed: no ffmpeg/ffprobe on PATH");
+        return;
+    }
+    let dir = scratch("farm_mp4_real");
+    let out = dir.join("anim.mp4");
+    ok(&run(&["render", "--out", out.to_str().expect("utf-8"), "--frames", "0..6", "--size", "63x35"]));
+    let probe = Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-show_entries", "stream=codec_name,width,height,nb_read_frames"])
+        .args(["-of", "csv=p=0"])
+        .arg(&out)
+        .output()
+        .expect("ffprobe");
+    let text = String::from_utf8_lossy(&probe.stdout);
+    // Odd sizes are padded to even for yuv420p.
+    assert_eq!(text.trim(), "h264,64,36,6", "ffprobe: {text}");
+    let hidden: Vec<_> = std::fs::read_dir(&dir)
+        .expect("ls")
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "temporary file left: {hidden:?}");
+}

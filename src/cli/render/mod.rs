@@ -180,7 +180,12 @@ fn check_output(args: &RenderArgs, kind: OutputKind, sequence: bool) -> anyhow::
         }
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        anyhow::ensure!(dir.is_dir(), "cannot write {}: its folder {} does not exist", args.out.display(), dir.display());
+        anyhow::ensure!(
+            dir.is_dir(),
+            "cannot write {}: its folder {} does not exist",
+            args.out.display(),
+            dir.display()
+        );
     }
     Ok(())
 }
