@@ -98,6 +98,7 @@ fn posed_primitive(p: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, worl
         indices: p.indices.clone(),
         joints: Vec::new(),
         weights: Vec::new(),
+        extra_influences: Vec::new(),
         targets: Vec::new(),
         material: p.material,
     }

@@ -138,8 +138,9 @@ struct Job<'a> {
 
 /// Deforms one primitive into `out`: `positions + sum(weights[k] *
 /// target k)` (likewise normals), then, when `joints` is given and the
-/// primitive has JOINTS_0/WEIGHTS_0, linear blend skinning by those joint
-/// matrices (world_from_bind, so the result is in world space). Weights
+/// primitive has JOINTS_0/WEIGHTS_0 (and any further influence sets), linear blend skinning
+/// by those joint matrices (world_from_bind, so the result is in world space; a vertex whose
+/// weights are all 0 keeps its unskinned position and normal). Weights
 /// beyond `weights.len()` count as 0; with no joints the result stays in
 /// object space. Vertex order is kept. Never panics: when `out` is not
 /// sized like the primitive it is left untouched. Runs in parallel chunks
@@ -149,7 +150,7 @@ pub fn deform_primitive(prim: &Primitive, weights: &[f32], joints: Option<&[Mat4
     if out.positions.len() != n || out.normals.len() != n {
         return;
     }
-    let skinned = prim.joints.len() == n && prim.weights.len() == n;
+    let skinned = !prim.joints.is_empty() && prim.influence_sets().all(|(j, w)| j.len() == n && w.len() == n);
     let job = Job { prim, weights, joints: joints.filter(|_| skinned) };
     let (pos, nrm) = (&mut out.positions[..], &mut out.normals[..]);
     if n >= PARALLEL_MIN {
@@ -174,14 +175,19 @@ impl Job<'_> {
         let r = start..start + pos.len();
         let prim = self.prim;
         let src_n = prim.normals.get(r.clone());
+        let four = prim.extra_influences.is_empty();
         match (self.joints, self.morphing(), src_n) {
-            // The hot path: skin straight from the stored attributes.
-            (Some(m), false, Some(sn)) => {
+            // The hot path: at most four influences, skinned straight from the stored attributes.
+            (Some(m), false, Some(sn)) if four => {
                 skin(m, (&prim.positions[r.clone()], sn), (&prim.joints[r.clone()], &prim.weights[r]), pos, nrm)
+            }
+            (Some(m), morph, _) if four => {
+                self.base(start, pos, nrm, morph);
+                skin_in_place(m, &prim.joints[r.clone()], &prim.weights[r], pos, nrm);
             }
             (Some(m), morph, _) => {
                 self.base(start, pos, nrm, morph);
-                skin_in_place(m, &prim.joints[r.clone()], &prim.weights[r], pos, nrm);
+                skin_sets_in_place(m, prim, start, pos, nrm);
             }
             (None, morph, _) => {
                 self.base(start, pos, nrm, morph);
@@ -222,6 +228,14 @@ impl Job<'_> {
 #[inline(always)]
 fn blend(mats: &[Mat4], j: [u16; 4], w: [f32; 4]) -> [Vec4; 4] {
     let mut cols = [Vec4::ZERO; 4];
+    blend_into(&mut cols, mats, j, w);
+    cols
+}
+
+/// Adds four weighted joint matrices to `cols`, in order (so sets blended one after another
+/// sum in the same order as one set holding them all).
+#[inline(always)]
+fn blend_into(cols: &mut [Vec4; 4], mats: &[Mat4], j: [u16; 4], w: [f32; 4]) {
     for k in 0..4 {
         // Import refuses out-of-range joints; here they contribute nothing.
         let Some(m) = mats.get(j[k] as usize) else { continue };
@@ -231,7 +245,6 @@ fn blend(mats: &[Mat4], j: [u16; 4], w: [f32; 4]) -> [Vec4; 4] {
         cols[2] += m.z_axis * wk;
         cols[3] += m.w_axis * wk;
     }
-    cols
 }
 
 /// One vertex through the blended matrix: the point, and the normal by the
@@ -249,21 +262,47 @@ fn skin_vertex(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     (Vec3::from(pos), Vec3::from(normal))
 }
 
-/// Skins from the stored attributes into `pos`/`nrm`.
+/// Skins from the stored attributes into `pos`/`nrm` (an unweighted vertex is copied).
 fn skin(mats: &[Mat4], src: (&[Vec3], &[Vec3]), attrs: (&[[u16; 4]], &[[f32; 4]]), pos: &mut [Vec3], nrm: &mut [Vec3]) {
     let inputs = src.0.iter().zip(src.1).zip(attrs.0).zip(attrs.1);
     for ((po, no), (((&p, &n), &j), &w)) in pos.iter_mut().zip(nrm.iter_mut()).zip(inputs) {
+        if w == [0.0; 4] {
+            (*po, *no) = (p, n);
+            continue;
+        }
         let cols = blend(mats, j, w);
         (*po, *no) = skin_vertex(&cols, p, n);
     }
 }
 
-/// Skins the (morphed) values already in `pos`/`nrm` in place.
+/// Skins the (morphed) values already in `pos`/`nrm` in place (an unweighted vertex is kept).
 fn skin_in_place(mats: &[Mat4], joints: &[[u16; 4]], weights: &[[f32; 4]], pos: &mut [Vec3], nrm: &mut [Vec3]) {
     for (((p, n), &j), &w) in pos.iter_mut().zip(nrm.iter_mut()).zip(joints).zip(weights) {
+        if w == [0.0; 4] {
+            continue;
+        }
         let cols = blend(mats, j, w);
-        let (np, nn) = skin_vertex(&cols, *p, *n);
-        *p = np;
-        *n = nn;
+        (*p, *n) = skin_vertex(&cols, *p, *n);
+    }
+}
+
+/// [`skin_in_place`] over every influence set of `prim` (vertices `start..`): the blended
+/// matrix sums the sets in order, so a set split in two blends exactly as the original.
+fn skin_sets_in_place(mats: &[Mat4], prim: &Primitive, start: usize, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+    for (i, (p, n)) in pos.iter_mut().zip(nrm.iter_mut()).enumerate() {
+        let v = start + i;
+        let mut cols = [Vec4::ZERO; 4];
+        let mut weighted = false;
+        for (j, w) in prim.influence_sets() {
+            let (j, w) = (j[v], w[v]);
+            if w == [0.0; 4] {
+                continue;
+            }
+            weighted = true;
+            blend_into(&mut cols, mats, j, w);
+        }
+        if weighted {
+            (*p, *n) = skin_vertex(&cols, *p, *n);
+        }
     }
 }

@@ -270,10 +270,13 @@ fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
         attrs.insert("TANGENT".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
     }
     if !p.joints.is_empty() && !p.weights.is_empty() {
-        let bytes: Vec<u8> = p.joints.iter().flatten().flat_map(|j| j.to_le_bytes()).collect();
-        attrs.insert("JOINTS_0".into(), json!(w.uints(&bytes, UNSIGNED_SHORT, p.joints.len(), "VEC4", ARRAY_BUFFER)));
-        let flat: Vec<f32> = p.weights.iter().flatten().copied().collect();
-        attrs.insert("WEIGHTS_0".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
+        for (k, (joints, weights)) in p.influence_sets().enumerate() {
+            let bytes: Vec<u8> = joints.iter().flatten().flat_map(|j| j.to_le_bytes()).collect();
+            let acc = w.uints(&bytes, UNSIGNED_SHORT, joints.len(), "VEC4", ARRAY_BUFFER);
+            attrs.insert(format!("JOINTS_{k}"), json!(acc));
+            let flat: Vec<f32> = weights.iter().flatten().copied().collect();
+            attrs.insert(format!("WEIGHTS_{k}"), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
+        }
     }
     let bytes: Vec<u8> = p.indices.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
     let indices = w.uints(&bytes, UNSIGNED_INT, p.indices.len() * 3, "SCALAR", ELEMENT_ARRAY_BUFFER);

@@ -174,11 +174,33 @@ pub struct Primitive {
     pub indices: Vec<[u32; 3]>,
     /// JOINTS_0 (indices into the skin's joint list), or empty.
     pub joints: Vec<[u16; 4]>,
-    /// WEIGHTS_0, normalised to sum 1, or empty.
+    /// WEIGHTS_0, or empty. Import normalises each vertex's weights over all its influence
+    /// sets to sum 1; a vertex whose weights are all 0 keeps them and stays at its bind
+    /// position.
     pub weights: Vec<[f32; 4]>,
+    /// JOINTS_1/WEIGHTS_1, JOINTS_2/WEIGHTS_2, ...: the influence sets past the first (meshes
+    /// with more than four joints per vertex), each as long as `joints`; usually empty.
+    pub extra_influences: Vec<Influences>,
     pub targets: Vec<MorphTarget>,
     /// Index into [`Scene::materials`]; `None` uses the default material.
     pub material: Option<usize>,
+}
+
+/// One set of four skin influences per vertex (`JOINTS_n`/`WEIGHTS_n` for one `n`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Influences {
+    /// Indices into the skin's joint list.
+    pub joints: Vec<[u16; 4]>,
+    /// The joints' weights (see [`Primitive::weights`] for the normalisation).
+    pub weights: Vec<[f32; 4]>,
+}
+
+impl Primitive {
+    /// Every influence set, the first (`joints`, `weights`) included, as (joints, weights) pairs.
+    pub fn influence_sets(&self) -> impl Iterator<Item = (&[[u16; 4]], &[[f32; 4]])> {
+        std::iter::once((self.joints.as_slice(), self.weights.as_slice()))
+            .chain(self.extra_influences.iter().map(|s| (s.joints.as_slice(), s.weights.as_slice())))
+    }
 }
 
 /// A morph target: displacements added with the target's weight.

@@ -222,14 +222,23 @@ pub fn skinned_positions(scene: &Scene, node: usize, clips: &[usize], t: f64) ->
                 .map(|(v, pos)| {
                     let pos = f64s(pos.to_array());
                     let mut acc = [0.0; 3];
-                    for k in 0..4 {
-                        let w = f64::from(p.weights[v][k]);
-                        let q = point(&joints[p.joints[v][k] as usize], pos);
-                        for a in 0..3 {
-                            acc[a] += w * q[a];
+                    let mut total = 0.0;
+                    // Every influence set (JOINTS_n/WEIGHTS_n); an unweighted vertex stays put.
+                    for (js, ws) in p.influence_sets() {
+                        for k in 0..4 {
+                            let w = f64::from(ws[v][k]);
+                            total += w;
+                            let q = point(&joints[js[v][k] as usize], pos);
+                            for a in 0..3 {
+                                acc[a] += w * q[a];
+                            }
                         }
                     }
-                    acc
+                    if total == 0.0 {
+                        pos
+                    } else {
+                        acc
+                    }
                 })
                 .collect()
         })
@@ -247,14 +256,21 @@ pub fn skinned_normals(scene: &Scene, node: usize, clips: &[usize], t: f64) -> V
             (0..p.positions.len())
                 .map(|v| {
                     let mut m = [[0.0f64; 3]; 3]; // m[row][col]
-                    for k in 0..4 {
-                        let w = f64::from(p.weights[v][k]);
-                        let j = &joints[p.joints[v][k] as usize];
-                        for (r, row) in m.iter_mut().enumerate() {
-                            for (c, x) in row.iter_mut().enumerate() {
-                                *x += w * j[c * 4 + r];
+                    let mut total = 0.0;
+                    for (js, ws) in p.influence_sets() {
+                        for k in 0..4 {
+                            let w = f64::from(ws[v][k]);
+                            total += w;
+                            let j = &joints[js[v][k] as usize];
+                            for (r, row) in m.iter_mut().enumerate() {
+                                for (c, x) in row.iter_mut().enumerate() {
+                                    *x += w * j[c * 4 + r];
+                                }
                             }
                         }
+                    }
+                    if total == 0.0 {
+                        m = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
                     }
                     let inv_t = inverse_transpose(&m);
                     let nn = p.normals[v].to_array().map(f64::from);

@@ -68,10 +68,32 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
     let uvs1 = read_uvs(ctx, element, p, 1, n)?;
     let colors = read_colors(ctx, element, p, n)?;
     let tangents = read_tangents(ctx, element, p, n)?;
-    let (joints, weights) = read_skinning(ctx, element, p, n)?;
+    let mut sets = super::skinning::read_influence_sets(ctx, element, p, n)?;
+    let (joints, weights) = if sets.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        {
+            let s = sets.remove(0);
+            (s.joints, s.weights)
+        }
+    };
+    let extra_influences = sets;
     let targets = read_targets(ctx, element, p, n)?;
     let material = p.material().index();
-    Ok(Some(Primitive { positions, normals, uvs, uvs1, colors, tangents, indices, joints, weights, targets, material }))
+    Ok(Some(Primitive {
+        positions,
+        normals,
+        uvs,
+        uvs1,
+        colors,
+        tangents,
+        indices,
+        joints,
+        weights,
+        extra_influences,
+        targets,
+        material,
+    }))
 }
 
 /// TEXCOORD_`set` (VEC2; float or normalised integers), or empty.
@@ -182,48 +204,6 @@ fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3]) {
     if fixed > 0 {
         ctx.warn(element, format!("{fixed} normals were not unit length; normalised"));
     }
-}
-
-type Skinning = (Vec<[u16; 4]>, Vec<[f32; 4]>);
-
-fn read_skinning(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res<Skinning> {
-    let (Some(j), Some(w)) = (p.get(&Semantic::Joints(0)), p.get(&Semantic::Weights(0))) else {
-        return Ok((Vec::new(), Vec::new()));
-    };
-    let jd = ctx.read_uints(j.index(), "JOINTS_0")?;
-    let wd = ctx.read_floats(w.index(), 4, "WEIGHTS_0")?;
-    if jd.dims != 4 {
-        return Err(ctx.err(&format!("accessors[{}]", j.index()), Problem::Invalid("JOINTS_0 must be VEC4".into())));
-    }
-    // Exact counts: unlike optional attributes, skinning data cannot be empty for a skinned
-    // primitive (an empty JOINTS_0 was read past its end: found by the dependency audit).
-    for (what, len) in [("JOINTS_0", jd.count()), ("WEIGHTS_0", wd.count())] {
-        if len != n {
-            return Err(ctx.err(element, Problem::Invalid(format!("{what} has {len} entries for {n} vertices"))));
-        }
-    }
-    let joints: Vec<[u16; 4]> = (0..n).map(|i| jd.element::<4>(i).map(|v| v.min(u16::MAX as u32) as u16)).collect();
-    let mut weights: Vec<[f32; 4]> = (0..n).map(|i| wd.element::<4>(i)).collect();
-    let mut renormalised = 0usize;
-    let mut worst = 1.0f32;
-    for w in &mut weights {
-        let clamped = w.map(|x| x.max(0.0));
-        let sum: f32 = clamped.iter().sum();
-        if (sum - 1.0).abs() > 2e-3 || clamped != *w {
-            renormalised += 1;
-            if (sum - 1.0).abs() > (worst - 1.0).abs() {
-                worst = sum;
-            }
-            *w = if sum > 1e-12 { clamped.map(|x| x / sum) } else { [1.0, 0.0, 0.0, 0.0] };
-        }
-    }
-    if renormalised > 0 {
-        ctx.warn(
-            element,
-            format!("{renormalised} vertices had skin weights not summing to 1 (worst sum {worst:.3}); renormalised"),
-        );
-    }
-    Ok((joints, weights))
 }
 
 fn read_targets(ctx: &Ctx, element: &str, p: &gltf::Primitive, n: usize) -> Res<Vec<MorphTarget>> {

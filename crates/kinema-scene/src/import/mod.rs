@@ -13,6 +13,7 @@ mod mesh;
 pub use mesh::compute_normals;
 mod nodes;
 mod precheck;
+mod skinning;
 
 use crate::error::{ImportError, Problem, Res};
 use crate::model::Scene;

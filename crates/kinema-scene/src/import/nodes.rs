@@ -239,11 +239,13 @@ pub(crate) fn check_attachments(ctx: &Ctx, scene: &Scene) -> Res<()> {
                 );
                 continue;
             }
-            if let Some(bad) = prim.joints.iter().flatten().find(|&&j| j as usize >= joints) {
-                return Err(ctx.err(
-                    &format!("meshes[{mesh}].primitives[{p}].attributes.JOINTS_0"),
-                    Problem::OutOfRange(format!("joint index {bad} but skins[{skin}] has {joints} joints")),
-                ));
+            for (k, (set, _)) in prim.influence_sets().enumerate() {
+                if let Some(bad) = set.iter().flatten().find(|&&j| j as usize >= joints) {
+                    return Err(ctx.err(
+                        &format!("meshes[{mesh}].primitives[{p}].attributes.JOINTS_{k}"),
+                        Problem::OutOfRange(format!("joint index {bad} but skins[{skin}] has {joints} joints")),
+                    ));
+                }
             }
         }
     }
