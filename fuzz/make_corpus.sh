@@ -85,17 +85,21 @@ fi
 run() {
   local name=$1; shift
   [ -s "$out/$name" ] && return 0
-  if ! timeout 120 "$@" >/dev/null 2>"$fuzz/.tools/last-error.txt"; then
-    note "skipped $name: $(head -c 200 "$fuzz/.tools/last-error.txt" | tr '\n' ' ')"
-    rm -f "$out/$name"
+  local err="$fuzz/.tools/error-$name.txt"
+  if ! timeout 120 "$@" >/dev/null 2>"$err"; then
+    note "skipped $name: $(head -c 200 "$err" | tr '\n' ' ')"
+    rm -f "$out/$name" "$err"
     return 0
   fi
+  rm -f "$err"
   [ -s "$out/$name" ] || { note "skipped $name: no output"; rm -f "$out/$name"; }
 }
 
 if [ $have_tools = 1 ]; then
   t0=$(date +%s)
-  for f in "${inputs[@]}"; do
+  # One input's variants; two inputs at a time (one per core).
+  optimise() {
+    local f=$1 s
     s=$(stem "$f")
     run "$s--gltfpack.glb"        "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack.glb"
     run "$s--gltfpack-noq.glb"    "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack-noq.glb" -noq
@@ -108,7 +112,13 @@ if [ $have_tools = 1 ]; then
     # One embedded .gltf per input (the JSON form of the same data).
     [ -s "$out/$s--gt-copy.glb" ] &&
       run "$s--embedded.gltf" node "$fuzz/tools/gltf-variants.mjs" embed "$out/$s--gt-copy.glb" "$out/$s--embedded.gltf"
+    return 0
+  }
+  for f in "${inputs[@]}"; do
+    while [ "$(jobs -rp | wc -l)" -ge "${FUZZ_CORPUS_JOBS:-2}" ]; do wait -n; done
+    optimise "$f" &
   done
+  wait
   # Outputs that require extensions Kinema refuses: a copy that does not require them.
   for g in "$out"/*--gltfpack*.glb "$out"/*--gt-*.glb; do
     [ -e "$g" ] || continue

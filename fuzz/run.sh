@@ -45,10 +45,12 @@ triple=$(rustc -vV | sed -n 's/^host: //p')
 bindir=target/$triple/release
 
 failed=0
-summaries=()
-for target in "${targets[@]}"; do
+# Runs one target; writes its summary line to summaries/TARGET and exits 1 if it crashed.
+run_target() {
+  local target=$1
+  local failed=0
   exe=$bindir/$target
-  [ -x "$exe" ] || { echo "no such target: $target" >&2; failed=1; continue; }
+  [ -x "$exe" ] || { echo "no such target: $target" >&2; failed=1; return 1; }
   corpus=corpus/$target
   mkdir -p "$corpus" "artifacts/$target"
   extra=()
@@ -96,7 +98,28 @@ for target in "${targets[@]}"; do
   rm -f "$marker"
   line=$(printf '%-18s %10s execs  cov: %-6s ft: %-7s corp: %-12s %s' "$target" "${execs:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" "$status")
   echo "$line"
-  summaries+=("$line")
+  echo "$line" > "summaries/$target"
+  return $failed
+}
+mkdir -p summaries
+rm -f summaries/*
+# FUZZ_JOBS targets at a time (default 1; CI uses 2, one per core).
+jobs=${FUZZ_JOBS:-1}
+pids=()
+for target in "${targets[@]}"; do
+  run_target "$target" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$jobs" ]; then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for pid in "${pids[@]}"; do
+  wait "$pid" || failed=1
+done
+summaries=()
+for target in "${targets[@]}"; do
+  [ -f "summaries/$target" ] && summaries+=("$(cat "summaries/$target")")
 done
 
 echo "== summary (${secs}s each)"

@@ -14,4 +14,4 @@ if ! cargo fuzz --version 2>/dev/null | grep -q "$CARGO_FUZZ_VERSION"; then
   cargo install cargo-fuzz --version "$CARGO_FUZZ_VERSION" --locked
 fi
 ./make_corpus.sh
-./run.sh "${FUZZ_SECONDS:-60}"
+FUZZ_JOBS=${FUZZ_JOBS:-2} ./run.sh "${FUZZ_SECONDS:-60}"
