@@ -52,6 +52,16 @@ fn files(dir: &Path, ext: &str) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
+/// Names of the hidden (temporary) files in `dir`.
+fn hidden_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .expect("ls")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect()
+}
+
 fn as_strs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
 }
@@ -75,12 +85,7 @@ fn three_shards_at_once_equal_one_machine_byte_for_byte() {
             ok(&c.wait_with_output().expect("wait"));
         }
         assert_eq!(files(&dir, "png"), reference, "{order} shards differ from one machine");
-        let leftovers: Vec<_> = std::fs::read_dir(&dir)
-            .expect("ls")
-            .flatten()
-            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-            .collect();
-        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+        assert!(hidden_files(&dir).is_empty(), "temporary files left: {:?}", hidden_files(&dir));
         // The sidecars name their shard, and farm-report finds the job whole.
         let side: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("f_0005.json")).expect("sidecar")).expect("json");
@@ -163,12 +168,7 @@ fn a_shard_killed_mid_frame_resumes_to_identical_files() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("already complete"), "{err}");
     assert_eq!(files(&dir, "png"), want, "resumed shard differs from an uninterrupted one");
-    let hidden: Vec<_> = std::fs::read_dir(&dir)
-        .expect("ls")
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .collect();
-    assert!(hidden.is_empty(), "temporary files left after resume: {hidden:?}");
+    assert!(hidden_files(&dir).is_empty(), "temporary files left after resume: {:?}", hidden_files(&dir));
     // Resuming a finished shard renders nothing; other settings render everything again.
     let o = run(&as_strs(&render_args(&dir, "0..10", &[&slow[..], &["--resume"]].concat())));
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 to render, 5 already complete"));
@@ -316,10 +316,5 @@ fn video_output_goes_through_ffmpeg_when_it_is_installed() {
     let text = String::from_utf8_lossy(&probe.stdout);
     // Odd sizes are padded to even for yuv420p.
     assert_eq!(text.trim(), "h264,64,36,6", "ffprobe: {text}");
-    let hidden: Vec<_> = std::fs::read_dir(&dir)
-        .expect("ls")
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .collect();
-    assert!(hidden.is_empty(), "temporary file left: {hidden:?}");
+    assert!(hidden_files(&dir).is_empty(), "temporary file left: {:?}", hidden_files(&dir));
 }

@@ -10,7 +10,7 @@ pub mod args;
 mod edges;
 pub(crate) mod font;
 mod measure;
-mod plot;
+pub(crate) mod plot;
 pub mod rays;
 mod report;
 mod trade;

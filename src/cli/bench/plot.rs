@@ -159,7 +159,8 @@ fn put(img: &mut RgbImage, x: i32, y: i32, c: Rgb<u8>) {
     }
 }
 
-fn fill(img: &mut RgbImage, x: i32, y: i32, w: i32, h: i32, c: Rgb<u8>) {
+/// Fills a `w x h` rectangle at `(x, y)`, clipped to the image.
+pub(crate) fn fill(img: &mut RgbImage, x: i32, y: i32, w: i32, h: i32, c: Rgb<u8>) {
     for yy in y..y + h {
         for xx in x..x + w {
             put(img, xx, yy, c);
@@ -175,7 +176,8 @@ fn vline(img: &mut RgbImage, x: i32, y0: i32, y1: i32, c: Rgb<u8>) {
     fill(img, x, y0, 1, y1 - y0 + 1, c);
 }
 
-fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, scale: u32, c: Rgb<u8>) {
+/// Draws `s` with its top-left corner at `(x, y)`, clipped to the image.
+pub(crate) fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, scale: u32, c: Rgb<u8>) {
     draw_text(s, x, y, scale, |px, py| put(img, px, py, c));
 }
 

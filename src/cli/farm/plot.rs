@@ -3,7 +3,8 @@
 //! are marked in red under the axis.
 
 use super::JobReport;
-use crate::cli::bench::font::{draw_text, text_width};
+use crate::cli::bench::font::text_width;
+use crate::cli::bench::plot::{fill, text as bench_text};
 use anyhow::Context;
 use image::{Rgb, RgbImage};
 use std::path::Path;
@@ -31,21 +32,9 @@ pub fn write(reports: &[JobReport], path: &Path) -> anyhow::Result<()> {
     img.save(path).with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn fill(img: &mut RgbImage, x: i32, y: i32, w: i32, h: i32, c: Rgb<u8>) {
-    for yy in y.max(0)..(y + h).min(img.height() as i32) {
-        for xx in x.max(0)..(x + w).min(img.width() as i32) {
-            img.put_pixel(xx as u32, yy as u32, c);
-        }
-    }
-}
-
+/// Text at the plot's one size.
 fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, c: Rgb<u8>) {
-    let (w, h) = (img.width() as i32, img.height() as i32);
-    draw_text(s, x, y, 2, |px, py| {
-        if (0..w).contains(&px) && (0..h).contains(&py) {
-            img.put_pixel(px as u32, py as u32, c);
-        }
-    });
+    bench_text(img, s, x, y, 2, c);
 }
 
 fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
