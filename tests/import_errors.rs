@@ -256,3 +256,34 @@ fn fixable_oddities_become_warnings() {
     let json = info_json(&path);
     assert_eq!(json["warnings"].as_array().map(Vec::len), Some(scene.warnings.len()));
 }
+
+#[test]
+fn an_accessor_without_a_buffer_view_is_zeros_with_sparse_values_on_top() {
+    // glTF 2.0: "When bufferView is undefined, the accessor MUST be initialized with zeros";
+    // sparse values then replace some elements. POSITION without a view: vertex 0 stays at the
+    // origin, vertices 1 and 2 come from sparse values (the same triangle as the base file).
+    let path = broken("viewless", |d| {
+        let mut b = triangle_buffer();
+        let at = b.len();
+        b.extend([1u8, 2, 0, 0]); // sparse indices (u8), padded
+        b.extend(f32_bytes(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0])); // sparse values
+        set_buffer(d, &b);
+        d["bufferViews"].as_array_mut().expect("views").extend([
+            json!({"buffer": 0, "byteOffset": at, "byteLength": 2}),
+            json!({"buffer": 0, "byteOffset": at + 4, "byteLength": 24}),
+        ]);
+        d["accessors"][0] = json!({"componentType": 5126, "count": 3, "type": "VEC3",
+            "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
+            "sparse": {"count": 2, "indices": {"bufferView": 6, "componentType": 5121}, "values": {"bufferView": 7}}});
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("a view-less accessor imports");
+    let p = &scene.meshes[0].primitives[0].positions;
+    assert_eq!(p, &[glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y]);
+    // Without sparse values too: all zeros (a degenerate triangle, imported).
+    let path = broken("viewless-zeros", |d| {
+        d["accessors"][0] =
+            json!({"componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0]});
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("an all-zero accessor imports");
+    assert!(scene.meshes[0].primitives[0].positions.iter().all(|v| *v == glam::Vec3::ZERO));
+}

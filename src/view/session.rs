@@ -248,6 +248,20 @@ mod tests {
     }
 
     #[test]
+    fn files_that_once_panicked_the_importer_are_errors_naming_the_file() {
+        // What dropping them onto the window does: `App::open` shows this error and keeps the
+        // current session (issue #19's file and its siblings).
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions/import_gltf");
+        for name in ["issue19-image-mime-only.gltf", "issue19-view-no-mime.gltf", "issue19-webp-source-range.gltf"] {
+            let path = dir.join(name);
+            let err = Session::open(Some(&path)).err().unwrap_or_else(|| panic!("{name} must not open"));
+            let text = format!("{err:#}");
+            assert!(text.contains(name) && !text.contains("internal error"), "{text}");
+        }
+        assert!(Session::open(None).is_ok(), "and the default scene still opens");
+    }
+
+    #[test]
     fn still_frames_accumulate_and_changes_restart() {
         let mut s = small_session();
         s.render.mode = RenderMode::Whitted;

@@ -245,9 +245,12 @@ fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
     // everything else is an error.
     let listed = |path: &str| path.starts_with("extensionsUsed") || path.starts_with("extensionsRequired");
     // A texture without `source` was checked by precheck: it has an EXT_texture_webp image.
+    // An accessor without `bufferView` is all zeros (glTF 2.0 §3.6.2.2; sparse values, if any,
+    // on top), which `Ctx::read_accessor` decodes: gltf-json's "missing" is excused.
     let excused = |path: &str, e: &VError| {
         (matches!(e, VError::Unsupported) && listed(path))
-            || (matches!(e, VError::Missing) && precheck::is_webp_only_source(path))
+            || (matches!(e, VError::Missing)
+                && (precheck::is_webp_only_source(path) || precheck::is_viewless_accessor(path)))
     };
     let first = errors.into_iter().find(|(path, e)| !excused(path, e));
     match first {

@@ -29,6 +29,14 @@ pub(crate) fn is_webp_only_source(path: &str) -> bool {
         .is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()))
 }
 
+/// Whether a validation error at `path` is about `accessors[N].bufferView` (an accessor that
+/// has none is valid glTF: its data are zeros).
+pub(crate) fn is_viewless_accessor(path: &str) -> bool {
+    path.strip_prefix("accessors[")
+        .and_then(|rest| rest.strip_suffix("].bufferView"))
+        .is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()))
+}
+
 /// Runs every check, in the file's order: meshes, animations, images, textures, cameras.
 pub(crate) fn check_root(src: &Source, root: &Root) -> Res<()> {
     check_position_indices(src, root)?;
