@@ -95,6 +95,15 @@ run() {
   [ -s "$out/$name" ] || { note "skipped $name: no output"; rm -f "$out/$name"; }
 }
 
+# Optimiser outputs depend only on the inputs and the pinned versions: they are kept in a cache
+# outside the repository (KINEMA_FUZZ_CACHE; default ~/.cache/kinema-fuzz/...), so a fresh clone
+# on the same machine (CI) copies them instead of running the optimisers again.
+cache=${KINEMA_FUZZ_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/kinema-fuzz/gltfpack-$GLTFPACK_VERSION-gltf-transform-$GLTF_TRANSFORM_VERSION}
+if [ -d "$cache" ]; then
+  cp -n "$cache"/* "$out"/ 2>/dev/null
+  note "copied $(find "$cache" -type f | wc -l) cached optimiser outputs from $cache"
+fi
+
 if [ $have_tools = 1 ]; then
   t0=$(date +%s)
   # One input's variants; two inputs at a time (one per core).
@@ -129,6 +138,11 @@ if [ $have_tools = 1 ]; then
     [ $rc = 0 ] || [ $rc = 3 ] || { note "skipped $(basename "$n"): variant script failed"; rm -f "$n"; }
   done
   note "optimiser outputs in $(( $(date +%s) - t0 ))s"
+  if mkdir -p "$cache" 2>/dev/null; then
+    for g in "$out"/*--*; do
+      [ -e "$g" ] && cp -n "$g" "$cache"/ 2>/dev/null
+    done
+  fi
 fi
 
 # --- synthetic seeds for the other targets ------------------------------------------------------
