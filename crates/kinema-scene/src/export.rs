@@ -506,8 +506,9 @@ fn camera_json(c: &Camera) -> Value {
     v
 }
 
-/// The GLB container: header, JSON chunk (space padded), BIN chunk.
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+/// The GLB container: header, JSON chunk (space padded), BIN chunk (omitted when `bin` is
+/// empty). `bin` must already be a multiple of 4 bytes long (the spec's chunk alignment).
+pub fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut text = serde_json::to_vec(json).unwrap_or_default();
     text.resize(text.len().next_multiple_of(4), b' ');
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };

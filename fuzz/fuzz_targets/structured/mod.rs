@@ -19,26 +19,10 @@ pub fn to_gltf(e: &Emitted) -> Vec<u8> {
     serde_json::to_vec(&json).unwrap_or_default()
 }
 
-/// A .glb: 12-byte header, JSON chunk padded with spaces, BIN chunk (when there is a buffer).
+/// A .glb through Kinema's own GLB container writer (`kinema_scene::export::glb`), the BIN
+/// chunk zero-padded to 4 bytes.
 pub fn to_glb(e: &Emitted) -> Vec<u8> {
-    let mut json = serde_json::to_vec(&e.json).unwrap_or_default();
-    json.resize(json.len().next_multiple_of(4), b' ');
-    let has_bin = e.json.get("buffers").is_some();
-    let bin_len = if has_bin { 8 + e.bin.len().next_multiple_of(4) } else { 0 };
-    let total = 12 + 8 + json.len() + bin_len;
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    if has_bin {
-        let padded = e.bin.len().next_multiple_of(4);
-        out.extend_from_slice(&(padded as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&e.bin);
-        out.resize(total, 0);
-    }
-    out
+    let mut bin = e.bin.clone();
+    bin.resize(bin.len().next_multiple_of(4), 0);
+    kinema_scene::export::glb(&e.json, &bin)
 }

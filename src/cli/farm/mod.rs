@@ -61,6 +61,8 @@ pub struct JobReport {
     pub job_id: String,
     /// Scene, size, mode, spp and range as one line.
     pub job: String,
+    /// The job's whole range `[A, B)`.
+    pub range: [u32; 2],
     /// Frames the range holds.
     pub expected: usize,
     /// Frames with a complete PNG and sidecar.
@@ -183,6 +185,7 @@ fn job_report(dir: &Path, list: &mut [Sidecar], slowest: usize) -> JobReport {
             "{} {}x{} {} {} spp, frames {a}..{b} at {} fps",
             job.scene, job.size[0], job.size[1], job.mode, job.spp, job.fps
         ),
+        range: [a, b],
         expected: (b - a) as usize,
         complete: frames.len(),
         missing: ranges(&missing),

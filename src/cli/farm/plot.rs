@@ -50,7 +50,7 @@ fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
     let max = r.frames.iter().map(|f| f.wall_ms).fold(0.0f64, f64::max).max(1e-9);
     text(img, &format!("{max:.0}"), x0 - 8 - text_width(&format!("{max:.0}"), 2) as i32, top, INK);
     text(img, "0", x0 - 20, bottom - 14, INK);
-    let first = r.frames.first().map_or(0, |f| f.frame).min(parse_start(&r.job));
+    let first = r.range[0];
     let n = r.expected.max(1) as f64;
     let bar_w = (((x1 - x0) as f64 / n).floor() as i32).max(1);
     let key = |f: &super::FrameLine| if by_host { f.host.clone() } else { f.shard.clone() };
@@ -84,10 +84,4 @@ fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
         fill(img, lx, bottom + 28, 20, 8, MISSING);
         text(img, "missing", lx + 26, bottom + 25, INK);
     }
-}
-
-/// The range start from the job line (`frames A..B`), for placing bars when early frames are
-/// missing.
-fn parse_start(job: &str) -> u32 {
-    job.split("frames ").nth(1).and_then(|s| s.split("..").next()).and_then(|a| a.parse().ok()).unwrap_or(0)
 }
