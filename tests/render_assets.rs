@@ -1,8 +1,12 @@
 //! Every shared asset, and the project's material showcase, renders in every mode: finite,
 //! not black, on a few frames of its clip.
 
+#[path = "support/frames.rs"]
+mod frames;
+use frames::Frames;
+
 use kinema_scene::{import_file, ImportOptions};
-use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
+use kinema_trace::{ClipSelection, Film, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
 use std::path::Path;
 
 const ASSETS: [&str; 11] = [
@@ -27,12 +31,12 @@ fn every_shared_asset_renders_in_every_mode() {
     for path in shared.iter().chain([&showcase]) {
         let rel = path.display();
         let scene = import_file(path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).unwrap();
+        let mut p = Frames::new(scene, ClipSelection::One(0), &WorldConfig::default()).unwrap();
         let duration = p.duration();
         for (i, mode) in RenderMode::ALL.into_iter().enumerate() {
             let t = duration * i as f32 / RenderMode::ALL.len() as f32;
             let mut stats = p.update(t, &UpdatePolicy::Auto);
-            let camera = p.default_camera(2.0);
+            let camera = p.camera(2.0);
             let mut film = Film::new(24, 12);
             let settings = RenderSettings { mode, spp: 2, ..Default::default() };
             p.render(&camera, &settings, &mut film, &mut stats);
@@ -40,7 +44,7 @@ fn every_shared_asset_renders_in_every_mode() {
                 (0..12).flat_map(|y| (0..24).map(move |x| (x, y))).map(|(x, y)| film.pixel(x, y)).collect();
             assert!(px.iter().all(|c| c.is_finite() && c.min_element() >= 0.0), "{rel} {mode}: bad pixel");
             assert!(px.iter().any(|c| c.max_element() > 0.0), "{rel} {mode}: black");
-            assert!(stats.rays > 0 && stats.trace_ms >= 0.0, "{rel} {mode}");
+            assert_eq!(stats.render.primary_rays, 24 * 12 * 2, "{rel} {mode}: one camera ray per pixel sample");
         }
     }
 }

@@ -2,10 +2,12 @@
 //! assets, compared with a tolerance. Regenerate after an intended change with
 //! `KINEMA_BLESS=1 cargo test --test render_golden` and look at the images before committing.
 
+#[path = "support/frames.rs"]
+mod frames;
+use frames::Frames;
+
 use kinema_scene::{import_file, ImportOptions, Scene};
-use kinema_trace::{
-    ClipSelection, Display, Film, Pipeline, RenderMode, RenderSettings, ToneMap, UpdatePolicy, WorldConfig,
-};
+use kinema_trace::{ClipSelection, Display, Film, RenderMode, RenderSettings, ToneMap, UpdatePolicy, WorldConfig};
 use std::path::{Path, PathBuf};
 
 const W: u32 = 64;
@@ -58,9 +60,9 @@ fn scene(asset: Option<&str>) -> Scene {
 }
 
 fn render_case(c: &Case) -> Vec<u8> {
-    let mut p = Pipeline::new(scene(c.asset), ClipSelection::One(0), &WorldConfig::default()).unwrap();
+    let mut p = Frames::new(scene(c.asset), ClipSelection::One(0), &WorldConfig::default()).unwrap();
     let mut stats = p.update(c.time, &UpdatePolicy::Refit);
-    let camera = p.default_camera(W as f32 / H as f32);
+    let camera = p.camera(W as f32 / H as f32);
     // Pixel centres (no jitter) except for path tracing: the references then depend on
     // geometry and shading only, not on the random sequence.
     let jitter = c.mode == RenderMode::Path;

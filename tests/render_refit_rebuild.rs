@@ -1,8 +1,12 @@
 //! Refitted and rebuilt BLASes give bit-identical renders over a whole clip, for every shared
 //! skinned (and morphed) asset and for the embedded default scene.
 
+#[path = "support/frames.rs"]
+mod frames;
+use frames::Frames;
+
 use kinema_scene::{import_file, ImportOptions, Scene};
-use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
+use kinema_trace::{ClipSelection, Film, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
 use std::path::Path;
 
 const ASSETS: [&str; 8] = [
@@ -24,7 +28,7 @@ fn load(rel: &str) -> Scene {
 
 /// Linear pixels (as bits) of every frame of the clip under `policy`.
 fn clip_frames(scene: &Scene, policy: UpdatePolicy, mode: RenderMode) -> Vec<Vec<u32>> {
-    let mut p = Pipeline::new(scene.clone(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
+    let mut p = Frames::new(scene.clone(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
     let duration = p.duration();
     let settings = RenderSettings { mode, spp: 1, seed: 9, max_depth: 3, ..Default::default() };
     let mut camera = None;
@@ -32,7 +36,7 @@ fn clip_frames(scene: &Scene, policy: UpdatePolicy, mode: RenderMode) -> Vec<Vec
         .map(|i| {
             let t = duration * i as f32 / (FRAMES - 1) as f32;
             let mut stats = p.update(t, &policy);
-            let cam = *camera.get_or_insert_with(|| p.default_camera(48.0 / 27.0));
+            let cam = *camera.get_or_insert_with(|| p.camera(48.0 / 27.0));
             let mut film = Film::new(48, 27);
             p.render(&cam, &settings, &mut film, &mut stats);
             (0..27)
@@ -70,19 +74,19 @@ fn refit_and_rebuild_render_identically_on_the_default_scene() {
 
 #[test]
 fn refit_accumulates_and_rebuild_resets_quality_records() {
-    let mut p = Pipeline::new(load(ASSETS[0]), ClipSelection::One(0), &WorldConfig::default()).unwrap();
+    let mut p = Frames::new(load(ASSETS[0]), ClipSelection::One(0), &WorldConfig::default()).unwrap();
     let first = p.update(0.0, &UpdatePolicy::Refit);
-    assert_eq!((first.rebuilds, first.refits), (1, 0), "the first update rebuilds");
+    assert_eq!((first.rebuilds(), first.refits()), (1, 0), "the first update rebuilds");
     let mut last = first;
     for i in 1..6 {
         last = p.update(i as f32 * 0.2, &UpdatePolicy::Refit);
-        assert_eq!((last.refits, last.rebuilds), (1, 0));
+        assert_eq!((last.refits(), last.rebuilds()), (1, 0));
     }
     let rec = &last.update.blas[0];
     assert_eq!(rec.refits_since, 5);
     assert!(rec.sah_ratio() >= 0.999 && rec.ms >= 0.0);
     let again = p.update(1.2, &UpdatePolicy::RefitRebuildEvery(1));
-    assert_eq!(again.rebuilds, 1);
+    assert_eq!(again.rebuilds(), 1);
     assert_eq!(again.update.blas[0].refits_since, 0);
     assert_eq!(again.update.blas[0].sah, again.update.blas[0].sah_at_rebuild);
 }

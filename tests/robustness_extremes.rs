@@ -4,11 +4,15 @@
 //! rays must hit it about as often as they do for the same scene at the origin and unit scale
 //! (hit counts are invariant under translating or scaling scene and camera together).
 
+#[path = "support/frames.rs"]
+mod frames;
+use frames::Frames;
+
 use glam::{Quat, Vec2, Vec3};
 use kinema_anim::ClipSelection;
 use kinema_scene::procedural::{box_mesh, icosphere, SceneBuilder};
 use kinema_scene::{LightKind, Material, Plane, Scene};
-use kinema_trace::{Camera, Film, Pipeline, Ray, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
+use kinema_trace::{Camera, Film, Ray, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
 
 /// Image edge in pixels.
 const SIZE: u32 = 16;
@@ -24,16 +28,16 @@ fn box_at(center: Vec3, half: f32) -> Scene {
     b.finish()
 }
 
-/// Pipeline over `scene`, posed at t = 0.
-fn pipeline(scene: Scene) -> Pipeline {
-    let mut p = Pipeline::new(scene, ClipSelection::All, &WorldConfig::default()).expect("pipeline");
+/// Frames over `scene`, posed at t = 0.
+fn pipeline(scene: Scene) -> Frames {
+    let mut p = Frames::new(scene, ClipSelection::All, &WorldConfig::default()).expect("pipeline");
     p.update(0.0, &UpdatePolicy::Refit);
     p
 }
 
 /// How many of the camera's 16x16 pixel-centre rays hit an instance (planes ignored when
 /// `instances_only`), with `tmax` left at infinity.
-fn hits(p: &Pipeline, camera: &Camera, instances_only: bool) -> usize {
+fn hits(p: &Frames, camera: &Camera, instances_only: bool) -> usize {
     let rays = camera.rays(1.0);
     let mut n = 0;
     for y in 0..SIZE {
@@ -53,7 +57,7 @@ fn hits(p: &Pipeline, camera: &Camera, instances_only: bool) -> usize {
 }
 
 /// Renders in `mode` and returns the pixels, panicking on any non-finite value.
-fn render(p: &mut Pipeline, camera: &Camera, mode: RenderMode) -> Vec<Vec3> {
+fn render(p: &mut Frames, camera: &Camera, mode: RenderMode) -> Vec<Vec3> {
     let mut film = Film::new(SIZE, SIZE);
     let mut frame = Default::default();
     let settings = RenderSettings { mode, max_depth: 3, ..Default::default() };

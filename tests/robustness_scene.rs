@@ -3,13 +3,17 @@
 //! render, at ordinary and hostile clip times. Each test builds one oddity, either in memory
 //! (`SceneBuilder`) or as glTF JSON edited from the one-triangle file of `tests/support`.
 
+#[path = "support/frames.rs"]
+mod frames;
+use frames::Frames;
+
 mod support;
 
 use glam::{Mat4, Quat, Vec3};
 use kinema_anim::{ClipSelection, Player, Repeat};
 use kinema_scene::procedural::{box_mesh, SceneBuilder};
 use kinema_scene::{import_slice, ImportOptions, Interpolation, Keyframes, Material, Scene, Texture, TextureRef, Wrap};
-use kinema_trace::{Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
+use kinema_trace::{Film, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
 use serde_json::{json, Value};
 use support::*;
 
@@ -21,11 +25,11 @@ const TIMES: [f32; 7] = [0.0, 0.5, 1.0, -3.0, 1e9, f32::NAN, f32::INFINITY];
 /// pixels in the last normals frame that differ from the first one's background corner
 /// (so callers can check that geometry is in view).
 fn run_scene(scene: Scene) -> usize {
-    let mut p = Pipeline::new(scene, ClipSelection::All, &WorldConfig::default()).expect("pipeline");
+    let mut p = Frames::new(scene, ClipSelection::All, &WorldConfig::default()).expect("pipeline");
     let mut lit = 0;
     for &t in &TIMES {
         let mut frame = p.update(t, &UpdatePolicy::Refit);
-        let camera = p.default_camera(1.0);
+        let camera = p.camera(1.0);
         for mode in [RenderMode::Whitted, RenderMode::Normals] {
             let mut film = Film::new(16, 16);
             let settings = RenderSettings { mode, max_depth: 3, ..Default::default() };
@@ -262,13 +266,13 @@ fn zero_duration_clips_in_the_player_stay_at_zero() {
     // And a zero-duration clip (single key at 0) through the frame loop via the player's time.
     let mut b = box_scene(Vec3::ONE);
     b.clip("still", vec![(0, Interpolation::Linear, vec![0.0], Keyframes::Scale(vec![Vec3::splat(0.5)]))]);
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &WorldConfig::default()).expect("pipeline");
+    let mut p = Frames::new(b.finish(), ClipSelection::One(0), &WorldConfig::default()).expect("pipeline");
     assert_eq!(p.duration(), 0.0);
     let mut player = Player { repeat: Repeat::PingPong, ..Player::new(ClipSelection::One(0)) };
     player.advance(0.5, p.duration());
     let mut frame = p.update(player.local_time(p.duration()), &UpdatePolicy::Rebuild);
     let mut film = Film::new(16, 16);
-    let camera = p.default_camera(1.0);
+    let camera = p.camera(1.0);
     p.render(&camera, &RenderSettings::default(), &mut film, &mut frame);
     assert!(assert_finite(&film, 0.0) > 0);
 }
@@ -342,8 +346,8 @@ fn meshes_with_vertices_near_f32_max_render_or_are_refused() {
         let mut b = box_scene(Vec3::ONE);
         let mesh = b.mesh("huge", box_mesh(Vec3::splat(s)), Some(0));
         b.instance("huge", None, mesh, Vec3::new(at, 0.0, 0.0), Quat::IDENTITY, Vec3::ONE);
-        match Pipeline::new(b.finish(), ClipSelection::All, &WorldConfig::default()) {
-            Ok(p) => drop(run_scene(p.scene)),
+        match Frames::new(b.finish(), ClipSelection::All, &WorldConfig::default()) {
+            Ok(p) => drop(run_scene(p.animator.scene().clone())),
             Err(e) => assert!(!e.to_string().is_empty()),
         }
     }

@@ -19,11 +19,12 @@ use anyhow::bail;
 use args::{frame_times, parse_builders, parse_policies, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use kinema_trace::{Pipeline, RenderMode, RenderSettings, WorldConfig};
+use kinema_trace::{Animator, RenderMode, RenderSettings, World, WorldConfig};
 use measure::{run_interleaved, RunSpec};
 use report::{fill_ratios, BenchReport, PolicySummary};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 /// `kinema bench` arguments.
 #[derive(Args, Debug)]
@@ -86,7 +87,9 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let (scene, name) = args::load(a.file.as_ref(), a.tube)?;
     let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
-    let probe = Pipeline::new(scene.clone(), clip, &WorldConfig::default())?;
+    let scene = Arc::new(scene);
+    let probe = Animator::new(Arc::clone(&scene), clip)?;
+    let triangles = World::new(&scene, probe.plan(), &WorldConfig::default())?.triangle_count() as u64;
     let times = frame_times(a.frames, probe.duration());
     let settings =
         RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
@@ -95,9 +98,9 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
         return run_trade(&name, &spec, a.repeat);
     }
     let report = BenchReport {
-        schema: 1,
+        schema: report::SCHEMA,
         scene: name,
-        triangles: probe.world.triangle_count() as u64,
+        triangles,
         frames: a.frames,
         size: [spec.size.0, spec.size.1],
         spp: settings.spp,

@@ -3,6 +3,7 @@
 mod bake;
 mod bench;
 mod farm;
+mod frame_row;
 mod info;
 mod load;
 mod raybench;

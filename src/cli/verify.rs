@@ -12,11 +12,11 @@ use super::bench::rays::{ray_set, trace, Outcome, TaggedRay};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use kinema_scene::Scene;
-use kinema_trace::{ClipSelection, Pipeline, Preset, UpdatePolicy, WorldConfig};
+use kinema_trace::{Animator, Camera, Preset, UpdatePolicy, World, WorldConfig};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 /// `kinema verify` arguments.
 #[derive(Args, Debug)]
@@ -73,9 +73,10 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let presets = parse_builders(&args.builders)?;
     let bar = progress(presets.len() as u64 * u64::from(args.frames));
+    let mut animator = Animator::new(Arc::new(scene), clip).context("cannot prepare the clips")?;
     let mut total = Tally::default();
     for &preset in &presets {
-        let tally = verify_preset(&scene, clip, preset, args.frames, (w, h), &bar)?;
+        let tally = verify_preset(&mut animator, preset, args.frames, (w, h), &bar)?;
         bar.suspend(|| {
             println!(
                 "{name}: builder {preset}: {} frames, {} rays ({} primary, {} shadow, {} secondary), {} mismatches, \
@@ -105,26 +106,28 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     Ok(if total.mismatches > 0 || total.invalid_trees > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
-/// One preset over the clip: a refitting and a rebuilding world, compared frame by frame.
+/// One preset over the clip: a refitting and a rebuilding world, both updated from one pose
+/// per frame, compared frame by frame.
 fn verify_preset(
-    scene: &Scene,
-    clip: ClipSelection,
+    animator: &mut Animator,
     preset: Preset,
     frames: u32,
     (w, h): (u32, u32),
     bar: &ProgressBar,
 ) -> anyhow::Result<Tally> {
     let config = WorldConfig::with_preset(preset);
-    let mut refit = Pipeline::new(scene.clone(), clip, &config).context("cannot prepare the scene")?;
-    let mut rebuild = Pipeline::new(scene.clone(), clip, &config).context("cannot prepare the scene")?;
+    let mut refit = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
+    let mut rebuild = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
     let mut tally = Tally { worst_sah_ratio: 1.0, ..Default::default() };
-    for (frame, t) in frame_times(frames, refit.duration()).into_iter().enumerate() {
-        let stats = refit.update(t, &UpdatePolicy::Refit);
-        rebuild.update(t, &UpdatePolicy::Rebuild);
-        tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.update.worst_sah_ratio());
+    for (frame, t) in frame_times(frames, animator.duration()).into_iter().enumerate() {
+        animator.pose_at(t);
+        let (deformed, pose) = (animator.deformed(), animator.pose());
+        let stats = refit.update(deformed, pose, &UpdatePolicy::Refit, None);
+        rebuild.update(deformed, pose, &UpdatePolicy::Rebuild, None);
+        tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.worst_sah_ratio());
         tally.invalid_trees += count_invalid(&refit);
-        let camera = rebuild.default_camera(w as f32 / h as f32);
-        let rays = ray_set(&rebuild.world, &camera, w, h);
+        let camera = Camera::first_or_framing(animator.scene(), &pose.world, rebuild.bounds(), w as f32 / h as f32);
+        let rays = ray_set(&rebuild, &camera, w, h);
         let (n, first) = compare(&refit, &rebuild, &rays);
         tally.rays += rays.len() as u64;
         for r in &rays {
@@ -141,12 +144,12 @@ fn verify_preset(
 
 /// Traces `rays` through both worlds: the number of rays whose outcomes differ, and the
 /// first such ray with both outcomes.
-fn compare(a: &Pipeline, b: &Pipeline, rays: &[TaggedRay]) -> (u64, Option<(TaggedRay, Outcome, Outcome)>) {
+fn compare(a: &World, b: &World, rays: &[TaggedRay]) -> (u64, Option<(TaggedRay, Outcome, Outcome)>) {
     let diffs: Vec<(usize, Outcome, Outcome)> = rays
         .par_iter()
         .enumerate()
         .filter_map(|(i, r)| {
-            let (x, y) = (trace(&a.world, r), trace(&b.world, r));
+            let (x, y) = (trace(a, r), trace(b, r));
             (!x.same(&y)).then_some((i, x, y))
         })
         .collect();
@@ -154,9 +157,8 @@ fn compare(a: &Pipeline, b: &Pipeline, rays: &[TaggedRay]) -> (u64, Option<(Tagg
     (diffs.len() as u64, first)
 }
 
-/// BLASes and TLAS of `p`'s world that fail their structural checks (each printed).
-fn count_invalid(p: &Pipeline) -> u64 {
-    let w = &p.world;
+/// BLASes and TLAS of `w` that fail their structural checks (each printed).
+fn count_invalid(w: &World) -> u64 {
     let mut bad = 0;
     for (i, b) in w.blases().iter().enumerate() {
         if let Err(e) = b.validate() {
@@ -199,18 +201,16 @@ fn progress(len: u64) -> ProgressBar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use kinema_trace::TriangleTest;
+    use kinema_trace::{ClipSelection, TriangleTest};
 
     #[test]
     fn a_different_triangle_test_is_caught() {
         let scene = kinema_scene::procedural::default_scene();
         let mt = WorldConfig { triangle_test: TriangleTest::MollerTrumbore, ..WorldConfig::default() };
-        let mut a = Pipeline::new(scene.clone(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
-        let mut b = Pipeline::new(scene, ClipSelection::One(0), &mt).unwrap();
-        a.update(0.3, &UpdatePolicy::Refit);
-        b.update(0.3, &UpdatePolicy::Refit);
-        let camera = a.default_camera(2.0);
-        let rays = ray_set(&a.world, &camera, 32, 16);
+        let a = World::posed(&scene, ClipSelection::One(0), 0.3, &WorldConfig::default()).unwrap();
+        let b = World::posed(&scene, ClipSelection::One(0), 0.3, &mt).unwrap();
+        let camera = Camera::first_or_framing(&scene, &scene.rest_world_matrices(), a.bounds(), 2.0);
+        let rays = ray_set(&a, &camera, 32, 16);
         let (n, first) = compare(&a, &b, &rays);
         assert!(n > 0 && first.is_some(), "Möller–Trumbore hits differ in their low bits");
         let (n, first) = compare(&a, &a, &rays);

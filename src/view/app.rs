@@ -5,7 +5,6 @@ use super::adaptive::{trace_size, Adaptive};
 use super::capture::{save_png, Capture};
 use super::framework::Framework;
 use super::gui::{Action, Gui, GuiOutput};
-use super::history::FrameTimes;
 use super::session::Session;
 use super::ViewOptions;
 use anyhow::Context as _;
@@ -16,7 +15,7 @@ use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::dpi::LogicalSize;
 use winit::event::{StartCause, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
 /// Playback step per frame in scripted runs (`--frames`), so they are
@@ -26,6 +25,8 @@ const SCRIPT_DT: f32 = 1.0 / 30.0;
 const MAX_DT: f32 = 0.1;
 /// Scripted screenshot attempts on a surface that is not ready before giving up.
 const MAX_SKIPPED: u32 = 300;
+/// Longest a scripted screenshot waits for its frame.
+const SCREENSHOT_WAIT: std::time::Duration = std::time::Duration::from_secs(240);
 /// Redraw interval while idle (paused, image converged, no input).
 const IDLE_TICK: std::time::Duration = std::time::Duration::from_millis(250);
 
@@ -49,6 +50,21 @@ pub struct App {
     last_frame: Option<Instant>,
     /// A fatal error that ended the event loop.
     error: Option<anyhow::Error>,
+    /// Wakes the event loop from the render thread when a frame is ready.
+    proxy: Option<EventLoopProxy<()>>,
+    /// Display frames, and how the UI fared while frames were traced.
+    responsiveness: Responsiveness,
+}
+
+/// How the UI thread fared: display frames drawn, and those drawn while the render thread
+/// was busy (the window kept drawing instead of waiting), and the slowest display frame
+/// that did not wait for a frame on purpose (a scripted screenshot).
+#[derive(Clone, Copy, Debug, Default)]
+struct Responsiveness {
+    frames: u32,
+    while_tracing: u32,
+    slowest_ms: f64,
+    slowest_trace_ms: f64,
 }
 
 impl App {
@@ -56,6 +72,9 @@ impl App {
     pub fn new(opts: ViewOptions, mut session: Session) -> Self {
         if let Some(mode) = opts.mode {
             session.render.mode = mode;
+        }
+        if let Some(spp) = opts.spp {
+            session.render.spp = spp;
         }
         App {
             opts,
@@ -67,7 +86,26 @@ impl App {
             skipped: 0,
             last_frame: None,
             error: None,
+            proxy: None,
+            responsiveness: Responsiveness::default(),
         }
+    }
+
+    /// Lets the render thread wake the event loop (through `proxy`) when a frame is ready.
+    pub fn set_proxy(&mut self, proxy: EventLoopProxy<()>) {
+        self.session.set_waker(waker(&proxy));
+        self.proxy = Some(proxy);
+    }
+
+    /// One line on how the UI kept up, printed when the viewer exits.
+    pub fn report(&self) -> String {
+        let r = self.responsiveness;
+        let c = self.session.tracer_counts();
+        format!(
+            "kinema view: {} display frames ({} while a frame was being traced), {} frames traced, {} cancelled; \
+             slowest display frame {:.1} ms, slowest trace {:.1} ms",
+            r.frames, r.while_tracing, c.traced, c.cancelled, r.slowest_ms, r.slowest_trace_ms
+        )
     }
 
     /// The fatal error that ended the run, if any.
@@ -119,9 +157,10 @@ impl App {
         for action in std::mem::take(&mut out.actions) {
             self.apply(action);
         }
-        let mut times = self.trace(&out, dt);
-        let present_start = Instant::now();
         let shot = self.due_screenshot();
+        let tracing = self.session.tracing();
+        let shown = self.show_latest(&out, dt, shot.is_some());
+        let present_start = Instant::now();
         match self.present(shot.as_deref(), &out) {
             Ok(drawn) => {
                 if shot.is_some() && !drawn {
@@ -136,42 +175,59 @@ impl App {
             Err(e) if shot.is_some() => return self.fail(event_loop, e),
             Err(e) => self.gui.error = Some(format!("{e:#}")),
         }
-        times.ui_present = ui_ms + ms_since(present_start);
-        self.session.record(times);
+        let frame_ms = ui_ms + ms_since(present_start);
+        self.session.history.push_ui(frame_ms);
+        if let Some(record) = shown {
+            self.responsiveness.slowest_trace_ms = self.responsiveness.slowest_trace_ms.max(record.trace_ms());
+            self.session.history.push(&record, frame_ms);
+        }
+        let r = &mut self.responsiveness;
+        r.frames += 1;
+        r.while_tracing += u32::from(tracing);
+        if shot.is_none() {
+            r.slowest_ms = r.slowest_ms.max(ms_since(now));
+        }
         self.frames += 1;
         if self.opts.frames.is_some_and(|n| self.frames >= n.max(1)) {
             event_loop.exit();
         }
     }
 
-    /// Traces a frame sized to the render area and copies it to `pixels`.
-    fn trace(&mut self, out: &GuiOutput, dt: f32) -> FrameTimes {
-        let Some(gfx) = self.gfx.as_mut() else { return FrameTimes::default() };
+    /// Asks the render thread for a frame sized to the render area and, when a finished
+    /// frame arrived, copies it to `pixels` and returns its record. With `wait` (a scripted
+    /// screenshot) waits for the frame of this very request first.
+    fn show_latest(&mut self, out: &GuiOutput, dt: f32, wait: bool) -> Option<kinema_trace::FrameRecord> {
+        let gfx = self.gfx.as_mut()?;
         let ppp = gfx.framework.pixels_per_point();
         let area = out.render_rect.map_or([1.0, 1.0], |r| [r.width() * ppp, r.height() * ppp]);
         if !self.session.render.adaptive {
             self.adaptive.reset();
         }
         let (w, h) = trace_size(area, self.session.render.scale * self.adaptive.factor());
-        let times = self.session.frame(dt, w, h);
-        if self.session.render.adaptive {
-            self.adaptive.observe(times.trace);
-        }
+        let record =
+            if wait { self.session.frame_blocking(dt, w, h, SCREENSHOT_WAIT) } else { self.session.frame(dt, w, h) };
         if let Some(w) = self.session.warning.take() {
             self.gui.error = Some(w);
         }
-        let film = self.session.film();
-        let (iw, ih) = (film.width().max(1), film.height().max(1));
+        let record = record?;
+        if self.session.render.adaptive && !wait {
+            self.adaptive.observe(record.trace_ms() as f32);
+        }
+        let shown = self.session.shown();
+        let (iw, ih) = (shown.width.max(1), shown.height.max(1));
         let extent = gfx.pixels.texture().size();
         if (extent.width, extent.height) != (iw, ih) {
             if let Err(e) = gfx.pixels.resize_buffer(iw, ih) {
                 self.gui.error = Some(format!("cannot resize the frame buffer to {iw}×{ih}: {e}"));
-                return times;
+                return Some(record);
             }
             gfx.framework.refresh_render_texture(&gfx.pixels);
         }
-        film.write_rgba8(&self.session.render.display(), gfx.pixels.frame_mut());
-        times
+        let frame = gfx.pixels.frame_mut();
+        if frame.len() == shown.rgba.len() {
+            frame.copy_from_slice(&shown.rgba);
+        }
+        Some(record)
     }
 
     /// Draws the frame; with `shot`, also captures the window into it.
@@ -242,6 +298,9 @@ impl App {
             Ok(mut session) => {
                 session.render = self.session.render;
                 session.bvh = self.session.bvh;
+                if let Some(proxy) = &self.proxy {
+                    session.set_waker(waker(proxy));
+                }
                 self.session = session;
                 self.gui.error = None;
                 self.gui.notice = Some(format!("opened {}", self.session.name()));
@@ -257,14 +316,13 @@ impl App {
         }
     }
 
-    /// P: writes the traced image (not the panel) next to the working folder.
+    /// P: writes the traced image shown (not the panel) next to the working folder.
     fn save_render(&mut self) {
-        let film = self.session.film();
-        let rgba = film.to_rgba8(&self.session.render.display());
+        let shown = self.session.shown();
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
         let path = PathBuf::from(format!("kinema-{stamp}-{}.png", self.frames));
-        let result = image::RgbaImage::from_raw(film.width(), film.height(), rgba)
-            .filter(|_| film.samples() > 0)
+        let result = image::RgbaImage::from_raw(shown.width, shown.height, shown.rgba.clone())
+            .filter(|_| shown.samples > 0)
             .context("the traced image has no pixels yet")
             .and_then(|img| save_png(&img, &path));
         match result {
@@ -275,6 +333,13 @@ impl App {
 }
 
 impl ApplicationHandler for App {
+    /// The render thread finished a frame: draw it.
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, (): ()) {
+        if let Some(gfx) = &self.gfx {
+            gfx.window.request_redraw();
+        }
+    }
+
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.gfx.is_some() {
             return;
@@ -346,8 +411,17 @@ fn rect_px(rect: Option<egui::Rect>, ppp: f32) -> String {
     )
 }
 
-fn ms_since(start: Instant) -> f32 {
-    start.elapsed().as_secs_f32() * 1000.0
+fn ms_since(start: Instant) -> f64 {
+    kinema_trace::ms_since(start)
+}
+
+/// A waker for the render thread: an empty user event on the event loop.
+fn waker(proxy: &EventLoopProxy<()>) -> impl Fn() + Send + 'static {
+    let proxy = proxy.clone();
+    move || {
+        // The loop is gone when the window closed; nothing to wake then.
+        let _ = proxy.send_event(());
+    }
 }
 
 #[cfg(test)]

@@ -1,9 +1,11 @@
 //! `kinema view`: the interactive viewer. winit owns the loop, `pixels`
-//! the GPU surface, egui the panel; the [`session::Session`] drives the
-//! same animate → deform → update → trace pipeline as the CLI.
+//! the GPU surface, egui the panel; the [`session::Session`] holds what the
+//! user controls and asks the render thread ([`tracer`]) for frames, which
+//! runs the same animate → deform → update → trace stages as the CLI.
 //!
 //! Layout follows pixels' egui example: [`framework`] is egui plumbing,
-//! [`gui`] is UI state and widgets, [`session`] is the world.
+//! [`gui`] is UI state and widgets, [`session`] is the UI thread's scene
+//! state, [`tracer`] the render thread.
 
 mod adaptive;
 mod app;
@@ -14,6 +16,7 @@ mod gui;
 mod history;
 mod session;
 mod settings;
+mod tracer;
 
 use anyhow::{bail, Context as _};
 use std::path::PathBuf;
@@ -35,6 +38,8 @@ pub struct ViewOptions {
     pub drop: Option<PathBuf>,
     /// Initial render mode (default: Whitted).
     pub mode: Option<kinema_trace::RenderMode>,
+    /// Initial samples per pixel per traced frame (default: 1).
+    pub spp: Option<u32>,
 }
 
 impl ViewOptions {
@@ -57,7 +62,9 @@ pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     let session = session::Session::open(opts.file.as_deref())?;
     let event_loop = winit::event_loop::EventLoop::new().context(NO_DISPLAY)?;
     let mut app = app::App::new(opts, session);
+    app.set_proxy(event_loop.create_proxy());
     event_loop.run_app(&mut app).context("the window's event loop failed")?;
+    println!("{}", app.report());
     app.into_result()
 }
 

@@ -1,32 +1,40 @@
-//! The viewer's world: a kinema-trace [`Pipeline`] (scene, animation,
-//! BVHs), the player, the camera and the film, advanced one frame at a
-//! time. Holds no UI state.
+//! The viewer's scene state on the UI thread: the player, the camera, the panel's settings
+//! and the frame history. Tracing happens on the render thread ([`Tracer`]); each display
+//! frame the session sends what it wants drawn and picks up the newest finished frame.
 
 use super::camera::OrbitCamera;
-use super::history::{FrameTimes, History, Sample};
+use super::history::History;
 use super::settings::{BvhControls, RenderControls};
+use super::tracer::{Finished, FrameRequest, Tracer, TracerCounts, View};
 use anyhow::Context as _;
 use kinema_anim::Player;
-use kinema_trace::{ClipSelection, Film, FrameStats, Pipeline, Preset, RenderStats, TriangleTest, UpdateStats};
+use kinema_scene::Scene;
+use kinema_trace::{Animator, ClipSelection, FrameRecord, UpdateStats, World};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
 
 /// Seconds moved by one press of "step".
 pub const STEP_SECONDS: f32 = 1.0 / 30.0;
 
-/// Everything that decides the image, compared frame to frame to know
-/// whether the film may keep accumulating.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct ImageKey {
-    time: f32,
-    camera: OrbitCamera,
-    render: RenderControls,
-    bvh: BvhControls,
-    size: (u32, u32),
+/// The image last shown: the newest finished frame's pixels.
+#[derive(Clone, Debug, Default)]
+pub struct Shown {
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel accumulated.
+    pub samples: u32,
+    /// sRGB RGBA8.
+    pub rgba: Vec<u8>,
+    /// Settings it was traced with.
+    pub render: Option<RenderControls>,
 }
 
 /// A scene being played and traced.
 pub struct Session {
-    pub pipeline: Pipeline,
+    scene: Arc<Scene>,
+    /// Name and duration (seconds) of every clip.
+    clips: Vec<(String, f32)>,
     /// The file it came from; `None` for the embedded default.
     pub source: Option<PathBuf>,
     pub player: Player,
@@ -36,34 +44,41 @@ pub struct Session {
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
-    /// The last render call (zero while a still image is converged).
-    pub last_render: RenderStats,
     /// glTF camera the view follows (animated cameras move with it).
     pub gltf_camera: Option<usize>,
     /// A problem to show in the UI (for example a failed BVH rebuild).
     pub warning: Option<String>,
-    /// Builder preset and triangle test the world was built with.
-    applied: (Preset, TriangleTest),
-    film: Film,
-    last_key: Option<ImageKey>,
-    framed: bool,
+    /// Take the followed glTF camera's lens from the file on the next frame.
+    gltf_lens_from_file: bool,
+    /// Frame the posed world on the next frame (the first frame, F).
+    framing: bool,
+    tracer: Tracer,
+    shown: Shown,
 }
 
 impl Session {
-    /// Loads `file` (the embedded default for `None`) and prepares its first clip.
+    /// Loads `file` (the embedded default for `None`), prepares its first clip and starts
+    /// the render thread.
     ///
     /// # Errors
     /// The import, animation or BVH error, naming the file.
     pub fn open(file: Option<&Path>) -> anyhow::Result<Session> {
-        let scene = crate::cli::load_scene(file)?;
+        let scene = Arc::new(crate::cli::load_scene(file)?);
         let name = file.map_or_else(|| "the default scene".to_owned(), |f| f.display().to_string());
         let render = RenderControls::default();
         let bvh = BvhControls::default();
-        let pipeline = Pipeline::new(scene, ClipSelection::One(0), &bvh.config(render.triangle_test))
-            .with_context(|| format!("cannot prepare {name} for tracing"))?;
-        let gltf_camera = (!pipeline.scene.cameras.is_empty()).then_some(0);
+        let prepare = || -> anyhow::Result<(Animator, World)> {
+            let animator = Animator::new(Arc::clone(&scene), ClipSelection::One(0))?;
+            let world = World::new(&scene, animator.plan(), &bvh.config(render.triangle_test))?;
+            Ok((animator, world))
+        };
+        let (animator, world) = prepare().with_context(|| format!("cannot prepare {name} for tracing"))?;
+        let clips = animator.anims().clips.iter().map(|c| (c.name.clone(), c.duration)).collect();
+        let gltf_camera = (!scene.cameras.is_empty()).then_some(0);
+        let tracer = Tracer::start(animator, world, (bvh.preset, render.triangle_test));
         Ok(Session {
-            pipeline,
+            scene,
+            clips,
             source: file.map(Path::to_path_buf),
             player: Player::new(ClipSelection::One(0)),
             camera: OrbitCamera::default(),
@@ -71,13 +86,12 @@ impl Session {
             bvh,
             history: History::default(),
             last_update: UpdateStats::default(),
-            last_render: RenderStats::default(),
             gltf_camera,
             warning: None,
-            applied: (bvh.preset, render.triangle_test),
-            film: Film::new(0, 0),
-            last_key: None,
-            framed: false,
+            gltf_lens_from_file: gltf_camera.is_some(),
+            framing: gltf_camera.is_none(),
+            tracer,
+            shown: Shown::default(),
         })
     }
 
@@ -90,22 +104,37 @@ impl Session {
         }
     }
 
+    /// The scene (for the panel's counts and camera list).
+    #[must_use]
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Name and duration (seconds) of every clip.
+    #[must_use]
+    pub fn clips(&self) -> &[(String, f32)] {
+        &self.clips
+    }
+
     /// Seconds in the selected clip(s).
     #[must_use]
     pub fn duration(&self) -> f32 {
-        self.pipeline.duration()
+        let longest = |it: &mut dyn Iterator<Item = &(String, f32)>| it.map(|c| c.1).fold(0.0, f32::max);
+        match self.player.clip {
+            ClipSelection::One(i) => longest(&mut self.clips.get(i).into_iter()),
+            ClipSelection::All => longest(&mut self.clips.iter()),
+        }
     }
 
-    /// Plays `clip` from its start (new motion plan and world); on error
-    /// the current clip keeps playing and the error is returned.
+    /// Plays `clip` from its start (new motion plan and world on the render thread); on
+    /// error the current clip keeps playing and the error is returned.
     ///
     /// # Errors
     /// When the world cannot be built for the clip.
     pub fn set_clip(&mut self, clip: ClipSelection) -> anyhow::Result<()> {
-        self.pipeline.set_clip(clip).context("cannot switch clips")?;
+        self.tracer.set_clip(clip).map_err(anyhow::Error::msg)?;
         self.player.clip = clip;
         self.player.scrub(0.0);
-        self.last_key = None;
         Ok(())
     }
 
@@ -117,122 +146,128 @@ impl Session {
         self.player.advance(0.0, duration);
     }
 
-    /// Looks at the whole world, as posed now, from the current direction.
+    /// Looks at the whole world, as posed by the next frame, from the current direction.
     pub fn frame_scene(&mut self) {
-        let b = self.pipeline.world.bounds();
-        let (center, radius) =
-            if b.is_empty() { (glam::Vec3::ZERO, 1.0) } else { (b.center(), b.extent().length() * 0.5) };
-        self.camera.frame(center, radius);
+        self.framing = true;
         self.gltf_camera = None;
     }
 
-    /// Follows glTF camera `index` (ignored when out of range).
+    /// Follows glTF camera `index`, with its lens from the file (ignored when out of range).
     pub fn use_gltf_camera(&mut self, index: usize) {
-        if let Some(cam) = self.pipeline.scene_camera(index) {
-            self.camera = OrbitCamera::from_trace(&cam);
+        if index < self.scene.cameras.len() {
             self.gltf_camera = Some(index);
+            self.gltf_lens_from_file = true;
+            self.framing = false;
         }
     }
 
-    /// Advances playback by `dt` seconds, updates the world when the pose
-    /// changed, and adds samples to a `width` x `height` film (restarted
-    /// on any change). Returns the time per stage (UI+present left at 0).
-    pub fn frame(&mut self, dt: f32, width: u32, height: u32) -> FrameTimes {
-        self.sync_config();
+    /// Calls `wake` from the render thread whenever a frame is ready.
+    pub fn set_waker(&self, wake: impl Fn() + Send + 'static) {
+        self.tracer.set_waker(wake);
+    }
+
+    /// Advances playback by `dt` seconds, asks the render thread for a `width` x `height`
+    /// frame of the current state, and takes the newest finished frame if one arrived:
+    /// its record, with the world update's per-BLAS records moved into
+    /// [`Session::last_update`]. Never waits for the tracer.
+    pub fn frame(&mut self, dt: f32, width: u32, height: u32) -> Option<FrameRecord> {
+        let request = self.next_request(dt, width, height);
+        self.tracer.request(request);
+        self.tracer.take_finished().map(|f| self.take(f))
+    }
+
+    /// As [`Session::frame`], but waits up to `timeout` for the frame of this very request
+    /// (scripted screenshots).
+    pub fn frame_blocking(&mut self, dt: f32, width: u32, height: u32, timeout: Duration) -> Option<FrameRecord> {
+        let request = self.next_request(dt, width, height);
+        self.tracer.request(request);
+        self.tracer.wait_current(timeout).map(|f| self.take(f))
+    }
+
+    fn next_request(&mut self, dt: f32, width: u32, height: u32) -> FrameRequest {
         let duration = self.duration();
         self.player.advance(dt, duration);
-        let time = self.player.local_time(duration);
-        let previous = self.last_key;
-        let posed = previous.is_none_or(|p| p.time != time || p.bvh.policy() != self.bvh.policy());
-        let mut stats = FrameStats::default();
-        if posed {
-            stats = self.pipeline.update(time, &self.bvh.policy());
-            self.follow_camera();
-        }
-        // Exposure only changes the display of the film, not its samples.
-        let render = RenderControls { exposure: 0.0, ..self.render };
-        let key = ImageKey { time, camera: self.camera, render, bvh: self.bvh, size: (width, height) };
-        self.last_key = Some(key);
-        if previous != Some(key) {
-            self.film.resize(width, height);
-            self.film.clear();
-        }
-        self.last_render = RenderStats::default();
-        if self.film.samples() < self.render.sample_cap() {
-            let camera = self.camera.to_trace();
-            self.last_render = self.pipeline.render(&camera, &self.render.settings(), &mut self.film, &mut stats);
-        }
-        if posed {
-            self.last_update = std::mem::take(&mut stats.update);
-        }
-        FrameTimes {
-            animate: stats.animate_ms as f32,
-            deform: stats.deform_ms as f32,
-            blas: stats.blas_ms as f32,
-            tlas: stats.tlas_ms as f32,
-            trace: self.last_render.ms as f32,
-            ui_present: 0.0,
+        let view = match (self.framing, self.gltf_camera) {
+            (true, _) => View::Frame(self.camera),
+            (false, Some(index)) => View::Gltf { index, lens: (!self.gltf_lens_from_file).then_some(self.camera) },
+            (false, None) => View::Orbit(self.camera),
+        };
+        FrameRequest {
+            time: self.player.local_time(duration),
+            view,
+            render: self.render,
+            bvh: self.bvh,
+            size: (width, height),
         }
     }
 
-    /// Frames the camera on the first posed frame, then keeps a followed
-    /// glTF camera on its (possibly animated) node.
-    fn follow_camera(&mut self) {
-        if !self.framed {
-            self.framed = true;
-            match self.gltf_camera {
-                Some(i) => self.use_gltf_camera(i),
-                None => self.frame_scene(),
+    /// Takes a finished frame: its image, the camera a framing or followed view resolved
+    /// to, its warning and its per-BLAS records.
+    fn take(&mut self, mut f: Finished) -> FrameRecord {
+        let lens = self.camera;
+        match f.request.view {
+            View::Frame(_) if self.framing => {
+                self.framing = false;
+                self.camera = f.camera;
             }
-            return;
-        }
-        if let Some(cam) = self.gltf_camera.and_then(|i| self.pipeline.scene_camera(i)) {
-            let lens = self.camera;
-            self.camera = OrbitCamera {
-                fov_y: lens.fov_y,
-                aperture: lens.aperture,
-                ortho_half_height: lens.ortho_half_height,
-                ..OrbitCamera::from_trace(&cam)
-            };
-            self.camera.focus = lens.focus;
-        }
-    }
-
-    /// Rebuilds the world when the builder preset or triangle test changed;
-    /// on failure restores the previous choice and records a warning.
-    fn sync_config(&mut self) {
-        let wanted = (self.bvh.preset, self.render.triangle_test);
-        if wanted == self.applied {
-            return;
-        }
-        match self.pipeline.set_config(&self.bvh.config(wanted.1)) {
-            Ok(()) => self.applied = wanted,
-            Err(e) => {
-                self.warning = Some(format!("cannot rebuild the BVHs: {e}"));
-                (self.bvh.preset, self.render.triangle_test) = self.applied;
+            View::Gltf { index, lens: from } if self.gltf_camera == Some(index) => {
+                // The pose part follows the file; a lens edited since the request stays.
+                self.camera = if from.is_none() && self.gltf_lens_from_file {
+                    self.gltf_lens_from_file = false;
+                    f.camera
+                } else {
+                    OrbitCamera {
+                        fov_y: lens.fov_y,
+                        aperture: lens.aperture,
+                        focus: lens.focus,
+                        ortho_half_height: lens.ortho_half_height,
+                        ..f.camera
+                    }
+                };
             }
+            _ => {}
         }
-        self.last_key = None;
+        if let Some(w) = f.warning.take() {
+            self.warning = Some(w);
+            (self.bvh.preset, self.render.triangle_test) = f.applied;
+        }
+        if f.posed {
+            self.last_update = f.record.update.clone();
+        }
+        self.shown = Shown {
+            width: f.width,
+            height: f.height,
+            samples: f.samples,
+            rgba: f.rgba,
+            render: Some(f.request.render),
+        };
+        f.record
     }
 
-    /// True when nothing will change without input: paused (or a clip
-    /// that cannot move) and the film has all the samples it will get.
+    /// True when nothing will change without input: paused (or a clip that cannot move)
+    /// and the render thread has drawn the last request as far as it will go.
     #[must_use]
     pub fn is_idle(&self) -> bool {
         let still = !self.player.playing || self.duration() <= 0.0;
-        still && self.film.samples() >= self.render.sample_cap() && self.last_key.is_some()
+        still && self.tracer.is_idle() && self.shown.render.is_some()
     }
 
-    /// Records a finished frame in the history.
-    pub fn record(&mut self, times: FrameTimes) {
-        let worst = self.last_update.blas.iter().filter(|r| r.deforming).map(|r| r.sah_ratio()).fold(1.0, f32::max);
-        self.history.push(Sample { times, rays: self.last_render.rays(), sah_ratio: worst });
-    }
-
-    /// The film (accumulated samples) the image comes from.
+    /// The image last shown.
     #[must_use]
-    pub fn film(&self) -> &Film {
-        &self.film
+    pub fn shown(&self) -> &Shown {
+        &self.shown
+    }
+
+    /// Frames the render thread traced and dropped so far.
+    #[must_use]
+    pub fn tracer_counts(&self) -> TracerCounts {
+        self.tracer.counts()
+    }
+
+    /// True while the render thread is tracing or about to.
+    #[must_use]
+    pub fn tracing(&self) -> bool {
+        !self.tracer.is_idle()
     }
 }
 
@@ -240,6 +275,9 @@ impl Session {
 mod tests {
     use super::*;
     use kinema_trace::RenderMode;
+
+    /// Time each test waits for the render thread at most.
+    const WAIT: Duration = Duration::from_secs(60);
 
     fn small_session() -> Session {
         let mut s = Session::open(None).expect("the default scene opens");
@@ -266,37 +304,75 @@ mod tests {
         let mut s = small_session();
         s.render.mode = RenderMode::Whitted;
         s.player.playing = false;
+        s.frame_blocking(0.0, 24, 16, WAIT).expect("a first frame");
+        assert_eq!((s.shown().width, s.shown().height), (24, 16));
+        let first = s.shown().samples;
+        assert!(first >= 1);
+        // Paused and unchanged: the tracer keeps refining up to the cap, then goes idle.
+        let deadline = std::time::Instant::now() + WAIT;
+        while !s.is_idle() && std::time::Instant::now() < deadline {
+            s.frame(0.0, 24, 16);
+            std::thread::sleep(Duration::from_millis(5));
+        }
         s.frame(0.0, 24, 16);
-        assert_eq!((s.film().width(), s.film().height(), s.film().samples()), (24, 16, 1));
-        s.frame(0.1, 24, 16);
-        assert_eq!(s.film().samples(), 2, "paused and unchanged: keeps accumulating");
+        assert!(s.is_idle(), "converged and paused is idle");
+        assert_eq!(s.shown().samples, s.render.sample_cap(), "refined to the cap");
+        // What dragging in the viewport does: leave the followed glTF camera and orbit.
+        s.gltf_camera = None;
         s.camera.orbit(10.0, 0.0, 0.01);
-        s.frame(0.1, 24, 16);
-        assert_eq!(s.film().samples(), 1, "a camera move restarts");
-        s.frame(0.0, 32, 16);
-        assert_eq!((s.film().width(), s.film().samples()), (32, 1), "a resize restarts");
+        s.frame_blocking(0.0, 24, 16, WAIT).expect("a frame after the move");
+        assert!(s.shown().samples < s.render.sample_cap(), "a camera move restarts the film");
+        s.frame_blocking(0.0, 32, 16, WAIT).expect("a frame after the resize");
+        assert_eq!(s.shown().width, 32, "a resize restarts at the new size");
     }
 
     #[test]
     fn playing_moves_time_and_updates_the_world() {
         let mut s = small_session();
-        let t = s.frame(0.25, 16, 16);
+        let r = s.frame_blocking(0.25, 16, 16, WAIT).expect("a frame");
         assert!(s.player.time > 0.2);
-        assert!(!s.last_update.blas.is_empty(), "the world reports its BLASes");
-        assert!(t.trace >= 0.0 && s.last_render.rays() > 0);
-        s.record(t);
+        assert!((r.t - s.player.local_time(s.duration())).abs() < 1e-6, "traced at the player's time");
+        assert_eq!(s.last_update.blas.len(), 4, "the world reports its BLASes");
+        assert_eq!(r.rays(), 16 * 16, "one primary ray per pixel in a debug view");
+        s.history.push(&r, 1.0);
         assert_eq!(s.history.iter().len(), 1);
     }
 
     #[test]
-    fn converged_and_paused_is_idle() {
+    fn converged_and_paused_is_idle_and_a_step_moves_one_frame() {
         let mut s = small_session();
         s.player.playing = false;
-        assert!(!s.is_idle(), "nothing rendered yet");
-        s.frame(0.0, 16, 16);
+        assert!(!s.is_idle(), "nothing shown yet");
+        s.frame_blocking(0.0, 16, 16, WAIT).expect("a frame");
+        let deadline = std::time::Instant::now() + WAIT;
+        while !s.is_idle() && std::time::Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(5));
+        }
         assert!(s.is_idle(), "a debug view is done after one sample");
         s.step(1.0);
         assert!((s.player.time - STEP_SECONDS).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_camera_move_cancels_a_slow_frame_and_the_ui_never_waits() {
+        let mut s = small_session();
+        s.render.mode = RenderMode::Path;
+        s.render.spp = 256;
+        s.player.playing = false;
+        // A slow frame: 256 paths per pixel.
+        let t0 = std::time::Instant::now();
+        assert!(s.frame(0.0, 96, 64).is_none(), "nothing is finished at once");
+        let asked = t0.elapsed();
+        std::thread::sleep(Duration::from_millis(50));
+        assert!(s.tracing(), "the frame is in flight");
+        // Move the camera while it traces: the stale frame is dropped.
+        s.render.spp = 1;
+        s.gltf_camera = None;
+        s.camera.orbit(30.0, 0.0, 0.01);
+        let f = s.frame_blocking(0.0, 96, 64, WAIT).expect("the new frame");
+        assert_eq!(f.render.samples, 1, "the frame shown is the new request's");
+        assert!(s.tracer_counts().cancelled >= 1, "{:?}", s.tracer_counts());
+        assert!(asked < Duration::from_millis(50), "asking for a frame took {asked:?}");
     }
 
     #[test]

@@ -22,6 +22,8 @@ pub struct RenderControls {
     pub heatmap_scale: f32,
     /// Ray/triangle test (a world setting: changing it rebuilds the BVHs).
     pub triangle_test: TriangleTest,
+    /// Statistics mode: count BVH nodes and primitives per closest-hit ray (slower).
+    pub count_traversal: bool,
 }
 
 impl Default for RenderControls {
@@ -35,6 +37,7 @@ impl Default for RenderControls {
             exposure: 0.0,
             heatmap_scale: RenderSettings::default().heatmap_scale,
             triangle_test: TriangleTest::Watertight,
+            count_traversal: false,
         }
     }
 }
@@ -48,6 +51,7 @@ impl RenderControls {
             spp: self.spp.max(1),
             max_depth: self.max_depth,
             heatmap_scale: self.heatmap_scale.max(1.0),
+            count_traversal: self.count_traversal,
             ..RenderSettings::default()
         }
     }

@@ -25,6 +25,7 @@
 
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod animator;
 pub mod bake;
 pub mod clips;
 pub mod curve;
@@ -35,6 +36,7 @@ pub mod player;
 pub mod pose;
 pub mod showcase;
 
+pub use animator::{Animator, PoseTimes};
 pub use bake::bake;
 pub use clips::{AnimError, AnimationSet, ClipCurves, ClipSet, NodeTrack, Track};
 pub use curve::{slerp_shortest, Animatable, Curve, CurveError};

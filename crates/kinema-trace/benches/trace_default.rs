@@ -5,8 +5,10 @@
 //! `cargo bench -p kinema-trace --bench trace_default [-- FRAMES [WIDTHxHEIGHT [POLICY [MODE]]]]`
 
 use kinema_trace::{
-    ClipSelection, Film, Pipeline, RenderMode, RenderSettings, StatsSummary, UpdatePolicy, WorldConfig,
+    render, update_world, Animator, Camera, ClipSelection, Film, FrameTotals, RenderMode, RenderSettings, UpdatePolicy,
+    World, WorldConfig,
 };
+use std::sync::Arc;
 use std::time::Instant;
 
 fn main() {
@@ -19,25 +21,31 @@ fn main() {
         .unwrap_or((640u32, 360u32));
     let policy: UpdatePolicy = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(UpdatePolicy::Auto);
     let mode: RenderMode = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(RenderMode::Whitted);
-    let scene = kinema_scene::procedural::default_scene();
-    let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).expect("default scene");
+    let scene = Arc::new(kinema_scene::procedural::default_scene());
+    let mut animator = Animator::new(scene, ClipSelection::One(0)).expect("default scene");
+    let mut world = World::new(animator.scene(), animator.plan(), &WorldConfig::default()).expect("default scene");
     let settings = RenderSettings { mode, ..Default::default() };
     let mut film = Film::new(w, h);
-    let camera = p.default_camera(w as f32 / h as f32);
+    let camera =
+        Camera::first_or_framing(animator.scene(), &animator.pose().world, world.bounds(), w as f32 / h as f32);
+    let mut trace_ms = None;
+    let mut frame = |i: u32, film: &mut Film| {
+        let mut f = update_world(&mut animator, &mut world, i as f32 / 30.0, &policy, trace_ms);
+        film.clear();
+        f.add_render(&render(&world, &camera, &settings, film));
+        trace_ms = Some(f.trace_ms());
+        f
+    };
     // Warm up: first update (rebuilds), caches, thread pool.
     for i in 0..10 {
-        let mut f = p.update(i as f32 / 30.0, &policy);
-        film.clear();
-        p.render(&camera, &settings, &mut film, &mut f);
+        frame(i, &mut film);
     }
-    let mut summary = StatsSummary::default();
+    let mut summary = FrameTotals::default();
     let mut last = kinema_trace::RenderStats::default();
     let cpu0 = process_cpu_s();
     let start = Instant::now();
     for i in 0..frames {
-        let mut f = p.update(i as f32 / 30.0, &policy);
-        film.clear();
-        p.render(&camera, &settings, &mut film, &mut f);
+        let f = frame(i, &mut film);
         summary.add(&f);
         last = f.render;
     }

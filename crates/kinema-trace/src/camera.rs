@@ -110,6 +110,14 @@ impl Camera {
         Some(Camera { position, target, up, vfov, aperture, focus_distance: focus, projection })
     }
 
+    /// The scene's first camera placed by `world_from_node` (`pose.world`), or, for a scene
+    /// without cameras, [`Camera::frame`] of `bounds` at a 40° vertical FOV and `aspect`.
+    #[must_use]
+    pub fn first_or_framing(scene: &Scene, world_from_node: &[Mat4], bounds: Aabb, aspect: f32) -> Camera {
+        Camera::from_scene(scene, 0, world_from_node)
+            .unwrap_or_else(|| Camera::frame(bounds, 40f32.to_radians(), aspect))
+    }
+
     /// A camera that frames `bounds` (for example [`crate::World::bounds`]) from a little
     /// above, looking across the box's longer horizontal side, at vertical FOV `vfov` and image
     /// `aspect` (width / height), close enough that all eight corners are in view, at any scale

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-/// Why a [`crate::World`] or [`crate::Pipeline`] could not be made.
+/// Why a [`crate::World`] could not be made.
 #[derive(Debug, Error)]
 pub enum TraceError {
     /// A mesh's BVH could not be built (the message names the mesh).

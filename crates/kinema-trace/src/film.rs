@@ -120,6 +120,11 @@ impl Film {
 
     /// Adds the tiles in `scratch` (laid out by `layout`, which must match this film's size)
     /// to the sums, rows in parallel, and keeps `scratch` for the next render.
+    /// Takes back scratch that was not added (an interrupted render).
+    pub(crate) fn return_scratch(&mut self, scratch: Vec<Vec3>) {
+        self.scratch = scratch;
+    }
+
     pub(crate) fn add_tiles(&mut self, layout: &TileLayout, scratch: Vec<Vec3>) {
         let w = (self.width as usize).max(1);
         self.sum.par_chunks_mut(w).enumerate().for_each(|(y, row)| layout.add_row(y as u32, &scratch, row));

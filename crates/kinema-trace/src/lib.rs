@@ -8,21 +8,27 @@
 //! - [`Camera`]: thin-lens perspective; from glTF cameras (animated) or framed from bounds.
 //! - [`render`]: Whitted, path tracing and debug views ([`RenderMode`]) over tiles in
 //!   parallel into a [`Film`] (f32 sums, exposure, tone mapping, sRGB RGBA8 out).
-//! - [`Pipeline`]: clip -> pose -> deform -> world update -> render with [`FrameStats`].
+//! - [`FrameRecord`]: one frame's stage times and counts, returned by value; [`update_world`]
+//!   poses an [`Animator`] and updates a world from it (see the `frame` module's diagram).
 //!
 //! ```
-//! use kinema_trace::{Display, Film, Pipeline, RenderSettings, UpdatePolicy, WorldConfig};
+//! use kinema_trace::{update_world, Animator, Camera, Display, Film, RenderSettings, UpdatePolicy, World};
 //! use kinema_anim::ClipSelection;
+//! use std::sync::Arc;
 //!
-//! let scene = kinema_scene::procedural::default_scene();
-//! let mut p = Pipeline::new(scene, ClipSelection::One(0), &WorldConfig::default()).unwrap();
-//! let mut frame = p.update(0.5, &UpdatePolicy::Refit);
-//! let camera = p.default_camera(32.0 / 18.0);
+//! let scene = Arc::new(kinema_scene::procedural::default_scene());
+//! let mut animator = Animator::new(scene, ClipSelection::One(0)).unwrap();
+//! let mut world = World::new(animator.scene(), animator.plan(), &Default::default()).unwrap();
+//! let mut frame = update_world(&mut animator, &mut world, 0.5, &UpdatePolicy::Refit, None);
+//! let camera = Camera::first_or_framing(animator.scene(), &animator.pose().world, world.bounds(), 32.0 / 18.0);
 //! let mut film = Film::new(32, 18);
-//! p.render(&camera, &RenderSettings::default(), &mut film, &mut frame);
+//! frame.add_render(&kinema_trace::render(&world, &camera, &RenderSettings::default(), &mut film));
 //! let rgba = film.to_rgba8(&Display::default());
 //! assert_eq!(rgba.len(), 32 * 18 * 4);
-//! assert!(frame.rays > 0);
+//! assert!(frame.rays() > 0);
+//! // The next frame's update is told this frame's trace time (the `Auto` policy's input).
+//! let next = update_world(&mut animator, &mut world, 0.6, &UpdatePolicy::Auto, Some(frame.trace_ms()));
+//! assert_eq!(next.update.blas.len(), world.blas_count());
 //! ```
 
 #![warn(missing_docs)]
@@ -33,13 +39,12 @@ mod camera;
 mod env;
 mod error;
 mod film;
+mod frame;
 mod integrator;
 mod lights;
 pub mod material;
-mod pipeline;
 mod render;
 pub mod sampling;
-mod stats;
 pub mod texture;
 mod tiles;
 mod world;
@@ -48,14 +53,13 @@ pub use camera::{Camera, CameraProjection, CameraRays};
 pub use env::Environment;
 pub use error::TraceError;
 pub use film::{Display, Film, ToneMap};
+pub use frame::{ms_since, update_world, FrameRecord, FrameTotals};
 pub use lights::{LightSample, PunctualLight};
-pub use pipeline::Pipeline;
-pub use render::{render, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
-pub use stats::{FrameStats, StatsSummary};
+pub use render::{render, render_interruptible, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
     BlasAction, BlasRecord, PolicyParseError, Surface, Target, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit,
     AUTO_FALLBACK, WORLD_LIMIT,
 };
 
-pub use kinema_anim::ClipSelection;
+pub use kinema_anim::{Animator, ClipSelection, PoseTimes};
 pub use kinema_bvh::{Preset, Ray, TraversalStats, TriangleTest};

@@ -283,7 +283,7 @@ fn place(l: &Light, m: Option<&Mat4>) -> PunctualLight {
 
 #[cfg(test)]
 mod tests {
-    use crate::{ClipSelection, Pipeline, UpdatePolicy, WorldConfig};
+    use crate::{ClipSelection, World, WorldConfig};
     use glam::{Quat, Vec2, Vec3};
     use kinema_scene::procedural::SceneBuilder;
     use kinema_scene::{Material, Primitive};
@@ -300,7 +300,7 @@ mod tests {
 
     /// Instances: 0 bright small quad, 1 dim large quad, 2 a non-emitting quad, 3 an emitter
     /// whose second triangle is degenerate (zero area), 4 a quad emitting with strength 0.
-    fn pipeline() -> Pipeline {
+    fn pipeline() -> World {
         let mut b = SceneBuilder::new("emitters");
         let emit = |b: &mut SceneBuilder, le: f32, strength: f32| {
             b.material(Material {
@@ -327,15 +327,14 @@ mod tests {
             b.instance(&format!("i{i}"), None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
         }
         let config = WorldConfig { default_light: false, ..Default::default() };
-        let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-        let _ = p.update(0.0, &UpdatePolicy::Refit);
+        let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
         p
     }
 
     #[test]
     fn triangles_are_chosen_by_power_and_the_lookup_agrees() {
         let p = pipeline();
-        let lights = &p.world.lights;
+        let lights = &p.lights;
         // Luminances: bright 16 × (0.2126 + 0.5 × 0.7152), dim 1 × the same; areas 0.04, 4, 0.5.
         let lum = 0.2126 + 0.5 * 0.7152;
         let want = [(0u32, 0.02 * 16.0 * lum), (0, 0.02 * 16.0 * lum), (1, 2.0 * lum), (1, 2.0 * lum), (3, 0.5 * lum)];

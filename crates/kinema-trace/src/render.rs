@@ -195,13 +195,28 @@ const BATCH: usize = 16;
 /// continue the same sequence (progressive rendering) and the result does not depend on the
 /// thread count. Runs on the current rayon pool. A film of zero size returns at once.
 pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, film: &mut Film) -> RenderStats {
+    // Never interrupted, so always `Some`.
+    render_interruptible(world, camera, settings, film, &|| false).unwrap_or_default()
+}
+
+/// [`render`] that gives up when `stop` returns true: it is asked before each tile, and a
+/// render that was stopped returns `None` and leaves `film` exactly as it was (no partial
+/// samples). A render that was not stopped is bit-identical to [`render`]'s. For a tracer
+/// that must drop a frame made stale by a camera move; `stop` runs on the worker threads.
+pub fn render_interruptible(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    film: &mut Film,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Option<RenderStats> {
     let start = Instant::now();
     let (w, h) = (film.width(), film.height());
     let settings = &RenderSettings { max_depth: settings.max_depth.min(MAX_DEPTH), ..*settings };
     let spp = settings.spp.max(1);
     let mut stats = RenderStats { samples: spp, ..Default::default() };
     if w == 0 || h == 0 {
-        return stats;
+        return Some(stats);
     }
     let rays = camera.rays(w as f32 / h as f32);
     let integrator = Integrator::new(settings, world, camera);
@@ -220,18 +235,27 @@ pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, film: &
     };
     let layout = TileLayout::new(w, h, settings.tile);
     let mut scratch = film.take_scratch(layout.count() * layout.chunk());
-    let traced = scratch.par_chunks_mut(layout.chunk()).enumerate().map(|(i, px)| job.run(layout.tile(i), px)).reduce(
-        RenderStats::default,
-        |mut a, b| {
-            a.merge(&b);
-            a
-        },
-    );
+    let traced = scratch
+        .par_chunks_mut(layout.chunk())
+        .enumerate()
+        .map(|(i, px)| (!stop()).then(|| job.run(layout.tile(i), px)))
+        .reduce(
+            || Some(RenderStats::default()),
+            |a, b| {
+                let (mut a, b) = (a?, b?);
+                a.merge(&b);
+                Some(a)
+            },
+        );
+    let Some(traced) = traced else {
+        film.return_scratch(scratch);
+        return None;
+    };
     film.add_tiles(&layout, scratch);
     stats.merge(&traced);
     film.add_samples(spp);
     stats.ms = start.elapsed().as_secs_f64() * 1e3;
-    stats
+    Some(stats)
 }
 
 struct TileJob<'a> {

@@ -8,10 +8,10 @@ use common::quad_z;
 use glam::{Quat, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{AlphaMode, Material, Plane, Texture, TextureRef, Wrap};
-use kinema_trace::{ClipSelection, Pipeline, Ray, Target, UpdatePolicy, WorldConfig};
+use kinema_trace::{ClipSelection, Ray, Target, World, WorldConfig};
 
 /// The quad with `material` in front of a floor-like backstop plane at z = -2.
-fn world_with(material: Material, texture: Option<Texture>) -> Pipeline {
+fn world_with(material: Material, texture: Option<Texture>) -> World {
     let mut b = SceneBuilder::new("alpha");
     b.scene.textures.extend(texture);
     let m = b.material(material);
@@ -20,8 +20,7 @@ fn world_with(material: Material, texture: Option<Texture>) -> Pipeline {
     b.instance("quad", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     b.scene.planes.push(Plane { normal: Vec3::Z, offset: -2.0, material: Some(back) });
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
@@ -42,8 +41,8 @@ fn down_z(x: f32, y: f32) -> Ray {
     Ray::new(Vec3::new(x, y, 5.0), Vec3::NEG_Z)
 }
 
-fn hits_quad(p: &Pipeline, ray: &Ray) -> bool {
-    matches!(p.world.intersect(ray).map(|h| h.target), Some(Target::Triangle { .. }))
+fn hits_quad(p: &World, ray: &Ray) -> bool {
+    matches!(p.intersect(ray).map(|h| h.target), Some(Target::Triangle { .. }))
 }
 
 #[test]
@@ -61,14 +60,14 @@ fn mask_cuts_camera_and_shadow_rays_at_the_cutoff() {
         assert!(!hits_quad(&p, &down_z(-0.1, y)), "just left of the cut at y {y}");
         assert!(hits_quad(&p, &down_z(0.1, y)), "just right of the cut at y {y}");
         assert!(hits_quad(&p, &down_z(0.8, y)), "opaque part at y {y}");
-        let through = p.world.intersect(&down_z(-0.8, y)).unwrap();
+        let through = p.intersect(&down_z(-0.8, y)).unwrap();
         assert_eq!(through.target, Target::Plane(0));
         assert!((through.t - 7.0).abs() < 1e-4);
     }
     // Shadow rays from the backstop towards a light in front of the quad.
     let shadow = |x: f32| Ray::with_range(Vec3::new(x, 0.3, -1.99), Vec3::Z, 0.0, 6.0);
-    assert!(!p.world.occluded(&shadow(-0.8)), "light passes the cut-out part");
-    assert!(p.world.occluded(&shadow(0.8)), "the opaque part casts a shadow");
+    assert!(!p.occluded(&shadow(-0.8)), "light passes the cut-out part");
+    assert!(p.occluded(&shadow(0.8)), "the opaque part casts a shadow");
 }
 
 #[test]
@@ -87,7 +86,7 @@ fn blend_covers_a_fraction_alpha_of_the_rays_deterministically() {
         })
         .collect();
     let covered = rays.iter().filter(|r| hits_quad(&p, r)).count();
-    let shadowed = rays.iter().filter(|r| p.world.occluded(&Ray { tmax: 6.0, ..**r })).count();
+    let shadowed = rays.iter().filter(|r| p.occluded(&Ray { tmax: 6.0, ..**r })).count();
     let f = covered as f64 / n as f64;
     assert!((f - 0.25).abs() < 0.01, "covered fraction {f}");
     assert_eq!(covered, shadowed, "shadow and camera rays see the same surface");
@@ -122,12 +121,11 @@ fn a_stack_of_cut_out_layers_is_looked_through_up_to_the_cap() {
         b.instance("layer", None, mesh, Vec3::new(0.0, 0.0, -0.01 * i as f32), Quat::IDENTITY, Vec3::ONE);
     }
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     // 256 layers are looked through; the 257th (z = -2.56) counts as opaque.
-    let hit = p.world.intersect(&down_z(0.2, 0.3)).expect("the layer past the cap");
+    let hit = p.intersect(&down_z(0.2, 0.3)).expect("the layer past the cap");
     assert!((hit.t - 7.56).abs() < 1e-3, "t {}", hit.t);
     // A shorter stack is seen through entirely.
     let short = Ray::with_range(Vec3::new(0.2, 0.3, 5.0), Vec3::NEG_Z, 0.0, 6.0);
-    assert!(p.world.intersect(&short).is_none());
+    assert!(p.intersect(&short).is_none());
 }

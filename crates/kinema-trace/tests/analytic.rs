@@ -3,17 +3,15 @@
 
 use glam::{Vec2, Vec3};
 use kinema_scene::{Material, Scene, Sphere};
-use kinema_trace::{
-    render, Camera, ClipSelection, Environment, Film, Pipeline, RenderMode, RenderSettings, WorldConfig,
-};
+use kinema_trace::{render, Camera, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig};
 
 const SIZE: u32 = 33;
 
-fn one_sphere(material: Material) -> Pipeline {
+fn one_sphere(material: Material) -> World {
     sphere_at(material, Vec3::ZERO)
 }
 
-fn sphere_at(material: Material, center: Vec3) -> Pipeline {
+fn sphere_at(material: Material, center: Vec3) -> World {
     let scene = Scene {
         name: "one sphere".into(),
         materials: vec![material],
@@ -21,8 +19,7 @@ fn sphere_at(material: Material, center: Vec3) -> Pipeline {
         ..Default::default()
     };
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(scene, ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &kinema_trace::UpdatePolicy::Refit);
+    let p = World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
@@ -55,7 +52,7 @@ fn white_furnace_returns_the_albedo() {
     for mode in [RenderMode::Path, RenderMode::Whitted] {
         let p = one_sphere(mat.clone());
         let mut film = Film::new(SIZE, SIZE);
-        render(&p.world, &camera(), &settings(mode, Environment::Uniform(Vec3::ONE), 8), &mut film);
+        render(&p, &camera(), &settings(mode, Environment::Uniform(Vec3::ONE), 8), &mut film);
         let mut checked = 0;
         for y in 0..SIZE {
             for x in 0..SIZE {
@@ -76,7 +73,7 @@ fn mirror_sphere_reflects_the_background() {
     let env = Environment::Axes;
     for mode in [RenderMode::Whitted, RenderMode::Path] {
         let mut film = Film::new(SIZE, SIZE);
-        render(&p.world, &camera(), &settings(mode, env, 1), &mut film);
+        render(&p, &camera(), &settings(mode, env, 1), &mut film);
         for y in 0..SIZE {
             for x in 0..SIZE {
                 let want = match sphere_hit(x, y) {
@@ -95,7 +92,7 @@ fn glass_sphere_centre_matches_the_fresnel_series() {
     let p = one_sphere(Material::glass("glass", 1.5, Vec3::ONE, f32::INFINITY));
     let env = Environment::Axes;
     let mut film = Film::new(SIZE, SIZE);
-    render(&p.world, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
+    render(&p, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
     let (front, back) = (env.radiance(Vec3::Z), env.radiance(Vec3::NEG_Z));
     let r = 0.04f32;
     let t = 1.0 - r;
@@ -111,7 +108,7 @@ fn glass_conserves_energy_and_absorbs_by_beer() {
     let clear = one_sphere(Material::glass("glass", 1.5, Vec3::ONE, f32::INFINITY));
     let env = Environment::Uniform(Vec3::ONE);
     let mut film = Film::new(SIZE, SIZE);
-    render(&clear.world, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
+    render(&clear, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
     for y in 0..SIZE {
         for x in 0..SIZE {
             if sphere_hit(x, y).is_some() {
@@ -123,7 +120,7 @@ fn glass_conserves_energy_and_absorbs_by_beer() {
     // Absorbing to 0.5 per metre: the centre ray crosses 2 m inside.
     let tinted = one_sphere(Material::glass("tinted", 1.5, Vec3::new(0.5, 1.0, 1.0), 1.0));
     let mut film = Film::new(SIZE, SIZE);
-    render(&tinted.world, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
+    render(&tinted, &camera(), &settings(RenderMode::Whitted, env, 1), &mut film);
     let c = film.pixel(SIZE / 2, SIZE / 2);
     let (r, t) = (0.04f32, 0.96f32);
     let want_red = r + t * t * 0.25 / (1.0 - r * r * 0.0625);
@@ -138,7 +135,7 @@ fn far_from_the_origin_secondary_rays_do_not_self_intersect() {
     let env = Environment::Axes;
     let cam = Camera::look_at(far + Vec3::new(0.0, 0.0, 4.0), far, 40f32.to_radians());
     let mut film = Film::new(SIZE, SIZE);
-    render(&p.world, &cam, &settings(RenderMode::Whitted, env, 1), &mut film);
+    render(&p, &cam, &settings(RenderMode::Whitted, env, 1), &mut film);
     for y in 0..SIZE {
         for x in 0..SIZE {
             let Some((d, n)) = sphere_hit(x, y) else { continue };

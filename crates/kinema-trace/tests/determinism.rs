@@ -1,18 +1,18 @@
 //! The same seed gives the same image on one thread and on two.
 
 use kinema_scene::procedural::default_scene;
-use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
+use kinema_trace::{render, Camera, ClipSelection, Film, RenderMode, RenderSettings, World, WorldConfig};
 
 fn image(threads: usize, mode: RenderMode) -> Vec<u8> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        let mut p = Pipeline::new(default_scene(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
-        let mut frame = p.update(1.3, &UpdatePolicy::Refit);
-        let camera = p.default_camera(48.0 / 27.0);
+        let scene = default_scene();
+        let w = World::posed(&scene, ClipSelection::One(0), 1.3, &WorldConfig::default()).unwrap();
+        let camera = Camera::first_or_framing(&scene, &scene.rest_world_matrices(), w.bounds(), 48.0 / 27.0);
         let mut film = Film::new(48, 27);
         let settings = RenderSettings { mode, spp: 2, seed: 42, max_depth: 4, ..Default::default() };
-        p.render(&camera, &settings, &mut film, &mut frame);
-        p.render(&camera, &settings, &mut film, &mut frame);
+        render(&w, &camera, &settings, &mut film);
+        render(&w, &camera, &settings, &mut film);
         (0..27).flat_map(|y| (0..48).map(move |x| (x, y))).flat_map(|(x, y)| bytes(film.pixel(x, y))).collect()
     })
 }

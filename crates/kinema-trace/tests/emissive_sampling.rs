@@ -7,9 +7,7 @@ use glam::{Quat, Vec2, Vec3};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Plane, Primitive};
 use kinema_trace::sampling::{cosine_hemisphere, Rng};
-use kinema_trace::{
-    render, Camera, ClipSelection, Environment, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig,
-};
+use kinema_trace::{render, Camera, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig};
 use std::f32::consts::PI;
 
 const SIZE: u32 = 12;
@@ -69,7 +67,7 @@ const LAMPS: [Lamp; 2] = [
 
 const ALBEDO: f32 = 0.75;
 
-fn scene() -> Pipeline {
+fn scene() -> World {
     let mut b = SceneBuilder::new("two lamps");
     let floor = b.material(Material { ior: 1.0, ..Material::diffuse("floor", Vec3::splat(ALBEDO)) });
     b.scene.planes.push(Plane { normal: Vec3::Y, offset: 0.0, material: Some(floor) });
@@ -87,8 +85,7 @@ fn scene() -> Pipeline {
         b.instance(&format!("lamp {i}"), None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     }
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
@@ -187,7 +184,7 @@ fn the_polygon_formula_is_right() {
 fn power_sampling_converges_to_the_analytic_irradiance() {
     let p = scene();
     let mut film = Film::new(SIZE, SIZE);
-    render(&p.world, &camera(), &settings(1024, 7), &mut film);
+    render(&p, &camera(), &settings(1024, 7), &mut film);
     let area = shares(Lamp::area);
     let mut rng = Rng::for_sample(99, 0, 0);
     let (mut worst, mut mean_ref, mut mean_err) = (0.0f32, 0.0f32, 0.0f32);
@@ -221,7 +218,7 @@ fn power_sampling_has_lower_variance_than_area_sampling() {
     let mut film = Film::new(SIZE, SIZE);
     for seed in 0..renders as u64 {
         film.clear();
-        render(&p.world, &camera(), &settings(1, 1000 + seed), &mut film);
+        render(&p, &camera(), &settings(1, 1000 + seed), &mut film);
         for y in 0..SIZE {
             for x in 0..SIZE {
                 values[(y * SIZE + x) as usize].push(film.pixel(x, y).x);

@@ -4,9 +4,7 @@
 use glam::{Quat, Vec3};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{LightKind, Material, Plane, Primitive};
-use kinema_trace::{
-    render, Camera, ClipSelection, Environment, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig,
-};
+use kinema_trace::{render, Camera, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig};
 
 fn quad(half: f32, y: f32) -> Primitive {
     let positions = vec![
@@ -18,10 +16,9 @@ fn quad(half: f32, y: f32) -> Primitive {
     Primitive { normals: vec![Vec3::NEG_Y; 4], positions, indices: vec![[0, 1, 2], [0, 2, 3]], ..Default::default() }
 }
 
-fn pipeline(b: SceneBuilder) -> Pipeline {
+fn pipeline(b: SceneBuilder) -> World {
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
@@ -46,7 +43,7 @@ fn emissive_ceiling_lights_a_diffuse_floor() {
         ..Default::default()
     };
     let mut film = Film::new(8, 8);
-    render(&p.world, &floor_camera(), &settings, &mut film);
+    render(&p, &floor_camera(), &settings, &mut film);
     // The ceiling covers almost all the hemisphere: L = albedo * Le.
     let mut mean = Vec3::ZERO;
     for y in 0..8 {
@@ -74,7 +71,7 @@ fn point_light_follows_the_inverse_square_law() {
             ..Default::default()
         };
         let mut film = Film::new(9, 9);
-        render(&p.world, &floor_camera(), &settings, &mut film);
+        render(&p, &floor_camera(), &settings, &mut film);
         // Directly below: E = 4 / 2² = 1 lux; L = E / pi for albedo 1.
         let c = film.pixel(4, 4);
         assert!((c.x - 1.0 / std::f32::consts::PI).abs() < 0.01, "{mode}: {c}");
@@ -93,7 +90,7 @@ fn spot_light_is_dark_outside_its_cone() {
         RenderSettings { environment: Environment::Black, ambient: 0.0, jitter: false, ..Default::default() };
     let cam = Camera::look_at(Vec3::new(0.0, 3.0, 0.01), Vec3::ZERO, 90f32.to_radians());
     let mut film = Film::new(21, 21);
-    render(&p.world, &cam, &settings, &mut film);
+    render(&p, &cam, &settings, &mut film);
     assert!(film.pixel(10, 10).x > 0.5, "lit under the spot");
     assert_eq!(film.pixel(1, 10), Vec3::ZERO, "dark outside the cone");
 }

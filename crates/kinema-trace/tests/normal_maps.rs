@@ -9,7 +9,7 @@ use common::quad_z;
 use glam::{Quat, Vec2, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Primitive, Texture, TextureRef, UvTransform, Wrap};
-use kinema_trace::{ClipSelection, Pipeline, Ray, UpdatePolicy, WorldConfig};
+use kinema_trace::{ClipSelection, Ray, World, WorldConfig};
 
 /// One texel encoding tangent-space normal `n` (the usual `(n + 1) / 2` bytes), then a
 /// second, flat texel (for the transform test).
@@ -38,12 +38,11 @@ fn shading_normal_of(prim: Primitive, n: Vec3, tex: TextureRef, rotation: Quat, 
     let mesh = b.mesh("quad", prim, Some(m));
     b.instance("quad", None, mesh, Vec3::ZERO, rotation, Vec3::ONE);
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     let origin = rotation * Vec3::new(at.x, at.y, 5.0);
     let ray = Ray::new(origin, rotation * Vec3::NEG_Z);
-    let hit = p.world.intersect(&ray).expect("the quad");
-    p.world.surface(&ray, &hit).ns
+    let hit = p.intersect(&ray).expect("the quad");
+    p.surface(&ray, &hit).ns
 }
 
 /// Reads texel 0 only (u < 0.25 everywhere) unless a transform says otherwise.

@@ -7,8 +7,7 @@ use kinema_scene::model::Projection;
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Sphere};
 use kinema_trace::{
-    render, CameraProjection, ClipSelection, Environment, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy,
-    WorldConfig,
+    render, Camera, CameraProjection, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig,
 };
 
 const SIZE: u32 = 48;
@@ -16,7 +15,7 @@ const YMAG: f32 = 1.5;
 
 /// A unit sphere at the origin seen by an orthographic camera at `(0, 0, distance)`, the
 /// scene written to GLB and imported again (so the camera goes through the glTF path).
-fn pipeline(distance: f32) -> Pipeline {
+fn pipeline(distance: f32) -> (World, Camera) {
     let mut b = SceneBuilder::new("ortho");
     let m = b.material(Material::diffuse("white", Vec3::ONE));
     b.scene.spheres.push(Sphere { center: Vec3::ZERO, radius: 1.0, material: Some(m) });
@@ -26,15 +25,13 @@ fn pipeline(distance: f32) -> Pipeline {
     let glb = kinema_scene::export::write_glb(&scene);
     let scene = import_slice(&glb, "ortho.glb", None, &ImportOptions::default()).unwrap();
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(scene, ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
-    p
+    let cam = Camera::from_scene(&scene, 0, &scene.rest_world_matrices()).unwrap();
+    (World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap(), cam)
 }
 
 /// Which pixels see the sphere.
 fn coverage(distance: f32) -> Vec<bool> {
-    let p = pipeline(distance);
-    let cam = p.scene_camera(0).unwrap();
+    let (p, cam) = pipeline(distance);
     assert_eq!(cam.projection, CameraProjection::Orthographic { half_height: YMAG });
     let settings = RenderSettings {
         mode: RenderMode::Normals,
@@ -43,7 +40,7 @@ fn coverage(distance: f32) -> Vec<bool> {
         ..Default::default()
     };
     let mut film = Film::new(SIZE, SIZE);
-    render(&p.world, &cam, &settings, &mut film);
+    render(&p, &cam, &settings, &mut film);
     (0..SIZE * SIZE).map(|i| film.pixel(i % SIZE, i / SIZE) != Vec3::ZERO).collect()
 }
 

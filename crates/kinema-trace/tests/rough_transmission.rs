@@ -9,9 +9,7 @@ use kinema_scene::{Material, Primitive, Scene, Sphere};
 use kinema_trace::bsdf::Bsdf;
 use kinema_trace::material::Shading;
 use kinema_trace::sampling::Rng;
-use kinema_trace::{
-    render, Camera, ClipSelection, Environment, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig,
-};
+use kinema_trace::{render, Camera, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig};
 use std::f32::consts::PI;
 
 const SIZE: u32 = 33;
@@ -20,14 +18,13 @@ fn rough_glass(roughness: f32) -> Material {
     Material { roughness, ..Material::glass("rough glass", 1.5, Vec3::ONE, f32::INFINITY) }
 }
 
-fn pipeline(scene: Scene) -> Pipeline {
+fn pipeline(scene: Scene) -> World {
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(scene, ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
-fn one_sphere(material: Material) -> Pipeline {
+fn one_sphere(material: Material) -> World {
     pipeline(Scene {
         name: "one sphere".into(),
         materials: vec![material],
@@ -187,7 +184,7 @@ fn rough_glass_sphere_passes_the_white_furnace() {
         let thickness = if thin { 0.0 } else { 1.0 };
         let p = one_sphere(Material { thickness, ..rough_glass(roughness) });
         let mut film = Film::new(SIZE, SIZE);
-        render(&p.world, &camera(), &path(Environment::Uniform(Vec3::ONE), 256, 1), &mut film);
+        render(&p, &camera(), &path(Environment::Uniform(Vec3::ONE), 256, 1), &mut film);
         let px = sphere_pixels();
         let mut mean = 0.0;
         let (lo, hi) = px.iter().fold((f32::MAX, f32::MIN), |(lo, hi), &(x, y)| {
@@ -222,8 +219,8 @@ fn rough_glass_in_an_emissive_box_matches_the_furnace() {
     let furnace = one_sphere(rough_glass(roughness));
     let mut a = Film::new(SIZE, SIZE);
     let mut c = Film::new(SIZE, SIZE);
-    render(&boxed.world, &camera(), &path(Environment::Black, 256, 2), &mut a);
-    render(&furnace.world, &camera(), &path(Environment::Uniform(Vec3::ONE), 256, 3), &mut c);
+    render(&boxed, &camera(), &path(Environment::Black, 256, 2), &mut a);
+    render(&furnace, &camera(), &path(Environment::Uniform(Vec3::ONE), 256, 3), &mut c);
     let px = sphere_pixels();
     let (mut diff, mut worst) = (0.0f32, 0.0f32);
     for &(x, y) in &px {
@@ -274,7 +271,7 @@ fn low_roughness_approaches_smooth_glass() {
     let env = Environment::Axes;
     let render_with = |roughness: f32, seed: u64| {
         let mut film = Film::new(SIZE, SIZE);
-        render(&one_sphere(rough_glass(roughness)).world, &camera(), &path(env, 512, seed), &mut film);
+        render(&one_sphere(rough_glass(roughness)), &camera(), &path(env, 512, seed), &mut film);
         film
     };
     let smooth = render_with(0.0, 4);

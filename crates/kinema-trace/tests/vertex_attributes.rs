@@ -7,17 +7,16 @@ use glam::{Quat, Vec2, Vec3, Vec4};
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{AlphaMode, Material, Primitive, Texture, TextureRef, Wrap};
 use kinema_trace::material::shade;
-use kinema_trace::{ClipSelection, Pipeline, Ray, Target, UpdatePolicy, WorldConfig};
+use kinema_trace::{ClipSelection, Ray, Target, World, WorldConfig};
 
-fn pipeline(prim: Primitive, material: Material, textures: Vec<Texture>) -> Pipeline {
+fn pipeline(prim: Primitive, material: Material, textures: Vec<Texture>) -> World {
     let mut b = SceneBuilder::new("attributes");
     b.scene.textures = textures;
     let m = b.material(material);
     let mesh = b.mesh("quad", prim, Some(m));
     b.instance("quad", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let mut p = Pipeline::new(b.finish(), ClipSelection::One(0), &config).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
+    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
     p
 }
 
@@ -25,10 +24,10 @@ fn down(x: f32, y: f32) -> Ray {
     Ray::new(Vec3::new(x, y, 5.0), Vec3::NEG_Z)
 }
 
-fn base_at(p: &Pipeline, x: f32, y: f32) -> Vec3 {
+fn base_at(p: &World, x: f32, y: f32) -> Vec3 {
     let ray = down(x, y);
-    let hit = p.world.intersect(&ray).expect("the quad");
-    shade(&p.world, &p.world.surface(&ray, &hit)).base
+    let hit = p.intersect(&ray).expect("the quad");
+    shade(&p, &p.surface(&ray, &hit)).base
 }
 
 #[test]
@@ -48,7 +47,7 @@ fn vertex_colours_multiply_the_base_colour_and_alpha() {
     assert!((base_at(&p, 1.0 - 1e-3, 0.9) - Vec3::new(0.0, 0.0, 0.5)).length() < 1e-3);
     let masked = Material { alpha_mode: AlphaMode::Mask, alpha_cutoff: 0.5, ..grey };
     let p = pipeline(prim, masked, Vec::new());
-    let hits = |x: f32| matches!(p.world.intersect(&down(x, 0.2)).map(|h| h.target), Some(Target::Triangle { .. }));
+    let hits = |x: f32| matches!(p.intersect(&down(x, 0.2)).map(|h| h.target), Some(Target::Triangle { .. }));
     assert!(!hits(-0.5) && hits(0.5), "the vertex alpha cuts at x = 0");
 }
 

@@ -3,63 +3,90 @@
 use kinema_anim::{AnimationSet, MotionPlan};
 use kinema_scene::{import_file, procedural::default_scene, ImportOptions, Scene};
 use kinema_trace::{
-    BlasAction, Camera, ClipSelection, Pipeline, Ray, Target, TraceError, UpdatePolicy, World, WorldConfig,
+    update_world, Animator, BlasAction, Camera, ClipSelection, Ray, Target, TraceError, UpdatePolicy, UpdateStats,
+    World, WorldConfig,
 };
 use std::path::Path;
+use std::sync::Arc;
 
 fn cesium() -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf/CesiumMan/CesiumMan.glb");
     import_file(&path, &ImportOptions::default()).unwrap()
 }
 
+/// An animator and a world for `scene`'s first clip.
+fn start(scene: Scene) -> (Animator, World) {
+    let a = Animator::new(Arc::new(scene), ClipSelection::One(0)).unwrap();
+    let w = World::new(a.scene(), a.plan(), &WorldConfig::default()).unwrap();
+    (a, w)
+}
+
 #[test]
 fn default_scene_shares_rigid_meshes_and_owns_deforming_ones() {
-    let mut p = Pipeline::new(default_scene(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
+    let (mut a, mut w) = start(default_scene());
     // tentacle (own), box (shared by 4), torus, spheres.
-    assert_eq!(p.world.blas_count(), 4);
-    assert_eq!(p.world.instance_count(), 7);
-    let s = p.update(0.3, &UpdatePolicy::Refit);
+    assert_eq!(w.blas_count(), 4);
+    assert_eq!(w.instance_count(), 7);
+    let s = update_world(&mut a, &mut w, 0.3, &UpdatePolicy::Refit, None);
     let actions: Vec<_> = s.update.blas.iter().map(|b| (b.name.as_str(), b.action, b.deforming)).collect();
     assert_eq!(actions[0], ("tentacle #0", BlasAction::Rebuild, true));
     assert!(actions[1..].iter().all(|a| a.1 == BlasAction::Kept && !a.2), "{actions:?}");
-    let s = p.update(0.4, &UpdatePolicy::Refit);
-    assert_eq!((s.refits, s.rebuilds), (1, 0));
-    assert!(s.total_ms() >= 0.0 && s.tlas_ms >= 0.0);
+    let s = update_world(&mut a, &mut w, 0.4, &UpdatePolicy::Refit, None);
+    assert_eq!((s.refits(), s.rebuilds()), (1, 0));
+    assert_eq!(s.update.blas[0].refits_since, 1);
+    assert_eq!(s.total_ms(), s.animate_ms + s.deform_ms + s.blas_ms() + s.tlas_ms(), "nothing traced yet");
     let down = Ray::new(glam::Vec3::new(5.0, 3.0, 5.0), glam::Vec3::NEG_Y);
-    assert!(matches!(p.world.intersect(&down).map(|h| h.target), Some(Target::Plane(0))));
-    assert_eq!(p.world.lights().len(), 2);
+    assert!(matches!(w.intersect(&down).map(|h| h.target), Some(Target::Plane(0))));
+    assert_eq!(w.lights().len(), 2);
+}
+
+/// Rebuilds over `frames` updates after the first, with `trace_ms` given to every update.
+fn rebuilds(policy: UpdatePolicy, frames: u32, trace_ms: Option<f64>) -> u32 {
+    let (mut a, mut w) = start(cesium());
+    let _ = update_world(&mut a, &mut w, 0.0, &policy, None);
+    (1..=frames).map(|i| update_world(&mut a, &mut w, i as f32 * 0.05, &policy, trace_ms).rebuilds()).sum()
 }
 
 #[test]
 fn policies_decide_as_documented() {
-    let run = |policy: UpdatePolicy, frames: u32| {
-        let mut p = Pipeline::new(cesium(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
-        let _ = p.update(0.0, &policy);
-        (1..=frames).map(|i| p.update(i as f32 * 0.05, &policy).rebuilds).sum::<u32>()
-    };
-    assert_eq!(run(UpdatePolicy::Rebuild, 8), 8);
-    assert_eq!(run(UpdatePolicy::Refit, 8), 0);
-    assert_eq!(run(UpdatePolicy::RefitRebuildEvery(4), 8), 2);
-    assert_eq!(run(UpdatePolicy::SahThreshold(0.5), 8), 8, "a ratio below 1 rebuilds every frame");
-    assert!(run(UpdatePolicy::Auto, 8) <= 8);
+    assert_eq!(rebuilds(UpdatePolicy::Rebuild, 8, None), 8);
+    assert_eq!(rebuilds(UpdatePolicy::Refit, 8, None), 0);
+    assert_eq!(rebuilds(UpdatePolicy::RefitRebuildEvery(4), 8, None), 2);
+    assert_eq!(rebuilds(UpdatePolicy::SahThreshold(0.5), 8, None), 8, "a ratio below 1 rebuilds every frame");
+    // Without trace times Auto is the documented SAH fallback, decision for decision.
+    let fallback = UpdatePolicy::SahThreshold(kinema_trace::AUTO_FALLBACK);
+    assert_eq!(rebuilds(UpdatePolicy::Auto, 30, None), rebuilds(fallback, 30, None));
+    // Free tracing loses nothing to a degraded tree: Auto never rebuilds.
+    assert_eq!(rebuilds(UpdatePolicy::Auto, 30, Some(0.0)), 0);
 }
 
 #[test]
-fn auto_rebuilds_once_lost_time_exceeds_the_rebuild_cost() {
-    let mut p = Pipeline::new(cesium(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Auto);
-    let mut rebuilt_at = None;
+fn auto_accumulates_lost_time_and_rebuilds_once_it_exceeds_the_rebuild_cost() {
+    let (mut a, mut w) = start(cesium());
+    let _ = update_world(&mut a, &mut w, 0.0, &UpdatePolicy::Auto, None);
+    let trace = 1e4;
+    let mut last = UpdateStats::default();
     for i in 1..40 {
-        // Pretend tracing is very expensive: degradation costs a lot, so Auto rebuilds soon.
-        p.world.record_trace_ms(1e4);
-        let s = p.update(i as f32 * 0.05, &UpdatePolicy::Auto);
-        if s.rebuilds > 0 {
-            rebuilt_at = Some(i);
-            break;
+        // Very expensive tracing: degradation costs a lot, so Auto rebuilds soon.
+        let s = update_world(&mut a, &mut w, i as f32 * 0.05, &UpdatePolicy::Auto, Some(trace));
+        let b = &s.update.blas[0];
+        if s.rebuilds() > 0 {
+            assert!(i > 1, "the first refit has no lost time to justify a rebuild");
+            // A degraded tree was traced (there was time to lose), and the fresh tree starts
+            // with nothing lost.
+            assert!(last.blas[0].sah_ratio() > 1.0, "{:?}", last.blas[0]);
+            assert!(b.action == BlasAction::Rebuild && b.lost_ms == 0.0 && b.refits_since == 0);
+            return;
         }
-        assert!(s.update.blas[0].lost_ms >= 0.0);
+        // The loss added per frame is at most the whole trace time, times (1 - 1/ratio) of the
+        // tree that was traced (none for a tree at or below its rebuilt cost).
+        let before = last.blas.first().map_or(0.0, |r| r.lost_ms);
+        let ratio = f64::from(last.blas.first().map_or(1.0, |r| r.sah_ratio()));
+        let bound = trace * (1.0 - 1.0 / ratio).max(0.0);
+        assert!(b.lost_ms >= before && b.lost_ms - before <= bound + 1e-9, "{} -> {}", before, b.lost_ms);
+        last = s.update;
     }
-    assert!(rebuilt_at.is_some(), "auto never rebuilt under a huge trace time");
+    panic!("auto never rebuilt under a huge trace time");
 }
 
 #[test]
@@ -73,14 +100,17 @@ fn a_plan_for_another_scene_is_an_error() {
 
 #[test]
 fn scene_camera_follows_its_node() {
-    let mut p = Pipeline::new(default_scene(), ClipSelection::One(0), &WorldConfig::default()).unwrap();
-    let _ = p.update(0.0, &UpdatePolicy::Refit);
-    let cam = p.scene_camera(0).unwrap();
+    let (mut a, mut w) = start(default_scene());
+    let _ = update_world(&mut a, &mut w, 0.0, &UpdatePolicy::Refit, None);
+    let cam = Camera::from_scene(a.scene(), 0, &a.pose().world).unwrap();
     assert!((cam.position - glam::Vec3::new(0.0, 2.6, 7.5)).length() < 1e-4);
     let to_target = (cam.target - cam.position).normalize();
     let want = (glam::Vec3::new(0.0, 1.0, 0.0) - cam.position).normalize();
     assert!(to_target.dot(want) > 0.9999, "{to_target} vs {want}");
-    assert!(p.scene_camera(5).is_none());
-    let framed = Camera::frame(p.world.bounds(), 0.7, 1.0);
-    assert!(framed.position.is_finite());
+    assert!(Camera::from_scene(a.scene(), 5, &a.pose().world).is_none());
+    assert_eq!(Camera::first_or_framing(a.scene(), &a.pose().world, w.bounds(), 1.0), cam);
+    let framed = Camera::frame(w.bounds(), 0.7, 1.0);
+    let b = w.bounds();
+    assert!(framed.position.is_finite() && !b.is_empty());
+    assert!((framed.target - b.center()).length() < 1e-4, "a framing camera looks at the box's centre");
 }

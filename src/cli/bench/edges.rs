@@ -4,7 +4,7 @@
 
 use glam::Vec3;
 use kinema_trace::sampling::mix64;
-use kinema_trace::{Pipeline, Ray, TriangleTest};
+use kinema_trace::{Animator, Ray, TriangleTest, World};
 use std::collections::HashMap;
 
 /// Edge rays cast and how many passed between both triangles, per test.
@@ -27,15 +27,15 @@ impl EdgeStats {
     }
 }
 
-/// World-space triangles of every mesh instance of `pipe` at its current pose, per
-/// primitive (edges are shared only inside one primitive's index space).
-fn world_primitives(pipe: &Pipeline) -> Vec<(Vec<Vec3>, &[[u32; 3]])> {
+/// World-space triangles of every mesh instance of `animator`'s pose as placed in `world`,
+/// per primitive (edges are shared only inside one primitive's index space).
+fn world_primitives<'a>(animator: &'a Animator, world: &World) -> Vec<(Vec<Vec3>, &'a [[u32; 3]])> {
     let mut out = Vec::new();
-    for (i, inst) in pipe.plan.instances.iter().enumerate() {
-        let (Some(mesh), Some(placed)) = (pipe.scene.meshes.get(inst.mesh), pipe.world.instances().get(i)) else {
+    for (i, inst) in animator.plan().instances.iter().enumerate() {
+        let (Some(mesh), Some(placed)) = (animator.scene().meshes.get(inst.mesh), world.instances().get(i)) else {
             continue;
         };
-        let deformed = pipe.deformed.meshes.get(i).and_then(Option::as_ref);
+        let deformed = animator.deformed().meshes.get(i).and_then(Option::as_ref);
         for (k, prim) in mesh.primitives.iter().enumerate() {
             let posed = deformed.and_then(|d| d.primitives.get(k)).map(|p| &p.positions);
             let src = posed.filter(|p| p.len() == prim.positions.len()).unwrap_or(&prim.positions);
@@ -75,13 +75,13 @@ fn shared_edges(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<[u32; 4]> {
     edges
 }
 
-/// Casts up to `budget` rays from `eye` at points of shared edges of `pipe`'s meshes and
+/// Casts up to `budget` rays from `eye` at points of shared edges of the posed meshes and
 /// counts the rays that pass between both triangles with each test. Edges seen edge-on or on
 /// the silhouette (both triangles on one side, as seen from `eye`) are skipped: only there may
 /// a ray honestly miss both.
 #[must_use]
-pub fn edge_rays(pipe: &Pipeline, eye: Vec3, budget: usize, salt: u64) -> EdgeStats {
-    let prims = world_primitives(pipe);
+pub fn edge_rays(animator: &Animator, world: &World, eye: Vec3, budget: usize, salt: u64) -> EdgeStats {
+    let prims = world_primitives(animator, world);
     let all: Vec<(usize, [u32; 4])> = prims
         .iter()
         .enumerate()

@@ -42,7 +42,7 @@ pub fn write_plot(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
     let mut img = RgbImage::from_pixel(WIDTH, legend_h + 2 * PANEL_H, Rgb([255, 255, 255]));
     let many_builders = r.policies.iter().any(|p| p.builder != r.policies[0].builder);
     let timed = r.policies.iter().flat_map(|p| &p.per_frame).any(|f| f.t > 0.0);
-    let series = |value: &dyn Fn(&super::measure::FrameRecord) -> f64| -> Vec<Series> {
+    let series = |value: &dyn Fn(&crate::cli::frame_row::FrameRow) -> f64| -> Vec<Series> {
         r.policies
             .iter()
             .enumerate()

@@ -2,12 +2,16 @@
 //! (docs/bench-schema.md) and CSV.
 
 use super::args::is_fixed;
-use super::measure::FrameRecord;
+use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use kinema_trace::{Preset, UpdatePolicy};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Version of the `kinema bench --json` document (2: per-frame rows are [`FrameRow`]s, the
+/// BLAS time is `blas_ms`, not `update_ms`).
+pub const SCHEMA: u32 = 2;
 
 /// The whole `kinema bench --json` document (see docs/bench-schema.md).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -62,17 +66,17 @@ pub struct PolicySummary {
     /// Mean Mrays/s of the traces.
     pub mrays_per_s: f64,
     /// Every frame.
-    pub per_frame: Vec<FrameRecord>,
+    pub per_frame: Vec<FrameRow>,
 }
 
-fn mean(frames: &[FrameRecord], f: impl Fn(&FrameRecord) -> f64) -> f64 {
+fn mean(frames: &[FrameRow], f: impl Fn(&FrameRow) -> f64) -> f64 {
     frames.iter().map(f).sum::<f64>() / frames.len().max(1) as f64
 }
 
 impl PolicySummary {
     /// Summarises one run (`ratio_to_best_fixed` is filled by [`fill_ratios`]).
     #[must_use]
-    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRecord>) -> Self {
+    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRow>) -> Self {
         let total_ms: f64 = per_frame.iter().map(|f| f.total_ms).sum();
         PolicySummary {
             policy: policy.to_string(),
@@ -143,7 +147,7 @@ pub fn table(r: &BenchReport) -> String {
             p.builder,
             p.total_ms,
             p.mean_frame_ms,
-            mean(&p.per_frame, |f| f.update_ms),
+            mean(&p.per_frame, |f| f.blas_ms),
             mean(&p.per_frame, |f| f.trace_ms),
             p.rebuilds,
             p.mean_sah_ratio,
@@ -166,40 +170,30 @@ pub fn write_json(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
     std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Header of the CSV: one row per (policy, builder, frame).
-pub const CSV_HEADER: &str = "policy,builder,frame,t,animate_ms,deform_ms,update_ms,tlas_ms,trace_ms,total_ms,\
-refits,rebuilds,sah_ratio,nodes_per_ray,prims_per_ray,rays,mrays_per_s";
-
-/// Writes every frame of every policy as CSV.
+/// Writes every frame of every policy as CSV: `policy,builder,frame` and then the
+/// [`FrameRow`] fields, one row per (policy, builder, frame).
 ///
 /// # Errors
 /// The file cannot be written.
 pub fn write_csv(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
-    let mut s = String::from(CSV_HEADER);
-    s.push('\n');
+    let file = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(std::io::BufWriter::new(file));
+    let mut header = vec!["policy".to_owned(), "builder".to_owned(), "frame".to_owned()];
+    header.extend(frame_row_fields()?);
+    w.write_record(&header)?;
     for p in &r.policies {
         for (i, f) in p.per_frame.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "{},{},{i},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{},{:.5},{:.2},{:.2},{},{:.3}",
-                p.policy,
-                p.builder,
-                f.t,
-                f.animate_ms,
-                f.deform_ms,
-                f.update_ms,
-                f.tlas_ms,
-                f.trace_ms,
-                f.total_ms,
-                f.refits,
-                f.rebuilds,
-                f.sah_ratio,
-                f.nodes_per_ray,
-                f.prims_per_ray,
-                f.rays,
-                f.mrays_per_s
-            );
+            w.serialize((&p.policy, &p.builder, i, f))?;
         }
     }
-    std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+    w.flush().with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The field names of [`FrameRow`], in order: the header csv derives from the struct.
+fn frame_row_fields() -> anyhow::Result<Vec<String>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(FrameRow::default())?;
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    Ok(r.headers()?.iter().map(str::to_owned).collect())
 }

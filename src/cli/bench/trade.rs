@@ -9,10 +9,12 @@ use anyhow::Context;
 use glam::Vec3;
 use kinema_scene::Scene;
 use kinema_trace::{
-    ClipSelection, Display, Film, Pipeline, Preset, RenderMode, RenderSettings, TriangleTest, UpdatePolicy, WorldConfig,
+    render, update_world, Animator, Camera, ClipSelection, Display, Film, Preset, RenderMode, RenderSettings,
+    TriangleTest, UpdatePolicy, World, WorldConfig,
 };
 use rayon::prelude::*;
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 /// Every setting a trade row can change.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,8 +56,8 @@ pub const REFERENCE: Knobs = Knobs {
 /// What the trade is run on.
 #[derive(Clone, Debug)]
 pub struct TradeSpec<'a> {
-    /// The scene.
-    pub scene: &'a Scene,
+    /// The scene (shared, never copied).
+    pub scene: &'a Arc<Scene>,
     /// The clip played.
     pub clip: ClipSelection,
     /// Clip time of each frame, seconds.
@@ -105,18 +107,21 @@ fn render_repeated(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>
 /// The clip under `k`: display values at the output size per frame, and the mean frame ms.
 fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f64)> {
     let config = WorldConfig { triangle_test: k.test, ..WorldConfig::with_preset(k.builder) };
-    let mut pipe = Pipeline::new(spec.scene.clone(), spec.clip, &config).context("cannot prepare the scene")?;
+    let mut animator = Animator::new(Arc::clone(spec.scene), spec.clip).context("cannot prepare the clips")?;
+    let mut world = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
     let (w, h) = spec.size;
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
     let settings =
         RenderSettings { mode: RenderMode::Whitted, spp: k.spp, max_depth: k.max_depth, ..RenderSettings::default() };
-    let (mut images, mut ms) = (Vec::new(), 0.0);
+    let (mut images, mut ms, mut last_trace_ms) = (Vec::new(), 0.0, None);
     for &t in spec.times {
-        let mut stats = pipe.update(t, &k.policy);
-        let camera = pipe.default_camera(w as f32 / h as f32);
+        let mut frame = update_world(&mut animator, &mut world, t, &k.policy, last_trace_ms);
+        let camera =
+            Camera::first_or_framing(animator.scene(), &animator.pose().world, world.bounds(), w as f32 / h as f32);
         let mut film = Film::new(sw, sh);
-        pipe.render(&camera, &settings, &mut film, &mut stats);
-        ms += stats.total_ms();
+        frame.add_render(&render(&world, &camera, &settings, &mut film));
+        last_trace_ms = Some(frame.trace_ms());
+        ms += frame.total_ms();
         images.push(upscaled(&film, w, h));
     }
     Ok((images, ms / spec.times.len().max(1) as f64))
@@ -159,26 +164,29 @@ struct TestDiff {
 
 fn test_diff(spec: &TradeSpec) -> anyhow::Result<TestDiff> {
     let mt = WorldConfig { triangle_test: TriangleTest::MollerTrumbore, ..WorldConfig::default() };
-    let mut a = Pipeline::new(spec.scene.clone(), spec.clip, &WorldConfig::default())?;
-    let mut b = Pipeline::new(spec.scene.clone(), spec.clip, &mt)?;
+    let mut animator = Animator::new(Arc::clone(spec.scene), spec.clip)?;
+    let mut a = World::new(animator.scene(), animator.plan(), &WorldConfig::default())?;
+    let mut b = World::new(animator.scene(), animator.plan(), &mt)?;
     let (w, h) = spec.size;
     let mut d = TestDiff::default();
     for (i, &t) in spec.times.iter().enumerate() {
-        a.update(t, &UpdatePolicy::Rebuild);
-        b.update(t, &UpdatePolicy::Rebuild);
-        let camera = a.default_camera(w as f32 / h as f32);
-        let rays = ray_set(&a.world, &camera, w, h);
+        animator.pose_at(t);
+        a.update(animator.deformed(), animator.pose(), &UpdatePolicy::Rebuild, None);
+        b.update(animator.deformed(), animator.pose(), &UpdatePolicy::Rebuild, None);
+        let camera =
+            Camera::first_or_framing(animator.scene(), &animator.pose().world, a.bounds(), w as f32 / h as f32);
+        let rays = ray_set(&a, &camera, w, h);
         let (bits, targets) = rays
             .par_iter()
             .map(|r| {
-                let (x, y) = (trace(&a.world, r), trace(&b.world, r));
+                let (x, y) = (trace(&a, r), trace(&b, r));
                 (u64::from(!x.same(&y)), u64::from(!x.same_target(&y)))
             })
             .reduce(|| (0, 0), |p, q| (p.0 + q.0, p.1 + q.1));
         d.rays += rays.len() as u64;
         d.bits += bits;
         d.targets += targets;
-        d.edges.add(&edge_rays(&a, camera.position, 20_000, i as u64));
+        d.edges.add(&edge_rays(&animator, &a, camera.position, 20_000, i as u64));
     }
     Ok(d)
 }

@@ -15,12 +15,13 @@ use anyhow::{bail, Context};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kinema_trace::{
-    Camera, ClipSelection, Display, Film, FrameStats, Pipeline, Preset, RenderMode, RenderSettings, StatsSummary,
-    ToneMap, UpdatePolicy, WorldConfig,
+    render, update_world, Animator, Camera, ClipSelection, Display, Film, FrameRecord, FrameTotals, Preset, RenderMode,
+    RenderSettings, ToneMap, UpdatePolicy, World, WorldConfig,
 };
 use shard::{Shard, ShardOrder};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -145,9 +146,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let clip = super::select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
-    let pipe =
-        Pipeline::new(scene, clip, &config).map_err(|e| anyhow::anyhow!("{}: cannot prepare the scene: {e}", name))?;
-    let mut r = Renderer::new(args, pipe, (w, h));
+    let prepare = || -> anyhow::Result<(Animator, World)> {
+        let animator = Animator::new(Arc::new(scene), clip)?;
+        let world = World::new(animator.scene(), animator.plan(), &config)?;
+        Ok((animator, world))
+    };
+    let (animator, world) = prepare().map_err(|e| anyhow::anyhow!("{}: cannot prepare the scene: {e}", name))?;
+    let mut r = Renderer::new(args, animator, world, (w, h));
     let Some(range) = range else {
         r.start_progress(1);
         let (stats, film) = r.frame(args.time)?;
@@ -217,10 +222,13 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
     })
 }
 
-/// The scene's pipeline with what every frame of a render shares: settings, camera choice,
-/// progress bar and the running summary.
+/// The scene's animator and world with what every frame of a render shares: settings, camera
+/// choice, progress bar, the running summary, and the trace time the next update is told.
 pub(crate) struct Renderer {
-    pipe: Pipeline,
+    animator: Animator,
+    world: World,
+    /// Trace time of the last frame (all passes), for the `Auto` policy; `None` before one.
+    last_trace_ms: Option<f64>,
     size: (u32, u32),
     spp: u32,
     settings: RenderSettings,
@@ -229,11 +237,11 @@ pub(crate) struct Renderer {
     camera: Option<usize>,
     framed: Option<Camera>,
     bar: ProgressBar,
-    summary: StatsSummary,
+    summary: FrameTotals,
 }
 
 impl Renderer {
-    fn new(args: &RenderArgs, pipe: Pipeline, size: (u32, u32)) -> Renderer {
+    fn new(args: &RenderArgs, animator: Animator, world: World, size: (u32, u32)) -> Renderer {
         let spp = args.spp.unwrap_or(if args.mode == RenderMode::Path { 64 } else { 1 }).max(1);
         let settings = RenderSettings {
             mode: args.mode,
@@ -244,7 +252,9 @@ impl Renderer {
         };
         let tone_map = if args.mode.is_debug() { ToneMap::Raw } else { ToneMap::Aces };
         Renderer {
-            pipe,
+            animator,
+            world,
+            last_trace_ms: None,
             size,
             spp,
             settings,
@@ -253,7 +263,7 @@ impl Renderer {
             camera: args.camera,
             framed: None,
             bar: ProgressBar::hidden(),
-            summary: StatsSummary::default(),
+            summary: FrameTotals::default(),
         }
     }
 
@@ -265,42 +275,46 @@ impl Renderer {
     /// Fixes the framing camera (used when the scene has no camera and none was chosen) at
     /// clip time `t`, so every frame of a range, whichever shard renders it, sees the same.
     fn frame_camera_at(&mut self, t: f32) {
-        if self.camera.is_none() && self.pipe.scene_camera(0).is_none() {
-            self.pipe.update(t, &self.policy);
+        if self.camera.is_none() && self.scene_camera(0).is_none() {
+            update_world(&mut self.animator, &mut self.world, t, &self.policy, None);
             let (w, h) = self.size;
-            self.framed = Some(self.pipe.default_camera(w as f32 / h as f32));
+            self.framed = Some(Camera::frame(self.world.bounds(), 40f32.to_radians(), w as f32 / h as f32));
         }
+    }
+
+    /// glTF camera `index` at the current pose.
+    fn scene_camera(&self, index: usize) -> Option<Camera> {
+        Camera::from_scene(self.animator.scene(), index, &self.animator.pose().world)
     }
 
     /// Poses, updates and traces the frame at clip time `t`.
     ///
     /// # Errors
     /// `--camera` names a camera the scene does not have.
-    fn frame(&mut self, t: f32) -> anyhow::Result<(FrameStats, Film)> {
-        let mut stats = self.pipe.update(t, &self.policy);
+    fn frame(&mut self, t: f32) -> anyhow::Result<(FrameRecord, Film)> {
+        let mut record = update_world(&mut self.animator, &mut self.world, t, &self.policy, self.last_trace_ms);
+        let (w, h) = self.size;
         let camera = match self.camera {
-            Some(i) => self.pipe.scene_camera(i).with_context(|| format!("the scene has no camera {i}"))?,
+            Some(i) => self.scene_camera(i).with_context(|| format!("the scene has no camera {i}"))?,
             // A glTF camera follows its node; a framing camera is fixed (see frame_camera_at).
-            None => match self.pipe.scene_camera(0) {
+            None => match self.scene_camera(0) {
                 Some(c) => c,
-                None => {
-                    let (w, h) = self.size;
-                    *self.framed.get_or_insert_with(|| self.pipe.default_camera(w as f32 / h as f32))
-                }
+                None => *self
+                    .framed
+                    .get_or_insert_with(|| Camera::frame(self.world.bounds(), 40f32.to_radians(), w as f32 / h as f32)),
             },
         };
-        let mut film = Film::new(self.size.0, self.size.1);
-        let mut trace = kinema_trace::RenderStats::default();
+        let mut film = Film::new(w, h);
         let mut left = self.spp;
         while left > 0 {
             let n = pass_spp(self.spp).min(left);
-            let r = self.pipe.render(&camera, &RenderSettings { spp: n, ..self.settings }, &mut film, &mut stats);
-            trace.accumulate(&r);
+            record.add_render(&render(&self.world, &camera, &RenderSettings { spp: n, ..self.settings }, &mut film));
             left -= n;
             self.bar.inc(1);
         }
-        stats.set_render(&trace);
-        Ok((stats, film))
+        // Every pass of this frame is what the next update's policy is told.
+        self.last_trace_ms = Some(record.trace_ms());
+        Ok((record, film))
     }
 }
 
@@ -324,7 +338,7 @@ fn progress(len: u64) -> ProgressBar {
     bar
 }
 
-fn print_report(args: &RenderArgs, summary: &StatsSummary, last: &FrameStats, frames: usize) {
+fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, frames: usize) {
     println!("{} frame(s), {} {}, policy {}, builder {}", frames, args.size, args.mode, args.policy, args.builder);
     if frames == 1 {
         println!("{last}");
@@ -345,8 +359,11 @@ fn print_report(args: &RenderArgs, summary: &StatsSummary, last: &FrameStats, fr
         );
     }
     if args.stats {
-        let t = &last.render.traversal;
-        println!("traversal (last frame): {:.1} nodes/ray, {:.1} primitives/ray", t.nodes_per_ray(), t.prims_per_ray());
+        println!(
+            "traversal (last frame): {:.1} nodes/ray, {:.1} primitives/ray",
+            last.nodes_per_ray(),
+            last.prims_per_ray()
+        );
     }
 }
 

@@ -3,13 +3,14 @@
 //! and the check `--resume` makes before it skips a frame.
 
 use super::shard::{Shard, ShardOrder};
+use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The sidecar format's name and version (`schema` in every sidecar).
-pub const SIDECAR_SCHEMA: &str = "kinema-frame/1";
+pub const SIDECAR_SCHEMA: &str = "kinema-frame/2";
 
 /// What a sequence renders: everything a frame's image depends on, so a sidecar written for
 /// other settings is never taken for a finished frame of this job.
@@ -53,39 +54,6 @@ impl Job {
     }
 }
 
-/// One frame's stage times and counts: the frame record of `kinema render`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct FrameRecord {
-    /// Clip time, seconds.
-    pub t: f32,
-    /// Evaluating the clip into a pose, ms.
-    pub animate_ms: f64,
-    /// Skinning and morphing, ms.
-    pub deform_ms: f64,
-    /// BLAS refits and rebuilds, ms.
-    pub blas_ms: f64,
-    /// Placing instances and building the TLAS, ms.
-    pub tlas_ms: f64,
-    /// Tracing all samples of the image, ms.
-    pub trace_ms: f64,
-    /// Encoding and writing the PNG and renaming it into place, ms.
-    pub write_ms: f64,
-    /// BLASes refitted and rebuilt.
-    pub refits: u32,
-    /// BLASes rebuilt.
-    pub rebuilds: u32,
-    /// Worst SAH ratio over deforming BLASes (1 = as good as a fresh rebuild).
-    pub sah_ratio: f32,
-    /// Camera, secondary and shadow rays.
-    pub primary_rays: u64,
-    /// Reflection, refraction and path rays.
-    pub secondary_rays: u64,
-    /// Shadow rays.
-    pub shadow_rays: u64,
-    /// Millions of rays per second of trace time.
-    pub mrays_per_s: f64,
-}
-
 /// Everything known about one finished frame, written beside its PNG as `OUT_0007.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sidecar {
@@ -107,8 +75,8 @@ pub struct Sidecar {
     pub shard: Shard,
     /// Contiguous or strided.
     pub shard_order: ShardOrder,
-    /// Stage times and counts.
-    pub record: FrameRecord,
+    /// Stage times and counts (`present_ms`: encoding and writing the PNG).
+    pub record: FrameRow,
     /// Wall-clock time of the whole frame (update, trace, write), ms.
     pub wall_ms: f64,
     /// CPU time of the process over the frame (all threads), ms; none where unavailable.

@@ -3,10 +3,11 @@
 //! range as one animated file.
 
 use super::animated::{AnimatedWriter, OutputKind};
-use super::output::{self, FrameRecord, Job, Sidecar, SIDECAR_SCHEMA};
+use super::output::{self, Job, Sidecar, SIDECAR_SCHEMA};
 use super::shard::Shard;
 use super::{print_report, RenderArgs, Renderer};
-use kinema_trace::{Film, FrameStats};
+use crate::cli::frame_row::FrameRow;
+use kinema_trace::{Film, FrameRecord};
 use std::ops::Range;
 use std::path::Path;
 use std::process::ExitCode;
@@ -66,14 +67,15 @@ pub(crate) fn render_frames(
     r.frame_camera_at(range.start as f32 / args.fps);
     r.start_progress(todo.len());
     let mut failed: Vec<(u32, String)> = Vec::new();
-    let mut last = FrameStats::default();
+    let mut last = FrameRecord::default();
     for &f in &todo {
         let (png, json) = output::frame_paths(&args.out, f);
         output::remove_stale_temps(&png);
         output::remove_stale_temps(&json);
         let (wall0, cpu0) = (Instant::now(), output::process_cpu_ms());
-        let (stats, film) = r.frame(f as f32 / args.fps)?;
+        let (mut stats, film) = r.frame(f as f32 / args.fps)?;
         let written = write_frame(r, &film, &png).and_then(|(bytes, crc, write_ms)| {
+            stats.present_ms = write_ms;
             let sidecar = Sidecar {
                 schema: SIDECAR_SCHEMA.into(),
                 frame: f,
@@ -84,7 +86,7 @@ pub(crate) fn render_frames(
                 job: job.clone(),
                 shard,
                 shard_order: args.shard_order,
-                record: record_of(&stats, write_ms),
+                record: FrameRow::from(&stats),
                 wall_ms: wall0.elapsed().as_secs_f64() * 1e3,
                 cpu_ms: output::process_cpu_ms().zip(cpu0).map(|(b, a)| b - a),
                 threads: rayon::current_num_threads(),
@@ -124,26 +126,6 @@ fn write_frame(r: &Renderer, film: &Film, png: &Path) -> anyhow::Result<(u64, u3
     Ok((bytes.len() as u64, crc32fast::hash(&bytes), t0.elapsed().as_secs_f64() * 1e3))
 }
 
-/// The sidecar's record of a frame's stats.
-fn record_of(s: &FrameStats, write_ms: f64) -> FrameRecord {
-    FrameRecord {
-        t: s.t,
-        animate_ms: s.animate_ms,
-        deform_ms: s.deform_ms,
-        blas_ms: s.blas_ms,
-        tlas_ms: s.tlas_ms,
-        trace_ms: s.trace_ms,
-        write_ms,
-        refits: s.refits,
-        rebuilds: s.rebuilds,
-        sah_ratio: s.update.worst_sah_ratio(),
-        primary_rays: s.render.primary_rays,
-        secondary_rays: s.render.secondary_rays,
-        shadow_rays: s.render.shadow_rays,
-        mrays_per_s: s.mrays_per_s(),
-    }
-}
-
 /// Renders every frame of `range` into one animated file.
 ///
 /// # Errors
@@ -158,7 +140,7 @@ pub(crate) fn render_animated(
     let mut writer = AnimatedWriter::create(&args.out, kind, w, h, range.end - range.start, args.fps)?;
     r.frame_camera_at(range.start as f32 / args.fps);
     r.start_progress(range.len());
-    let mut last = FrameStats::default();
+    let mut last = FrameRecord::default();
     for f in range.clone() {
         let (stats, film) = r.frame(f as f32 / args.fps)?;
         writer.push(film.to_rgba8(&r.display))?;

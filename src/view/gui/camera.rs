@@ -6,7 +6,7 @@ use crate::view::camera::OrbitCamera;
 /// Camera controls for `session.camera`.
 pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
     ui.horizontal(|ui| {
-        let cameras = &session.pipeline.scene.cameras;
+        let cameras = &session.scene().cameras;
         let selected = session.gltf_camera.and_then(|i| cameras.get(i).map(|c| camera_name(c.name.as_deref(), i)));
         egui::ComboBox::from_id_salt("gltf_camera")
             .selected_text(selected.unwrap_or_else(|| "free camera".to_owned()))

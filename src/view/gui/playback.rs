@@ -34,14 +34,14 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>)
 }
 
 fn clip_selector(ui: &mut egui::Ui, session: &Session, actions: &mut Vec<Action>) {
-    let clips = &session.pipeline.anims.clips;
+    let clips = session.clips();
     if clips.is_empty() {
         ui.label("No animation clips: a still scene.");
         return;
     }
     let current = session.player.clip;
     let name = |c: ClipSelection| match c {
-        ClipSelection::One(i) => clips.get(i).map_or_else(|| format!("clip {i}"), |c| clip_name(&c.name, i)),
+        ClipSelection::One(i) => clips.get(i).map_or_else(|| format!("clip {i}"), |c| clip_name(&c.0, i)),
         ClipSelection::All => "all clips together".to_owned(),
     };
     egui::ComboBox::from_label("clip").selected_text(name(current)).show_ui(ui, |ui| {

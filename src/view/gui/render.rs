@@ -27,8 +27,14 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
             ui.selectable_value(&mut r.triangle_test, t, test_label(t));
         }
     });
-    let film = session.film();
-    let cap = session.render.sample_cap();
-    let state = if film.samples() >= cap { "converged" } else { "refining" };
-    ui.label(format!("traced at {}×{} · {} spp ({state})", film.width(), film.height(), film.samples()));
+    let shown = session.shown();
+    let cap = shown.render.map_or(1, |r| r.sample_cap());
+    let state = if session.tracing() {
+        "tracing"
+    } else if shown.samples >= cap {
+        "converged"
+    } else {
+        "refining"
+    };
+    ui.label(format!("shown: {}×{} · {} spp ({state})", shown.width, shown.height, shown.samples));
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 /// Scene name and counts, the open-file row, then messages.
 pub fn show(ui: &mut egui::Ui, gui: &mut Gui, session: &Session, actions: &mut Vec<Action>) {
-    let s = &session.pipeline.scene;
+    let s = session.scene();
     ui.label(egui::RichText::new(session.name()).strong());
     ui.label(format!(
         "{} nodes · {} meshes · {} tris · {} clips · {} cameras",

@@ -116,8 +116,7 @@ pub struct World {
     pub(crate) default_material: Material,
     pub(crate) lights: Lights,
     pub(crate) config: WorldConfig,
-    pub(crate) last_trace_ms: Option<f64>,
-    /// True once any trace time was recorded (the `Auto` policy's cost model is usable).
+    /// True once an update was given a trace time (the `Auto` policy's cost model is usable).
     pub(crate) calibrated: bool,
     pub(crate) bounds: Aabb,
     /// Some material is `MASK` or `BLEND`: queries test coverage at each hit.
@@ -158,7 +157,6 @@ impl World {
             default_material: Material::default(),
             lights: Lights::new(scene, config.default_light),
             config: *config,
-            last_trace_ms: None,
             calibrated: false,
             bounds: Aabb::EMPTY,
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
@@ -318,15 +316,6 @@ impl World {
     #[must_use]
     pub fn lights(&self) -> &[crate::PunctualLight] {
         &self.lights.punctual
-    }
-
-    /// Tells the `Auto` policy how long the last frame's tracing took (ms). Without it, `Auto`
-    /// falls back to `SahThreshold(AUTO_FALLBACK)`. Negative or non-finite values are ignored.
-    pub fn record_trace_ms(&mut self, ms: f64) {
-        if ms.is_finite() && ms >= 0.0 {
-            self.last_trace_ms = Some(ms);
-            self.calibrated = true;
-        }
     }
 
     /// `(instance, triangle)` of every triangle whose material emits light.

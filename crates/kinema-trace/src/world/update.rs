@@ -3,6 +3,7 @@
 
 use super::{affine, BlasKind, PolicyState, World};
 use super::{BlasAction, UpdatePolicy};
+use crate::frame::ms_since;
 use glam::Affine3A;
 use kinema_anim::{Deformed, Pose};
 use kinema_bvh::Aabb;
@@ -75,18 +76,28 @@ impl World {
     /// `deformed` and `pose` must come from the scene and plan the world was made with; a
     /// deformed mesh whose sizes do not match is skipped (its record says so), never a panic.
     ///
-    /// **The `Auto` cost model.** After each frame the caller reports the trace time `T` with
-    /// [`World::record_trace_ms`]. The share of `T` spent in BLAS `i` is estimated as
+    /// **The `Auto` cost model.** `last_trace_ms` is the trace time `T` of the frame traced
+    /// since the previous update (all its passes), measured by the caller; `None` when
+    /// nothing was traced (negative or non-finite values count as `None`). The share of `T` spent in BLAS `i` is estimated as
     /// `A_i * S_i / sum_j(A_j * S_j)` over all instances, where `A` is the half area of the
     /// instance's world box (how likely a ray enters it) and `S` its BLAS's SAH cost (what a
     /// ray costs once inside). A degraded tree costs `S / S_rebuilt` times a fresh one, so the
     /// time lost this frame is `T * share_i * (1 - S_rebuilt / S)`. Lost time accumulates
     /// since the last rebuild; BLAS `i` is rebuilt once it exceeds the measured cost of its
-    /// last rebuild minus that of its last refit. Before any trace time is known `Auto`
-    /// acts as `SahThreshold(AUTO_FALLBACK)`.
-    pub fn update(&mut self, deformed: &Deformed, pose: &Pose, policy: &UpdatePolicy) -> UpdateStats {
+    /// last rebuild minus that of its last refit. Until an update is given a trace time
+    /// `Auto` acts as `SahThreshold(AUTO_FALLBACK)`.
+    pub fn update(
+        &mut self,
+        deformed: &Deformed,
+        pose: &Pose,
+        policy: &UpdatePolicy,
+        last_trace_ms: Option<f64>,
+    ) -> UpdateStats {
         let t0 = Instant::now();
-        self.account_lost_time();
+        if let Some(ms) = last_trace_ms.filter(|ms| ms.is_finite() && *ms >= 0.0) {
+            self.calibrated = true;
+            self.account_lost_time(ms);
+        }
         let mut stats = UpdateStats::default();
         for b in 0..self.blases.len() {
             let rec = self.update_blas(b, deformed, policy);
@@ -172,9 +183,9 @@ impl World {
         }
     }
 
-    /// Adds last frame's estimated lost trace time to each deforming BLAS (the `Auto` model).
-    fn account_lost_time(&mut self) {
-        let Some(trace_ms) = self.last_trace_ms.take() else { return };
+    /// Adds the estimated trace time lost to degradation during a trace of `trace_ms` to each
+    /// deforming BLAS (the `Auto` model).
+    fn account_lost_time(&mut self, trace_ms: f64) {
         let mut weight = vec![0.0f64; self.blases.len()];
         for inst in &self.instances {
             let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
@@ -197,8 +208,4 @@ impl World {
             }
         }
     }
-}
-
-fn ms_since(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
 }

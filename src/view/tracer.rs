@@ -1,0 +1,490 @@
+//! The viewer's render thread: it owns the animator, the world and the film, and turns
+//! [`FrameRequest`]s from the UI thread into finished images.
+//!
+//! The UI thread never traces. Each display frame it sends what it wants drawn (clip time,
+//! camera, settings, size) and shows the newest finished frame, so orbiting, the timeline and
+//! the panel run at the display's rate however slow a frame is. A request that changes the
+//! image (camera, settings, size; not the clip time while playing) bumps a generation counter
+//! that the tracer's tiles check, so a stale frame is dropped at once instead of finishing.
+//! Finished frames are double-buffered: the tracer converts its film into a back buffer and
+//! swaps it into the slot the UI takes from.
+
+use super::camera::OrbitCamera;
+use super::settings::{BvhControls, RenderControls};
+use kinema_scene::guard::catch_panic;
+use kinema_trace::{
+    render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset, TriangleTest,
+    UpdatePolicy, World, WorldConfig,
+};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// Where the camera of a frame comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum View {
+    /// The user's orbit camera as it is.
+    Orbit(OrbitCamera),
+    /// Frame the world as posed, from this camera's direction and with its lens.
+    Frame(OrbitCamera),
+    /// Follow glTF camera `index` at the pose; `lens`'s FOV, aperture, focus and orthographic
+    /// height replace the file's (`None`: the file's lens).
+    Gltf { index: usize, lens: Option<OrbitCamera> },
+}
+
+/// Everything the UI wants drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameRequest {
+    /// Clip time, seconds.
+    pub time: f32,
+    pub view: View,
+    pub render: RenderControls,
+    pub bvh: BvhControls,
+    /// Traced image size in pixels.
+    pub size: (u32, u32),
+}
+
+impl FrameRequest {
+    /// True when `other` asks for the same picture up to the clip time and the exposure: a
+    /// frame in flight for one is still worth finishing for the other.
+    #[must_use]
+    pub fn same_image(&self, other: &FrameRequest) -> bool {
+        let plain = |r: &FrameRequest| (r.view, RenderControls { exposure: 0.0, ..r.render }, r.bvh, r.size);
+        plain(self) == plain(other)
+    }
+}
+
+/// A frame the tracer finished.
+#[derive(Clone, Debug)]
+pub struct Finished {
+    /// What was asked for.
+    pub request: FrameRequest,
+    /// The camera it was traced from (a followed or framing camera resolved at the pose).
+    pub camera: OrbitCamera,
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel accumulated in the image.
+    pub samples: u32,
+    /// sRGB RGBA8, `width * height * 4` bytes.
+    pub rgba: Vec<u8>,
+    /// The frame's stages (`update` empty when the pose did not change since the last frame).
+    pub record: FrameRecord,
+    /// The world was updated to a new pose for this frame.
+    pub posed: bool,
+    /// Builder preset and triangle test of the world that traced it.
+    pub applied: (Preset, TriangleTest),
+    /// A problem to show (a world that could not be rebuilt for new settings).
+    pub warning: Option<String>,
+}
+
+/// What the UI thread sends.
+enum Command {
+    Frame(FrameRequest),
+    Clip(ClipSelection, Sender<Result<(), String>>),
+}
+
+/// State both threads see.
+struct Shared {
+    /// The newest finished frame not yet taken by the UI (the front buffer).
+    front: Mutex<Option<Finished>>,
+    /// Signalled whenever a frame is published or the tracer goes idle.
+    changed: Condvar,
+    /// Bumped by the UI for every request that changes the image; a render started under
+    /// another value stops.
+    generation: AtomicU64,
+    /// Commands the UI has sent.
+    sent: AtomicU64,
+    /// While the tracer waits for a command: how many it had received by then
+    /// ([`u64::MAX`] while it works). Idle with nothing pending when it equals `sent`.
+    idle_at: AtomicU64,
+    traced: AtomicU64,
+    cancelled: AtomicU64,
+    /// Tells the UI's event loop that a frame is ready (a winit proxy in the viewer).
+    wake: Mutex<Option<Box<dyn Fn() + Send>>>,
+}
+
+/// Counters over the tracer's life.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TracerCounts {
+    /// Frames finished and published.
+    pub traced: u64,
+    /// Frames dropped because a newer request changed the image.
+    pub cancelled: u64,
+}
+
+/// The UI thread's handle on the render thread.
+pub struct Tracer {
+    commands: Option<Sender<Command>>,
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    last_sent: Option<FrameRequest>,
+}
+
+impl Tracer {
+    /// Starts the render thread over `animator` and `world` (made for its plan), built with
+    /// `applied` (builder preset, triangle test).
+    pub fn start(animator: Animator, world: World, applied: (Preset, TriangleTest)) -> Tracer {
+        let shared = Arc::new(Shared {
+            front: Mutex::new(None),
+            changed: Condvar::new(),
+            generation: AtomicU64::new(0),
+            sent: AtomicU64::new(0),
+            idle_at: AtomicU64::new(0),
+            traced: AtomicU64::new(0),
+            cancelled: AtomicU64::new(0),
+            wake: Mutex::new(None),
+        });
+        let (tx, rx) = mpsc::channel();
+        let worker = Worker {
+            animator,
+            world,
+            film: Film::new(0, 0),
+            applied,
+            posed: None,
+            last_trace_ms: None,
+            film_key: None,
+            published: None,
+        };
+        let thread_shared = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("kinema-tracer".into())
+            .spawn(move || worker.run(&rx, &thread_shared))
+            .ok();
+        Tracer { commands: Some(tx), shared, thread, last_sent: None }
+    }
+
+    /// Calls `wake` (from the render thread) whenever a frame is ready.
+    pub fn set_waker(&self, wake: impl Fn() + Send + 'static) {
+        *lock(&self.shared.wake) = Some(Box::new(wake));
+    }
+
+    /// Asks for `request` (nothing is sent when it equals the last one). A request that
+    /// changes the image cancels the frame in flight.
+    pub fn request(&mut self, request: FrameRequest) {
+        if self.last_sent == Some(request) {
+            return;
+        }
+        if self.last_sent.is_none_or(|l| !l.same_image(&request)) {
+            self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        }
+        self.last_sent = Some(request);
+        self.send(Command::Frame(request));
+    }
+
+    /// Switches the tracer to `clip` (new plan and world), cancelling the frame in flight;
+    /// waits for the answer.
+    ///
+    /// # Errors
+    /// The world cannot be built for the clip (the old clip keeps playing), or the render
+    /// thread is gone.
+    pub fn set_clip(&mut self, clip: ClipSelection) -> Result<(), String> {
+        self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        let (tx, rx) = mpsc::channel();
+        self.send(Command::Clip(clip, tx));
+        self.last_sent = None;
+        rx.recv().unwrap_or_else(|_| Err("the render thread stopped".into()))
+    }
+
+    /// The newest finished frame, if one arrived since the last call.
+    pub fn take_finished(&self) -> Option<Finished> {
+        lock(&self.shared.front).take()
+    }
+
+    /// Waits up to `timeout` for a finished frame of the last request (taking it), or until
+    /// the tracer is idle with nothing newer to give. For scripted screenshots.
+    pub fn wait_current(&self, timeout: Duration) -> Option<Finished> {
+        let deadline = std::time::Instant::now() + timeout;
+        let mut front = lock(&self.shared.front);
+        loop {
+            let current = front.as_ref().is_some_and(|f| Some(f.request) == self.last_sent);
+            if current || (front.is_none() && self.is_idle()) {
+                return front.take();
+            }
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            if left.is_zero() {
+                return front.take();
+            }
+            front = self
+                .shared
+                .changed
+                .wait_timeout(front, left.min(Duration::from_millis(50)))
+                .map(|g| g.0)
+                .unwrap_or_else(|e| e.into_inner().0);
+        }
+    }
+
+    /// True while the tracer has nothing to do: the last request is drawn as far as it will be.
+    #[must_use]
+    pub fn is_idle(&self) -> bool {
+        self.shared.idle_at.load(Ordering::Acquire) == self.shared.sent.load(Ordering::Acquire)
+    }
+
+    /// Frames traced and cancelled so far.
+    #[must_use]
+    pub fn counts(&self) -> TracerCounts {
+        TracerCounts {
+            traced: self.shared.traced.load(Ordering::Relaxed),
+            cancelled: self.shared.cancelled.load(Ordering::Relaxed),
+        }
+    }
+
+    fn send(&self, command: Command) {
+        if let Some(tx) = &self.commands {
+            self.shared.sent.fetch_add(1, Ordering::AcqRel);
+            // A closed channel means the thread ended; `set_clip` reports that.
+            let _ = tx.send(command);
+        }
+    }
+}
+
+impl Drop for Tracer {
+    /// Stops the frame in flight and the thread.
+    fn drop(&mut self) {
+        self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        self.commands = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// What one step of the render thread did.
+enum Step {
+    Published,
+    Cancelled,
+    /// Nothing left to do for the current request.
+    Idle,
+}
+
+/// The render thread's state.
+struct Worker {
+    animator: Animator,
+    world: World,
+    film: Film,
+    applied: (Preset, TriangleTest),
+    /// Clip time and policy of the pose the world is at.
+    posed: Option<(f32, UpdatePolicy)>,
+    /// Trace time of the last traced frame, told to the next update (the `Auto` policy).
+    last_trace_ms: Option<f64>,
+    /// What the film's samples show: camera, settings without exposure, size.
+    film_key: Option<(Camera, RenderControls, (u32, u32))>,
+    /// Samples and exposure of the last published image of the film.
+    published: Option<(u32, f32)>,
+}
+
+impl Worker {
+    fn run(mut self, rx: &Receiver<Command>, shared: &Shared) {
+        let mut want: Option<FrameRequest> = None;
+        let mut idle = true;
+        let mut received = 0u64;
+        loop {
+            if idle {
+                shared.idle_at.store(received, Ordering::Release);
+                shared.changed.notify_all();
+                match rx.recv() {
+                    Ok(c) => {
+                        shared.idle_at.store(u64::MAX, Ordering::Release);
+                        received += 1;
+                        self.apply(c, &mut want);
+                    }
+                    Err(_) => return,
+                }
+            }
+            loop {
+                match rx.try_recv() {
+                    Ok(c) => {
+                        received += 1;
+                        self.apply(c, &mut want);
+                    }
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            }
+            let Some(request) = want else {
+                idle = true;
+                continue;
+            };
+            let generation = shared.generation.load(Ordering::Acquire);
+            let stop = || shared.generation.load(Ordering::Acquire) != generation;
+            let step = catch_panic(std::panic::AssertUnwindSafe(|| self.step(&request, &stop, shared)));
+            idle = match step {
+                Ok(Step::Published) => false,
+                Ok(Step::Cancelled) => {
+                    shared.cancelled.fetch_add(1, Ordering::Relaxed);
+                    false
+                }
+                Ok(Step::Idle) => true,
+                Err(panic) => {
+                    // A bug: show it and wait for the next request instead of dying.
+                    self.publish_warning(&request, format!("internal error while tracing: {panic}"), shared);
+                    true
+                }
+            };
+        }
+    }
+
+    fn apply(&mut self, command: Command, want: &mut Option<FrameRequest>) {
+        match command {
+            Command::Frame(r) => *want = Some(r),
+            Command::Clip(clip, reply) => {
+                let _ = reply.send(self.set_clip(clip));
+            }
+        }
+    }
+
+    fn set_clip(&mut self, clip: ClipSelection) -> Result<(), String> {
+        let mut animator = self.animator.clone();
+        animator.set_clip(clip).map_err(|e| format!("cannot switch clips: {e}"))?;
+        let config = config_of(self.applied);
+        let world = World::new(animator.scene(), animator.plan(), &config)
+            .map_err(|e| format!("cannot prepare the clip for tracing: {e}"))?;
+        (self.animator, self.world) = (animator, world);
+        self.reset();
+        Ok(())
+    }
+
+    /// Forgets the pose and the film (a new world).
+    fn reset(&mut self) {
+        self.posed = None;
+        self.last_trace_ms = None;
+        self.film_key = None;
+        self.published = None;
+    }
+
+    /// Rebuilds the world when the request's preset or triangle test differs; on failure
+    /// keeps the old world and returns the problem.
+    fn sync_config(&mut self, r: &FrameRequest) -> Option<String> {
+        let wanted = (r.bvh.preset, r.render.triangle_test);
+        if wanted == self.applied {
+            return None;
+        }
+        match World::new(self.animator.scene(), self.animator.plan(), &r.bvh.config(wanted.1)) {
+            Ok(world) => {
+                self.world = world;
+                self.applied = wanted;
+                self.reset();
+                None
+            }
+            Err(e) => Some(format!("cannot rebuild the BVHs: {e}")),
+        }
+    }
+
+    /// Poses (when the time or policy changed), traces one pass into the film and publishes
+    /// the image.
+    fn step(&mut self, r: &FrameRequest, stop: &(dyn Fn() -> bool + Sync), shared: &Shared) -> Step {
+        let warning = self.sync_config(r);
+        let policy = r.bvh.policy();
+        let posed = self.posed != Some((r.time, policy));
+        let mut record = FrameRecord { t: r.time, ..Default::default() };
+        if posed {
+            let trace = self.last_trace_ms.take();
+            record = update_world(&mut self.animator, &mut self.world, r.time, &policy, trace);
+            self.posed = Some((r.time, policy));
+        }
+        let orbit = self.resolve(r.view);
+        let camera = orbit.to_trace();
+        let key = (camera, RenderControls { exposure: 0.0, ..r.render }, r.size);
+        if posed || self.film_key != Some(key) {
+            self.film.resize(r.size.0, r.size.1);
+            self.film.clear();
+            self.film_key = Some(key);
+            self.published = None;
+        }
+        if self.film.samples() < r.render.sample_cap() {
+            let Some(stats) = render_interruptible(&self.world, &camera, &r.render.settings(), &mut self.film, stop)
+            else {
+                // The pose stays; the next step traces it afresh.
+                self.film_key = None;
+                return Step::Cancelled;
+            };
+            record.add_render(&stats);
+            self.last_trace_ms = Some(stats.ms);
+        } else if warning.is_none() && self.published == Some((self.film.samples(), r.render.exposure)) {
+            return Step::Idle;
+        }
+        let finished = Finished {
+            request: *r,
+            camera: orbit,
+            width: self.film.width(),
+            height: self.film.height(),
+            samples: self.film.samples(),
+            rgba: self.film.to_rgba8(&r.render.display()),
+            record,
+            posed,
+            applied: self.applied,
+            warning,
+        };
+        self.published = Some((self.film.samples(), r.render.exposure));
+        shared.traced.fetch_add(1, Ordering::Relaxed);
+        publish(shared, finished);
+        Step::Published
+    }
+
+    /// The camera of `view` at the current pose.
+    fn resolve(&self, view: View) -> OrbitCamera {
+        match view {
+            View::Orbit(c) => c,
+            View::Frame(mut c) => {
+                let b = self.world.bounds();
+                let (center, radius) =
+                    if b.is_empty() { (glam::Vec3::ZERO, 1.0) } else { (b.center(), b.extent().length() * 0.5) };
+                c.frame(center, radius);
+                c
+            }
+            View::Gltf { index, lens } => {
+                let Some(cam) = Camera::from_scene(self.animator.scene(), index, &self.animator.pose().world) else {
+                    return lens.unwrap_or_default();
+                };
+                let from_file = OrbitCamera::from_trace(&cam);
+                match lens {
+                    None => from_file,
+                    Some(l) => OrbitCamera {
+                        fov_y: l.fov_y,
+                        aperture: l.aperture,
+                        focus: l.focus,
+                        ortho_half_height: l.ortho_half_height,
+                        ..from_file
+                    },
+                }
+            }
+        }
+    }
+
+    fn publish_warning(&mut self, r: &FrameRequest, warning: String, shared: &Shared) {
+        let (width, height) = (self.film.width(), self.film.height());
+        let finished = Finished {
+            request: *r,
+            camera: self.resolve(r.view),
+            width,
+            height,
+            samples: self.film.samples(),
+            rgba: self.film.to_rgba8(&r.render.display()),
+            record: FrameRecord::default(),
+            posed: false,
+            applied: self.applied,
+            warning: Some(warning),
+        };
+        publish(shared, finished);
+    }
+}
+
+/// Puts `finished` in the front buffer (replacing a frame the UI has not taken) and wakes
+/// the UI.
+fn publish(shared: &Shared, finished: Finished) {
+    *lock(&shared.front) = Some(finished);
+    shared.changed.notify_all();
+    if let Some(wake) = lock(&shared.wake).as_ref() {
+        wake();
+    }
+}
+
+/// The world configuration of `(preset, triangle test)`.
+fn config_of((preset, test): (Preset, TriangleTest)) -> WorldConfig {
+    WorldConfig { triangle_test: test, ..WorldConfig::with_preset(preset) }
+}
