@@ -44,7 +44,7 @@ fn main() {
     rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build_global().expect("rayon pool");
     println!("# BVH peers: {} rounds, build threads = {}, traversal single-threaded\n", opts.runs, opts.threads);
     for name in &opts.meshes {
-        let mesh = Mesh::load(name);
+        let Some(mesh) = Mesh::load(name) else { continue };
         println!("## {name}: {} triangles\n", mesh.indices.len());
         let mut entries: Vec<(Row, Box<dyn Tracer + '_>)> = kinema(&mesh, &opts);
         entries.push(obvhs_peer::build(&mesh, &opts));
@@ -86,7 +86,7 @@ fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + '
 
 /// TLAS build times over 1k, 16k and 100k random instances of one BLAS.
 fn tlas_bench(opts: &util::Opts) {
-    let mesh = Mesh::load("suzanne");
+    let Some(mesh) = Mesh::load("suzanne") else { return };
     let blases = vec![Blas::build(&mesh.positions, &mesh.indices, &BuildConfig::balanced()).expect("build")];
     println!("\n## TLAS build (instances of suzanne, random rotation, scale 0.5-1.5, translation in 2000^3)\n");
     println!("| instances | binned SAH median ms | min ms | nodes | LBVH median ms | min ms | nodes |");

@@ -1,5 +1,7 @@
 //! `kinema raybench --json` traces the standard rays and its checksums agree
-//! with the Embree reference figures in shared/bench/MANIFEST.md.
+//! with the Embree reference figures in shared/bench/MANIFEST.md (copied to
+//! tests/data/bench/). The sphere flake is generated; legocar and suzanne come
+//! from the optional ../shared/bench (skipped when absent, outside CI).
 
 mod support;
 
@@ -9,7 +11,7 @@ use support::*;
 /// The reference row for `file`: primary hits, primary sum of t, shadow
 /// occluded, diffuse hits.
 fn reference(file: &str) -> (u64, f64, u64, u64) {
-    let text = std::fs::read_to_string(shared().join("bench/MANIFEST.md")).expect("manifest");
+    let text = std::fs::read_to_string(bench_manifest()).expect("manifest");
     let row = text
         .lines()
         .skip_while(|l| !l.starts_with("## Reference checksums"))
@@ -24,17 +26,17 @@ fn reference(file: &str) -> (u64, f64, u64, u64) {
     )
 }
 
-fn raybench(file: &str) -> Value {
-    let path = shared().join("bench").join(file);
+fn raybench(file: &str, path: &std::path::Path) -> Value {
     let out = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{file}: {}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).expect("json")
 }
 
 #[test]
 fn checksums_agree_with_embree() {
-    for file in ["legocar.glb", "suzanne.glb"] {
-        let r = raybench(file);
+    for file in ["legocar.glb", "suzanne.glb", "sphereflake_d3.glb"] {
+        let Some(path) = bench_mesh(file) else { continue };
+        let r = raybench(file, &path);
         let (hits, sum_t, occluded, diffuse) = reference(file);
         for key in ["triangles", "builder", "build_ms", "sah", "nodes", "refit_ms"] {
             assert!(!r[key].is_null(), "{file}: {key} missing");
@@ -54,13 +56,16 @@ fn checksums_agree_with_embree() {
 
 #[test]
 fn threads_do_not_change_checksums() {
-    let path = shared().join("bench/legocar.glb");
-    let one = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1"]);
-    let two = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1", "--threads", "2"]);
-    let (a, b): (Value, Value) =
-        (serde_json::from_slice(&one.stdout).expect("json"), serde_json::from_slice(&two.stdout).expect("json"));
-    for kind in ["primary", "shadow", "diffuse"] {
-        assert_eq!(a[kind]["hits"], b[kind]["hits"]);
-        assert_eq!(a[kind]["sum_t"], b[kind]["sum_t"]);
+    for file in ["legocar.glb", "sphereflake_d3.glb"] {
+        let Some(path) = bench_mesh(file) else { continue };
+        let one = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1"]);
+        let two = kinema(&["raybench", path.to_str().expect("utf-8"), "--json", "--runs", "1", "--threads", "2"]);
+        let (a, b): (Value, Value) =
+            (serde_json::from_slice(&one.stdout).expect("json"), serde_json::from_slice(&two.stdout).expect("json"));
+        for kind in ["primary", "shadow", "diffuse"] {
+            assert!(a[kind]["hits"].as_u64().is_some(), "{file}: {kind} hits missing");
+            assert_eq!(a[kind]["hits"], b[kind]["hits"], "{file}");
+            assert_eq!(a[kind]["sum_t"], b[kind]["sum_t"], "{file}");
+        }
     }
 }

@@ -1,16 +1,14 @@
 //! `kinema verify`: refitted and rebuilt BVHs return bit-identical hits over a clip, on the
-//! embedded default scene, two shared skinned assets and a generated skinned tube.
+//! embedded default scene, two skinned samples (tests/data/gltf) and a generated skinned tube.
 
-use std::path::{Path, PathBuf};
+#[path = "support/data.rs"]
+mod data;
+
+use std::path::Path;
 
 /// Runs the `kinema` binary with `args`.
 fn kinema(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
-}
-
-/// The shared assets folder (`../shared` from the repo root, as in CI).
-fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared")
 }
 
 /// Runs `kinema verify` small and returns (success, stdout).
@@ -53,12 +51,12 @@ fn default_scene_refit_matches_rebuild() {
 
 #[test]
 fn cesium_man_refit_matches_rebuild() {
-    assert_agrees(Some(&shared().join("assets/gltf/CesiumMan/CesiumMan.glb")));
+    assert_agrees(Some(&data::gltf_sample("CesiumMan/CesiumMan.glb")));
 }
 
 #[test]
 fn fox_refit_matches_rebuild() {
-    assert_agrees(Some(&shared().join("assets/gltf/Fox/Fox.glb")));
+    assert_agrees(Some(&data::gltf_sample("Fox/Fox.glb")));
 }
 
 #[test]

@@ -69,8 +69,8 @@ fn invalid_json() {
 
 #[test]
 fn truncated_glb() {
-    let src = shared().join("assets/gltf/RiggedSimple/RiggedSimple.glb");
-    let bytes = std::fs::read(src).expect("shared asset");
+    let src = gltf_sample("RiggedSimple/RiggedSimple.glb");
+    let bytes = std::fs::read(src).expect("test sample");
     let dir = scratch("truncated");
     for cut in [10, 100, bytes.len() / 2, bytes.len() - 1] {
         let path = dir.join(format!("cut{cut}.glb"));

@@ -1,5 +1,8 @@
-//! `kinema info --json` on every shared asset and bench mesh agrees with
-//! the counts in the shared MANIFEST.md tables (parsed here, not copied).
+//! `kinema info --json` on every animated sample (tests/data/gltf) and bench
+//! mesh agrees with the counts in the MANIFEST.md tables (parsed here, not
+//! copied). The bench sphere flakes are generated; the other bench meshes come
+//! from the optional ../shared/bench (skipped when absent, outside CI). With
+//! ../shared present, the copies in tests/data are checked against it.
 
 mod support;
 
@@ -43,8 +46,8 @@ fn json_len(v: &Value, key: &str) -> u64 {
 
 #[test]
 fn gltf_assets_match_the_manifest() {
-    let dir = shared().join("assets/gltf");
-    let manifest = std::fs::read_to_string(dir.join("MANIFEST.md")).expect("shared MANIFEST.md");
+    let dir = repo_root().join("tests/data/gltf");
+    let manifest = std::fs::read_to_string(dir.join("MANIFEST.md")).expect("tests/data/gltf/MANIFEST.md");
     let rows = table_rows(&manifest, "name");
     assert!(rows.len() >= 11, "manifest table not found");
     for row in rows {
@@ -75,8 +78,8 @@ fn gltf_assets_match_the_manifest() {
 
 #[test]
 fn clip_names_and_durations_match_the_manifest() {
-    let dir = shared().join("assets/gltf");
-    let manifest = std::fs::read_to_string(dir.join("MANIFEST.md")).expect("shared MANIFEST.md");
+    let dir = repo_root().join("tests/data/gltf");
+    let manifest = std::fs::read_to_string(dir.join("MANIFEST.md")).expect("tests/data/gltf/MANIFEST.md");
     // The verification table lists "Name 3.417s" per clip ("?" for unnamed).
     let rows: Vec<Vec<String>> = manifest
         .lines()
@@ -116,13 +119,13 @@ fn clip_names_and_durations_match_the_manifest() {
 
 #[test]
 fn bench_meshes_match_the_manifest() {
-    let dir = shared().join("bench");
-    let manifest = std::fs::read_to_string(dir.join("MANIFEST.md")).expect("bench MANIFEST.md");
+    let manifest = std::fs::read_to_string(bench_manifest()).expect("bench MANIFEST.md");
     let rows = table_rows(&manifest, "file");
     assert!(rows.len() >= 6, "bench table not found");
     for row in rows {
         let file = row[0].split_whitespace().next().expect("file");
-        let info = info_json(&dir.join(file));
+        let Some(path) = bench_mesh(file) else { continue };
+        let info = info_json(&path);
         let tris: u64 = row[1].split_whitespace().next().expect("count").replace(',', "").parse().expect("triangles");
         assert_eq!(info["triangles"].as_u64(), Some(tris), "{file}");
         assert_eq!(info["triangles"].as_u64().map(|t| t * 3), info["vertices"].as_u64(), "{file} is non-indexed");
@@ -138,20 +141,66 @@ fn bench_meshes_match_the_manifest() {
             assert!((min - lo).abs() < 1.5e-3 && (max - hi).abs() < 1.5e-3, "{file} axis {axis}: {min}..{max}");
         }
         if let Some(v) = number_before(&row[0], " vertices") {
-            let indexed = info_json(
-                &dir.join(
-                    row[0]
-                        .split("(")
-                        .nth(1)
-                        .expect("indexed")
-                        .split_whitespace()
-                        .next()
-                        .expect("name")
-                        .trim_end_matches(':'),
-                ),
-            );
+            let name = row[0].split("(").nth(1).expect("indexed").split_whitespace().next().expect("name");
+            let Some(path) = bench_mesh(name.trim_end_matches(':')) else { continue };
+            let indexed = info_json(&path);
             assert_eq!(indexed["vertices"].as_u64(), Some(v));
             assert_eq!(indexed["triangles"].as_u64(), Some(tris));
+        }
+    }
+}
+
+/// Every file of `tests/data` is a byte-identical copy of the developer set in `../shared`
+/// (the gltf MANIFEST.md excepted: its introduction differs, its tables do not).
+#[test]
+fn test_data_copies_match_shared() {
+    let Some(shared) = shared_file("assets/gltf") else { return };
+    let data = repo_root().join("tests/data");
+    let mut checked = 0;
+    let mut dirs = vec![data.clone()];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).expect("read tests/data") {
+            let path = entry.expect("dir entry").path();
+            if path.is_dir() {
+                dirs.push(path);
+                continue;
+            }
+            let rel = path.strip_prefix(&data).expect("under tests/data").to_string_lossy().replace('\\', "/");
+            let original = match rel.strip_prefix("gltf/") {
+                Some(r) => shared.join(r),
+                None => shared.join("../..").join(&rel),
+            };
+            let (copy, orig) = (std::fs::read(&path).expect("copy"), std::fs::read(&original));
+            if rel == "gltf/MANIFEST.md" {
+                let tables = |t: &str| t[t.find("\n| name |").expect("asset table")..].to_string();
+                let orig = String::from_utf8(orig.expect("shared MANIFEST.md")).expect("utf-8");
+                assert_eq!(tables(&String::from_utf8(copy).expect("utf-8")), tables(&orig), "{rel}: tables differ");
+            } else {
+                assert!(orig.as_deref().is_ok_and(|o| o == copy), "{rel} differs from {}", original.display());
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 30, "only {checked} files in tests/data");
+}
+
+/// The generated sphere flakes are the developer set's meshes, vertex for vertex.
+#[test]
+fn generated_sphere_flakes_match_shared() {
+    for depth in [3, 4] {
+        let Some(path) = shared_bench(&format!("sphereflake_d{depth}.glb")) else { continue };
+        let bytes = std::fs::read(&path).expect("read the shared sphere flake");
+        let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes")) as usize;
+        let json_len = word(12);
+        let bin = &bytes[28 + json_len..28 + json_len + word(20 + json_len)];
+        let ours = sphere_flake_triangles(depth);
+        assert_eq!(ours.len() * 12, bin.len(), "d{depth}: vertex count");
+        for (i, (p, chunk)) in ours.iter().zip(bin.chunks_exact(12)).enumerate() {
+            let q: Vec<f32> =
+                chunk.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
+            for a in 0..3 {
+                assert!((p[a] - q[a]).abs() <= 1e-5, "d{depth} vertex {i}: {p:?} vs {q:?}");
+            }
         }
     }
 }

@@ -1,5 +1,8 @@
-//! Every shared asset, and the project's material showcase, renders in every mode: finite,
+//! Every animated sample (tests/data/gltf), and the project's material showcase, renders in every mode: finite,
 //! not black, on a few frames of its clip.
+
+#[path = "support/data.rs"]
+mod data;
 
 use kinema_scene::{import_file, ImportOptions};
 use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
@@ -21,7 +24,7 @@ const ASSETS: [&str; 11] = [
 
 #[test]
 fn every_shared_asset_renders_in_every_mode() {
-    let shared = ASSETS.map(|rel| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf").join(rel));
+    let shared = ASSETS.map(data::gltf_sample);
     // Normal maps, texture transforms, alpha MASK and BLEND, tangents.
     let showcase = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/materials.glb");
     for path in shared.iter().chain([&showcase]) {

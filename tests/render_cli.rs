@@ -1,5 +1,8 @@
 //! `kinema render` end to end: single frames, numbered sequences, bad arguments.
 
+#[path = "support/data.rs"]
+mod data;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -38,7 +41,7 @@ fn renders_the_default_scene_to_png_with_stats() {
 fn renders_a_numbered_sequence_of_an_asset() {
     let dir = scratch("render_cli_seq");
     let out = dir.join("seq.png");
-    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf/RiggedSimple/RiggedSimple.glb");
+    let asset = data::gltf_sample("RiggedSimple/RiggedSimple.glb");
     let o = kinema(&[
         "render",
         asset.to_str().unwrap(),

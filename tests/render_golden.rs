@@ -1,6 +1,9 @@
-//! Low-resolution reference images (tests/golden/*.png) of the default scene and shared
-//! assets, compared with a tolerance. Regenerate after an intended change with
+//! Low-resolution reference images (tests/golden/*.png) of the default scene and the
+//! animated samples of tests/data/gltf, compared with a tolerance. Regenerate after an intended change with
 //! `KINEMA_BLESS=1 cargo test --test render_golden` and look at the images before committing.
+
+#[path = "support/data.rs"]
+mod data;
 
 use kinema_scene::{import_file, ImportOptions, Scene};
 use kinema_trace::{
@@ -51,7 +54,7 @@ fn scene(asset: Option<&str>) -> Scene {
     match asset {
         None => kinema_scene::procedural::default_scene(),
         Some(rel) => {
-            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf").join(rel);
+            let path = data::gltf_sample(rel);
             import_file(&path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"))
         }
     }

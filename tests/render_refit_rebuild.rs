@@ -1,9 +1,11 @@
-//! Refitted and rebuilt BLASes give bit-identical renders over a whole clip, for every shared
-//! skinned (and morphed) asset and for the embedded default scene.
+//! Refitted and rebuilt BLASes give bit-identical renders over a whole clip, for every
+//! skinned (and morphed) sample of tests/data/gltf and for the embedded default scene.
+
+#[path = "support/data.rs"]
+mod data;
 
 use kinema_scene::{import_file, ImportOptions, Scene};
 use kinema_trace::{ClipSelection, Film, Pipeline, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
-use std::path::Path;
 
 const ASSETS: [&str; 8] = [
     "CesiumMan/CesiumMan.glb",
@@ -18,7 +20,7 @@ const ASSETS: [&str; 8] = [
 const FRAMES: u32 = 10;
 
 fn load(rel: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf").join(rel);
+    let path = data::gltf_sample(rel);
     import_file(&path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"))
 }
 

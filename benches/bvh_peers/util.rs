@@ -5,6 +5,10 @@ use kinema_bvh::standard_rays::{self as sr, Checksum, StandardView};
 use kinema_bvh::Ray;
 use std::time::Instant;
 
+/// The repository's test-data helpers (the sphere flake generator).
+#[path = "../../tests/support/data.rs"]
+mod data;
+
 /// Command-line options.
 pub struct Opts {
     pub runs: usize,
@@ -38,7 +42,8 @@ impl Opts {
     }
 }
 
-/// A triangle mesh loaded from `../shared/bench/NAME.glb`.
+/// A triangle mesh loaded from `../shared/bench/NAME.glb` (the sphere flakes are generated
+/// when that folder is absent).
 pub struct Mesh {
     pub positions: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,
@@ -52,8 +57,18 @@ fn bench_dir() -> std::path::PathBuf {
 }
 
 impl Mesh {
-    pub fn load(name: &str) -> Mesh {
+    /// `None` (with a notice) when the file is absent and cannot be generated.
+    pub fn load(name: &str) -> Option<Mesh> {
         let path = bench_dir().join(format!("{name}.glb"));
+        if !path.exists() {
+            if let Some(depth) = name.strip_prefix("sphereflake_d").and_then(|d| d.parse().ok()) {
+                let positions: Vec<Vec3> = data::sphere_flake_triangles(depth).into_iter().map(Vec3::from).collect();
+                let indices = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+                return Some(Mesh { positions, indices });
+            }
+            println!("(skipped {name}: {} absent; the optional ../shared/bench, see README)\n", path.display());
+            return None;
+        }
         let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let g = gltf::Gltf::from_slice(&bytes).expect("glb");
         let blob = g.blob.as_deref().expect("glb BIN chunk");
@@ -74,7 +89,7 @@ impl Mesh {
                 }
             }
         }
-        Mesh { positions, indices }
+        Some(Mesh { positions, indices })
     }
 
     /// Geometric normal of triangle `i` (unnormalised).

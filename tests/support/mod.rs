@@ -7,10 +7,9 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-/// The shared assets folder (`../shared` from the repo root, as in CI).
-pub fn shared() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared")
-}
+pub mod data;
+#[allow(unused_imports)]
+pub use data::*;
 
 /// A fresh scratch folder for one test.
 pub fn scratch(name: &str) -> PathBuf {

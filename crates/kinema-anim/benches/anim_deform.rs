@@ -10,17 +10,17 @@ use kinema_scene::Scene;
 use std::hint::black_box;
 use std::path::PathBuf;
 
-fn shared(rel: &str) -> Option<Scene> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf").join(rel);
+fn sample(rel: &str) -> Option<Scene> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf").join(rel);
     kinema_scene::import_file(&path, &Default::default()).ok()
 }
 
 fn scenes() -> Vec<(&'static str, Scene)> {
     let mut v = Vec::new();
-    if let Some(s) = shared("CesiumMan/CesiumMan.glb") {
+    if let Some(s) = sample("CesiumMan/CesiumMan.glb") {
         v.push(("CesiumMan", s));
     }
-    if let Some(s) = shared("Fox/Fox.glb") {
+    if let Some(s) = sample("Fox/Fox.glb") {
         v.push(("Fox", s));
     }
     v.push(("tube100k", kinema_anim::generated::skinned_tube(128, 1249, 80)));

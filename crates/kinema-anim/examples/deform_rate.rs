@@ -17,7 +17,7 @@ fn cpu_seconds() -> Option<f64> {
 }
 
 fn main() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf");
     let mut scenes = Vec::new();
     for rel in ["CesiumMan/CesiumMan.glb", "Fox/Fox.glb"] {
         if let Ok(s) = kinema_scene::import_file(&dir.join(rel), &Default::default()) {

@@ -35,7 +35,7 @@ fn animated_morph_cube_is_one_morphed() {
 
 #[test]
 fn static_bench_mesh_is_static_only() {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/suzanne.glb");
+    let Some(path) = common::shared_bench("suzanne.glb") else { return };
     let scene = kinema_scene::import_file(&path, &Default::default()).unwrap();
     let c = counts(&scene);
     assert_eq!((c.rigid, c.skinned, c.morphed), (0, 0, 0), "{c:?}");

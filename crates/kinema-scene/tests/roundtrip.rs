@@ -20,8 +20,17 @@ const ASSETS: &[&str] = &[
     "../bench/suzanne.glb",
 ];
 
-fn shared(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets").join(rel)
+/// The repository's test-data helpers (tests/data, the optional ../shared).
+#[path = "../../../tests/support/data.rs"]
+mod data;
+
+/// A sample of tests/data (`gltf/...`), or a bench mesh of the optional ../shared/bench
+/// (`../bench/...`; `None` when absent).
+fn shared(rel: &str) -> Option<PathBuf> {
+    match rel.strip_prefix("../bench/") {
+        Some(file) => data::shared_bench(file),
+        None => Some(data::gltf_sample(rel.strip_prefix("gltf/").expect("gltf/ path"))),
+    }
 }
 
 /// Every field but the label and the import warnings, bit-exact: Debug
@@ -60,7 +69,8 @@ fn first_difference(a: &str, b: &str) -> String {
 #[test]
 fn shared_assets_round_trip_exactly() {
     for rel in ASSETS {
-        let scene = import_file(&shared(rel), &ImportOptions::default()).expect("shared asset imports");
+        let Some(path) = shared(rel) else { continue };
+        let scene = import_file(&path, &ImportOptions::default()).expect("test asset imports");
         let back = reimport(&scene);
         let (a, b) = (content(&scene), content(&back));
         assert!(a == b, "{rel} changed in the round trip:\n{}", first_difference(&a, &b));

@@ -7,15 +7,22 @@
 use kinema_scene::{Interpolation, Keyframes, LocalTransform, Sampler, Scene};
 use std::path::PathBuf;
 
+/// The repository's test-data helpers (tests/data, the optional ../shared).
+#[path = "../../../../tests/support/data.rs"]
+mod data;
+#[allow(unused_imports)]
+pub use data::shared_bench;
+
 /// Column-major 4x4.
 pub type M4 = [f64; 16];
 
+/// An animated sample of the repository's tests/data/gltf.
 pub fn asset(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf").join(rel)
+    data::gltf_sample(rel)
 }
 
 pub fn load(rel: &str) -> Scene {
-    kinema_scene::import_file(&asset(rel), &kinema_scene::ImportOptions::default()).expect("shared asset imports")
+    kinema_scene::import_file(&asset(rel), &kinema_scene::ImportOptions::default()).expect("test sample imports")
 }
 
 pub fn mul(a: &M4, b: &M4) -> M4 {
