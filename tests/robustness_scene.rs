@@ -344,7 +344,16 @@ fn meshes_with_vertices_near_f32_max_render_or_are_refused() {
         b.instance("huge", None, mesh, Vec3::new(at, 0.0, 0.0), Quat::IDENTITY, Vec3::ONE);
         match Pipeline::new(b.finish(), ClipSelection::All, &WorldConfig::default()) {
             Ok(p) => drop(run_scene(p.scene)),
-            Err(e) => assert!(!e.to_string().is_empty()),
+            Err(e) => {
+                // A refusal must say which mesh and why (the BVH's reason rides as the source).
+                let mut chain = e.to_string();
+                let mut source = std::error::Error::source(&e);
+                while let Some(cause) = source {
+                    chain = format!("{chain}: {cause}");
+                    source = cause.source();
+                }
+                assert!(chain.contains("huge") && chain.contains("not finite"), "at {at}, size {s}: {chain}");
+            }
         }
     }
 }
