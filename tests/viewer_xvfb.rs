@@ -1,9 +1,13 @@
 //! The viewer under Xvfb (Mesa's lavapipe provides Vulkan on the CPU):
-//! opens the embedded default scene and a shared skinned asset, plays a
+//! opens the embedded default scene and a skinned sample, plays a
 //! few frames, takes a window screenshot and checks that it shows the
 //! panel and a non-blank render beside it.
 //!
-//! Skips (with a notice) only when `xvfb-run` is not installed.
+//! Without `xvfb-run` the tests fail under CI (`CI=true`) and elsewhere skip, with a
+//! `SKIPPED` line on stderr.
+
+#[path = "support/data.rs"]
+mod data;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -127,7 +131,8 @@ fn distinct_colors(px: &[image::Rgba<u8>]) -> usize {
 /// stdout and stderr; `None` when skipped.
 fn view_and_check(name: &str, file: Option<&Path>, extra: &[&std::ffi::OsStr]) -> Option<(String, String)> {
     if !have_xvfb() {
-        eprintln!("notice: xvfb-run not found; skipping the viewer test for {name}");
+        // Under CI this fails: the viewer is only tested here.
+        data::skip(&format!("xvfb-run not found, so the viewer test for {name} cannot run (install xvfb)"));
         return None;
     }
     let shot = out_dir().join(format!("{name}.png"));
@@ -144,8 +149,7 @@ fn viewer_shows_default_scene() {
 
 #[test]
 fn viewer_shows_skinned_cesium_man() {
-    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/gltf/CesiumMan/CesiumMan.glb");
-    assert!(asset.exists(), "shared asset missing: {}", asset.display());
+    let asset = data::gltf_sample("CesiumMan/CesiumMan.glb");
     view_and_check("cesium_man", Some(&asset), &[]);
 }
 
