@@ -2,8 +2,9 @@
 # Seeds the fuzz corpora in fuzz/corpus/<target>/ (git-ignored). Idempotent:
 # files already there are kept, so a rerun only adds what is missing.
 #
-#   import_gltf:       the shared animated glTF samples and bench/legocar.glb
-#                      (self-contained copies), the project's assets/*.glb, and
+#   import_gltf:       the animated glTF samples of tests/data/gltf and, when
+#                      ../shared is there, bench/legocar.glb (self-contained
+#                      copies), the project's assets/*.glb, and
 #                      every one of them run through optimisers: gltfpack
 #                      (default, -noq, -c, -cc, -kn -km) and glTF-Transform
 #                      (quantize, meshopt, draco, weld, dedup, resample, webp),
@@ -22,8 +23,8 @@
 # Without npm (or when a tool fails on a file) those seeds are skipped with a
 # note; the script still succeeds.
 #
-# Environment: KINEMA_SHARED (default: ../shared beside the repository),
-# FUZZ_NO_NPM=1 to skip the optimisers.
+# Environment: KINEMA_SHARED (default: ../shared beside the repository; optional,
+# only legocar comes from it), FUZZ_NO_NPM=1 to skip the optimisers.
 set -uo pipefail
 cd "$(dirname "$0")"
 fuzz=$(pwd)
@@ -38,13 +39,14 @@ mkdir -p corpus/import_gltf corpus/import_structured corpus/bvh corpus/anim_samp
 out=corpus/import_gltf
 note() { echo "make_corpus: $*" >&2; }
 
-# --- the inputs: every .gltf/.glb of the shared samples, legocar, the project's assets -----------
+# --- the inputs: every .gltf/.glb of the test samples, legocar, the project's assets -------------
+[ -f "$shared/bench/legocar.glb" ] || note "$shared/bench/legocar.glb absent (optional): corpus made without it"
 inputs=()
 while IFS= read -r f; do inputs+=("$f"); done < <(
-  { find "$shared/assets/gltf" -name '*.gltf' -o -name '*.glb' 2>/dev/null
+  { find "$repo/tests/data/gltf" -name '*.gltf' -o -name '*.glb' 2>/dev/null
     ls "$shared/bench/legocar.glb" 2>/dev/null
     ls "$repo"/assets/*.glb 2>/dev/null; } | sort)
-[ ${#inputs[@]} -gt 0 ] || note "no input assets found (shared: $shared)"
+[ ${#inputs[@]} -gt 0 ] || note "no input assets found (tests/data/gltf, $shared/bench, assets/)"
 
 # Name for a corpus file: the input's base name without extension.
 stem() { local b; b=$(basename "$1"); echo "${b%.*}"; }
