@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 fn cesium() -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf/CesiumMan/CesiumMan.glb");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf/CesiumMan/CesiumMan.glb");
     import_file(&path, &ImportOptions::default()).unwrap()
 }
 
