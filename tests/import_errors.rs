@@ -44,27 +44,27 @@ fn the_base_file_is_valid_and_warns_about_missing_normals() {
 #[test]
 fn missing_file() {
     let path = scratch("missing").join("nope.glb");
-    expect_error(&path, "", |p| matches!(p, Problem::Unreadable(_)));
+    expect_error(&path, "", |p| matches!(p, Problem::Unreadable { .. }));
 }
 
 #[test]
 fn a_directory_is_unreadable() {
     let dir = scratch("dir-as-file");
-    expect_error(&dir, "", |p| matches!(p, Problem::Unreadable(_)));
+    expect_error(&dir, "", |p| matches!(p, Problem::Unreadable { .. }));
 }
 
 #[test]
 fn not_gltf() {
     let path = scratch("not-gltf").join("photo.glb");
     std::fs::write(&path, b"\x89PNG\r\n\x1a\n not a model").expect("write");
-    expect_error(&path, "", |p| matches!(p, Problem::NotGltf(_)));
+    expect_error(&path, "", |p| matches!(p, Problem::NotGltf { .. }));
 }
 
 #[test]
 fn invalid_json() {
     let path = scratch("bad-json").join("half.gltf");
     std::fs::write(&path, br#"{"asset": {"version": "2.0"}, "nodes": ["#).expect("write");
-    expect_error(&path, "", |p| matches!(p, Problem::NotGltf(_)));
+    expect_error(&path, "", |p| matches!(p, Problem::NotGltf { .. }));
 }
 
 #[test]
@@ -92,7 +92,7 @@ fn buffer_shorter_than_declared() {
 #[test]
 fn missing_external_buffer() {
     let path = broken("missing-bin", |d| d["buffers"][0]["uri"] = json!("gone.bin"));
-    expect_error(&path, "buffers[0]", |p| matches!(p, Problem::Unreadable(m) if m.contains("gone.bin")));
+    expect_error(&path, "buffers[0]", |p| matches!(p, Problem::Unreadable { what, .. } if what.contains("gone.bin")));
 }
 
 #[test]

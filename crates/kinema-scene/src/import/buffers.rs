@@ -26,7 +26,7 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
     }
     let version = read_u32(bytes, 4).unwrap_or(0);
     if version != 2 {
-        return Err(ctx.err("", Problem::NotGltf(format!("GLB version {version}, only 2 is supported"))));
+        return Err(ctx.err("", Problem::not_gltf(format!("GLB version {version}, only 2 is supported"))));
     }
     let total = read_u32(bytes, 8).unwrap_or(0) as usize;
     if total > bytes.len() {
@@ -36,7 +36,7 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
     let json_len = read_u32(bytes, 12).unwrap_or(0) as usize;
     let json_kind = read_u32(bytes, 16).unwrap_or(0);
     if json_kind != 0x4E4F_534A {
-        return Err(ctx.err("", Problem::NotGltf("first GLB chunk is not JSON".into())));
+        return Err(ctx.err("", Problem::not_gltf("first GLB chunk is not JSON")));
     }
     let json_end = 20usize.checked_add(json_len).filter(|&e| e <= bytes.len());
     let Some(json_end) = json_end else {
@@ -113,23 +113,23 @@ pub(crate) fn load_uri(ctx: &Source, element: &str, uri: &str) -> Res<Vec<u8>> {
             .map_err(|e| ctx.err(element, Problem::Invalid(format!("bad base64 data URI: {e}"))));
     }
     if uri.contains("://") {
-        return Err(ctx.err(element, Problem::Unreadable(format!("remote URI {uri} is not fetched"))));
+        return Err(ctx.err(element, Problem::unreadable(format!("remote URI {uri} is not fetched"))));
     }
     let decoded = percent_decode(uri);
     let Some(base) = &ctx.base_dir else {
         return Err(
-            ctx.err(element, Problem::Unreadable(format!("external file {decoded} but no folder to resolve it in")))
+            ctx.err(element, Problem::unreadable(format!("external file {decoded} but no folder to resolve it in")))
         );
     };
     let path = base.join(Path::new(&decoded));
-    let meta = std::fs::metadata(&path)
-        .map_err(|e| ctx.err(element, Problem::Unreadable(format!("{}: {e}", path.display()))))?;
+    let meta =
+        std::fs::metadata(&path).map_err(|e| ctx.err(element, Problem::io(Some(&path.display().to_string()), e)))?;
     if meta.len() > ctx.options.max_bytes {
         return Err(
             ctx.err(element, Problem::TooLarge(format!("{} is {} bytes, over the cap", path.display(), meta.len())))
         );
     }
-    std::fs::read(&path).map_err(|e| ctx.err(element, Problem::Unreadable(format!("{}: {e}", path.display()))))
+    std::fs::read(&path).map_err(|e| ctx.err(element, Problem::io(Some(&path.display().to_string()), e)))
 }
 
 fn percent_decode(s: &str) -> String {

@@ -166,20 +166,19 @@ fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Vec<u8>)> {
         }
         gltf::image::Source::Uri { uri, .. } => super::buffers::load_uri(ctx.src, &element, uri)?,
     };
-    let bad = |e: String| ctx.err(&element, Problem::Invalid(format!("cannot decode image: {e}")));
-    let reader =
-        image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
-    let (w, h) = reader.into_dimensions().map_err(|e| bad(e.to_string()))?;
+    let bad = |e: image::ImageError| ctx.err(&element, Problem::Image { source: e });
+    let io = |e: std::io::Error| bad(image::ImageError::IoError(e));
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(io)?;
+    let (w, h) = reader.into_dimensions().map_err(bad)?;
     if u64::from(w) * u64::from(h) > ctx.options.max_texels {
         return Err(
             ctx.err(&element, Problem::TooLarge(format!("{w}x{h} texels, over the cap of {}", ctx.options.max_texels)))
         );
     }
-    let mut reader =
-        image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes)).with_guessed_format().map_err(io)?;
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(ctx.options.max_texels.saturating_mul(8));
     reader.limits(limits);
-    let img = reader.decode().map_err(|e| bad(e.to_string()))?.to_rgba8();
+    let img = reader.decode().map_err(bad)?.to_rgba8();
     Ok((img.width(), img.height(), img.into_raw()))
 }

@@ -98,9 +98,9 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Scene, Import
 
 fn import_file_unguarded(path: &Path, label: &str, options: &ImportOptions) -> Result<Scene, ImportError> {
     let label = label.to_string();
-    let meta = std::fs::metadata(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    let meta = std::fs::metadata(path).map_err(|e| ImportError::new(&label, "", Problem::io(None, e)))?;
     if meta.is_dir() {
-        return Err(ImportError::new(&label, "", Problem::Unreadable("is a directory".into())));
+        return Err(ImportError::new(&label, "", Problem::unreadable("is a directory")));
     }
     if meta.len() > options.max_bytes {
         return Err(ImportError::new(
@@ -109,7 +109,7 @@ fn import_file_unguarded(path: &Path, label: &str, options: &ImportOptions) -> R
             Problem::TooLarge(format!("{} bytes, over the cap of {}", meta.len(), options.max_bytes)),
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| ImportError::new(&label, "", Problem::Unreadable(e.to_string())))?;
+    let bytes = std::fs::read(path).map_err(|e| ImportError::new(&label, "", Problem::io(None, e)))?;
     let base = path.parent().map(Path::to_path_buf);
     let mut scene = import_slice_unguarded(&bytes, &label, base.as_deref(), options)?;
     scene.name = path.file_name().map_or(label, |n| n.to_string_lossy().into_owned());
@@ -146,13 +146,14 @@ fn import_slice_unguarded(
     } else {
         let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
         if first != Some(&b'{') && !bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
-            return Err(src.err("", Problem::NotGltf("neither GLB (magic 'glTF') nor JSON".into())));
+            return Err(src.err("", Problem::not_gltf("neither GLB (magic 'glTF') nor JSON")));
         }
         (bytes, None)
     };
     // A UTF-8 byte-order mark is tolerated (editors write one), in .gltf files and GLB chunks.
     let json_bytes = json_bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(json_bytes);
-    let root = parse_root(json_bytes).map_err(|e| src.err("", Problem::NotGltf(format!("invalid glTF JSON: {e}"))))?;
+    let root = parse_root(json_bytes)
+        .map_err(|e| src.err("", Problem::NotGltf { what: format!("invalid glTF JSON: {e}"), source: Some(e) }))?;
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
     let doc = gltf::Document::from_json_without_validation(root);
@@ -258,6 +259,6 @@ fn validate_json(src: &Source, root: &gltf::json::Root) -> Res<()> {
         Some((path, VError::IndexOutOfBounds)) => {
             Err(src.err(&path, Problem::InvalidReference("index out of range".into())))
         }
-        Some((path, e)) => Err(src.err(&path, Problem::Invalid(e.to_string()))),
+        Some((path, e)) => Err(src.err(&path, Problem::Schema { source: e })),
     }
 }
