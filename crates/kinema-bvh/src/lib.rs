@@ -52,7 +52,7 @@ mod wide;
 pub use aabb::Aabb;
 pub use blas::Blas;
 pub use config::{BuildConfig, Builder, Preset};
-pub use error::BvhError;
+pub use error::{BvhError, InstanceProblem, ValidateError};
 pub use instance::Instance;
 pub use ray::{Hit, Ray, TraversalStats};
 pub use sphere::intersect_sphere;

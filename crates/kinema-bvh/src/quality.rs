@@ -2,7 +2,7 @@
 
 use crate::blas::Prims;
 use crate::wide::{is_leaf, leaf_range, Wide, EMPTY, W};
-use crate::{Aabb, Blas};
+use crate::{Aabb, Blas, ValidateError};
 
 impl Blas {
     /// SAH cost of the traced 8-wide tree:
@@ -26,8 +26,8 @@ impl Blas {
     /// map a permutation. Returns the first violation found. Costs O(nodes + primitives).
     ///
     /// # Errors
-    /// A description of the first broken invariant.
-    pub fn validate(&self) -> Result<(), String> {
+    /// The first broken invariant, naming the node and slot or the primitive.
+    pub fn validate(&self) -> Result<(), ValidateError> {
         let n = self.prim_count();
         let boxes: Vec<Aabb> = match &self.prims {
             Prims::Triangles { packets, .. } => packets.iter().map(|p| p.bounds()).collect(),
@@ -38,11 +38,11 @@ impl Blas {
         for &id in self.prim_ids.iter().filter(|&&id| id != u32::MAX) {
             match seen.get_mut(id as usize) {
                 Some(s) if !*s => *s = true,
-                _ => return Err(format!("order map holds {id} twice or out of range")),
+                _ => return Err(ValidateError::OrderMap { index: id }),
             }
         }
         if let Some(missing) = seen.iter().position(|s| !s) {
-            return Err(format!("primitive {missing} is stored nowhere"));
+            return Err(ValidateError::Unstored { primitive: missing });
         }
         Ok(())
     }
@@ -65,9 +65,9 @@ pub(crate) fn sah(w: &Wide, ct: f32, ci: f32) -> f32 {
 }
 
 /// Validates nodes and boxes against per-slot primitive boxes `boxes`.
-pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), String> {
+pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), ValidateError> {
     if w.nodes.is_empty() {
-        return if boxes.is_empty() { Ok(()) } else { Err("no nodes but primitives".into()) };
+        return if boxes.is_empty() { Ok(()) } else { Err(ValidateError::NoNodes { primitives: boxes.len() }) };
     }
     let mut parent_seen = vec![false; w.nodes.len()];
     let mut covered = vec![false; boxes.len()];
@@ -78,7 +78,7 @@ pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), String> {
             let sb = n.slot_box(i);
             let want = if c == EMPTY {
                 if !sb.is_empty() {
-                    return Err(format!("node {ni} slot {i}: unused slot with a box"));
+                    return Err(ValidateError::UnusedSlotWithBox { node: ni, slot: i });
                 }
                 continue;
             } else if is_leaf(c) {
@@ -90,34 +90,34 @@ pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), String> {
                             *s = true;
                             b = b.union(*pb);
                         }
-                        _ => return Err(format!("node {ni} slot {i}: primitive {p} twice or out of range")),
+                        _ => return Err(ValidateError::LeafPrimitive { node: ni, slot: i, primitive: p }),
                     }
                 }
                 b
             } else {
                 let ci = c as usize;
                 if ci <= ni || ci >= w.nodes.len() || parent_seen[ci] {
-                    return Err(format!("node {ni} slot {i}: bad or repeated child {ci}"));
+                    return Err(ValidateError::BadChild { node: ni, slot: i, child: ci });
                 }
                 parent_seen[ci] = true;
                 w.nodes[ci].bounds()
             };
             if sb != want {
-                return Err(format!("node {ni} slot {i}: box {sb:?} is not the tight box {want:?}"));
+                return Err(ValidateError::LooseBox { node: ni, slot: i, found: sb, tight: want });
             }
         }
     }
     if let Some(p) = covered.iter().position(|c| !c) {
-        return Err(format!("primitive slot {p} is in no leaf"));
+        return Err(ValidateError::UncoveredPrimitive { slot: p });
     }
     if let Some(n) = parent_seen.iter().position(|c| !c) {
-        return Err(format!("node {n} has no parent"));
+        return Err(ValidateError::Orphan { node: n });
     }
     let levels_ok = w.levels.first() == Some(&0)
         && w.levels.last() == Some(&(w.nodes.len() as u32))
         && w.levels.windows(2).all(|l| l[0] < l[1]);
     if !levels_ok {
-        return Err(format!("bad level table {:?}", w.levels));
+        return Err(ValidateError::LevelTable { levels: w.levels.clone() });
     }
     Ok(())
 }

@@ -5,7 +5,9 @@ use crate::prep::RayPrep;
 use crate::ray::{NoStats, StatsSink};
 use crate::traverse::{any, closest, Leaves};
 use crate::wide::Wide;
-use crate::{Aabb, Blas, BuildConfig, Builder, Hit, Instance, Ray, TraversalStats, TriangleTest};
+use crate::{
+    Aabb, Blas, BuildConfig, Builder, Hit, Instance, InstanceProblem, Ray, TraversalStats, TriangleTest, ValidateError,
+};
 use glam::{Affine3A, Vec3A};
 
 /// What a TLAS leaf needs of an instance, in TLAS order.
@@ -32,14 +34,14 @@ fn tlas_config(builder: Builder) -> BuildConfig {
 }
 
 /// The world box of `inst` (8 transformed corners of its BLAS root), or why it is skipped.
-fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, String> {
+fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, InstanceProblem> {
     let Some(blas) = blases.get(inst.blas as usize) else {
-        return Err(format!("references BLAS {} of {}", inst.blas, blases.len()));
+        return Err(InstanceProblem::MissingBlas { blas: inst.blas, count: blases.len() });
     };
     let m = inst.world_from_object;
     let det = m.matrix3.determinant();
     if !m.is_finite() || !inst.object_from_world.is_finite() || !det.is_normal() {
-        return Err(format!("has a singular or non-finite transform (det = {det})"));
+        return Err(InstanceProblem::Singular { det });
     }
     let b = blas.bounds();
     if b.is_empty() {
@@ -47,7 +49,7 @@ fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, String> {
     }
     let wb = transform_box(&m, b);
     if !(wb.min.is_finite() && wb.max.is_finite()) {
-        return Err("has a world box that overflows f32".into());
+        return Err(InstanceProblem::Overflow);
     }
     Ok(Some(wb))
 }
@@ -170,12 +172,18 @@ impl Tlas {
     /// boxes recomputed from `blases`.
     ///
     /// # Errors
-    /// A description of the first broken invariant.
-    pub fn validate(&self, blases: &[Blas], instances: &[Instance]) -> Result<(), String> {
+    /// The first broken invariant, naming the node and slot or the instance.
+    pub fn validate(&self, blases: &[Blas], instances: &[Instance]) -> Result<(), ValidateError> {
         let mut boxes = Vec::with_capacity(self.items.len());
-        for it in &self.items {
-            let inst = instances.get(it.inst as usize).ok_or("instance index out of range")?;
-            boxes.push(world_box(inst, blases)?.ok_or("empty instance in tree")?);
+        for (leaf, it) in self.items.iter().enumerate() {
+            let instance = it.inst;
+            let inst = instances.get(instance as usize).ok_or(ValidateError::InstanceOutOfRange {
+                leaf,
+                instance,
+                count: instances.len(),
+            })?;
+            let b = world_box(inst, blases).map_err(|problem| ValidateError::BadInstance { instance, problem })?;
+            boxes.push(b.ok_or(ValidateError::EmptyInstance { instance })?);
         }
         crate::quality::validate_wide(&self.wide, &boxes)
     }
