@@ -1,7 +1,8 @@
 //! `kinema`: ray trace animated glTF scenes over a two-level BVH.
 //!
 //! The binary owns the loop; every stage lives in a library crate. Errors
-//! go to stderr as one line plus the cause chain, with a non-zero exit.
+//! go to stderr as one line, `error: message: cause: cause` (see [`cli::error_chain`]), with a
+//! non-zero exit.
 
 mod cli;
 mod panics;
@@ -18,10 +19,7 @@ fn main() -> ExitCode {
         Ok(Err(e)) => {
             let internal = e.chain().any(is_internal);
             let note = if internal { panics::location_note() } else { String::new() };
-            eprintln!("error: {e}{note}");
-            for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
-            }
+            eprintln!("error: {}{note}", cli::error_chain(&e));
             ExitCode::FAILURE
         }
         Err(payload) => {

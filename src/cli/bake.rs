@@ -47,7 +47,7 @@ pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let bytes = kinema_scene::export::write_glb(&posed);
-    std::fs::write(&args.out, &bytes).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.out.display()))?;
+    std::fs::write(&args.out, &bytes).with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(
         "{}: {} meshes, {} triangles at t = {} s -> {} ({} bytes)",
         scene.name,

@@ -43,6 +43,25 @@ pub enum Command {
     FarmReport(farm::FarmReportArgs),
 }
 
+/// `e` and its causes on one line, `message: cause: cause`, for stderr and the viewer's panel.
+///
+/// A cause whose text is already part of the line is left out: the library errors' messages
+/// are self-contained (an [`kinema_scene::ImportError`] for a missing file says "No such file
+/// or directory" and also keeps the `io::Error` as its source), so anyhow's `{:#}` would
+/// repeat it.
+#[must_use]
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut line = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !text.is_empty() && !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
 /// Runs the parsed command line.
 ///
 /// # Errors

@@ -134,7 +134,7 @@ impl App {
                 }
             }
             Err(e) if shot.is_some() => return self.fail(event_loop, e),
-            Err(e) => self.gui.error = Some(format!("{e:#}")),
+            Err(e) => self.gui.error = Some(crate::cli::error_chain(&e)),
         }
         times.ui_present = ui_ms + ms_since(present_start);
         self.session.record(times);
@@ -225,7 +225,7 @@ impl App {
             Action::Step(n) => self.session.step(n),
             Action::SetClip(c) => {
                 if let Err(e) = self.session.set_clip(c) {
-                    self.gui.error = Some(format!("{e:#}"));
+                    self.gui.error = Some(crate::cli::error_chain(&e));
                 }
             }
         }
@@ -251,8 +251,8 @@ impl App {
                 }
             }
             Err(e) => {
-                eprintln!("kinema view: {e:#} (the current scene stays open)");
-                self.gui.error = Some(format!("{e:#}"));
+                eprintln!("kinema view: {} (the current scene stays open)", crate::cli::error_chain(&e));
+                self.gui.error = Some(crate::cli::error_chain(&e));
             }
         }
     }
@@ -269,7 +269,7 @@ impl App {
             .and_then(|img| save_png(&img, &path));
         match result {
             Ok(()) => self.gui.notice = Some(format!("saved {}", path.display())),
-            Err(e) => self.gui.error = Some(format!("{e:#}")),
+            Err(e) => self.gui.error = Some(crate::cli::error_chain(&e)),
         }
     }
 }

@@ -208,7 +208,8 @@ impl Session {
         match self.pipeline.set_config(&self.bvh.config(wanted.1)) {
             Ok(()) => self.applied = wanted,
             Err(e) => {
-                self.warning = Some(format!("cannot rebuild the BVHs: {e}"));
+                self.warning =
+                    Some(format!("cannot rebuild the BVHs: {}", crate::cli::error_chain(&anyhow::Error::new(e))));
                 (self.bvh.preset, self.render.triangle_test) = self.applied;
             }
         }
@@ -255,7 +256,7 @@ mod tests {
         for name in ["issue19-image-mime-only.gltf", "issue19-view-no-mime.gltf", "issue19-webp-source-range.gltf"] {
             let path = dir.join(name);
             let err = Session::open(Some(&path)).err().unwrap_or_else(|| panic!("{name} must not open"));
-            let text = format!("{err:#}");
+            let text = crate::cli::error_chain(&err);
             assert!(text.contains(name) && !text.contains("internal error"), "{text}");
         }
         assert!(Session::open(None).is_ok(), "and the default scene still opens");
@@ -302,6 +303,6 @@ mod tests {
     #[test]
     fn a_missing_file_names_the_file() {
         let err = Session::open(Some(Path::new("/no/such/scene.glb"))).err().expect("fails");
-        assert!(format!("{err:#}").contains("scene.glb"));
+        assert!(crate::cli::error_chain(&err).contains("scene.glb"));
     }
 }

@@ -145,8 +145,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let clip = super::select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
-    let pipe =
-        Pipeline::new(scene, clip, &config).map_err(|e| anyhow::anyhow!("{}: cannot prepare the scene: {e}", name))?;
+    let pipe = Pipeline::new(scene, clip, &config).with_context(|| format!("{name}: cannot prepare the scene"))?;
     let mut r = Renderer::new(args, pipe, (w, h));
     let Some(range) = range else {
         r.start_progress(1);

@@ -193,7 +193,7 @@ pub fn resume_reason(png: &Path, sidecar: &Path, job_id: &str, frame: u32) -> Op
     let s = match read_sidecar(sidecar) {
         Ok(Some(s)) => s,
         Ok(None) => return Some("no sidecar".into()),
-        Err(e) => return Some(format!("{e:#}")),
+        Err(e) => return Some(crate::cli::error_chain(&e)),
     };
     if s.job_id != job_id {
         return Some(format!("rendered with other settings (job {}, now {job_id})", s.job_id));

@@ -100,8 +100,9 @@ pub(crate) fn render_frames(
         match written {
             Ok(()) => r.summary.add(&stats),
             Err(e) => {
-                r.bar.suspend(|| eprintln!("error: frame {f}: {e:#}"));
-                failed.push((f, format!("{e:#}")));
+                let message = crate::cli::error_chain(&e);
+                r.bar.suspend(|| eprintln!("error: frame {f}: {message}"));
+                failed.push((f, message));
             }
         }
         last = stats;
