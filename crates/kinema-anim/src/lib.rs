@@ -23,6 +23,7 @@
 //!
 //! Units: seconds for time, the scene's units (metres) for positions.
 
+#![warn(missing_docs)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod bake;

@@ -5,6 +5,7 @@
 //! stranger's file controls and returns an [`ImportError`] naming the file,
 //! the glTF element and the problem; it never panics on bad input.
 
+#![warn(missing_docs)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod error;
