@@ -16,12 +16,19 @@ pub struct Scene {
     pub nodes: Vec<Node>,
     /// Root nodes of the chosen scene (glTF `scene`, or `scenes[0]`).
     pub roots: Vec<usize>,
+    /// Meshes, referenced by [`Node::mesh`].
     pub meshes: Vec<Mesh>,
+    /// Skins, referenced by [`Node::skin`].
     pub skins: Vec<Skin>,
+    /// Animation clips, in file order.
     pub clips: Vec<Clip>,
+    /// Materials, referenced by [`Primitive::material`].
     pub materials: Vec<Material>,
+    /// Decoded textures, referenced by [`TextureRef::texture`].
     pub textures: Vec<Texture>,
+    /// Punctual lights, referenced by [`Node::light`].
     pub lights: Vec<Light>,
+    /// Cameras, referenced by [`Node::camera`].
     pub cameras: Vec<Camera>,
     /// Analytic spheres, in world space.
     pub spheres: Vec<Sphere>,
@@ -69,8 +76,11 @@ impl LocalTransform {
 /// Translation, rotation, scale; composed as T * R * S.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trs {
+    /// Translation, in the parent's units (metres).
     pub translation: Vec3,
+    /// Rotation, a unit quaternion.
     pub rotation: Quat,
+    /// Scale per axis (zero and negative scales are allowed).
     pub scale: Vec3,
 }
 
@@ -81,6 +91,7 @@ impl Default for Trs {
 }
 
 impl Trs {
+    /// No translation, no rotation, unit scale.
     pub const IDENTITY: Trs = Trs { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE };
 
     /// `T * R * S` as a matrix.
@@ -93,17 +104,23 @@ impl Trs {
 /// One node of the hierarchy.
 #[derive(Clone, Debug)]
 pub struct Node {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
     /// The parent node; `None` for roots. The hierarchy is a forest
     /// (import rejects cycles and nodes with two parents).
     pub parent: Option<usize>,
+    /// Child nodes, each of which has this node as its parent.
     pub children: Vec<usize>,
+    /// The transform from this node's space to its parent's.
     pub local: LocalTransform,
+    /// Index into [`Scene::meshes`].
     pub mesh: Option<usize>,
     /// The skin that deforms this node's mesh. A skinned mesh ignores the
     /// node's own transform (glTF 2.0 §3.7.3).
     pub skin: Option<usize>,
+    /// Index into [`Scene::cameras`].
     pub camera: Option<usize>,
+    /// Index into [`Scene::lights`] (KHR_lights_punctual).
     pub light: Option<usize>,
     /// Morph weights for this node's mesh, overriding the mesh's defaults.
     pub weights: Option<Vec<f32>>,
@@ -130,7 +147,9 @@ impl Node {
 /// A mesh: primitives sharing morph weights.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
+    /// Its triangle lists, each with its own material.
     pub primitives: Vec<Primitive>,
     /// Default morph weights (glTF `mesh.weights`); empty means all zero.
     pub weights: Vec<f32>,
@@ -157,6 +176,7 @@ impl Mesh {
 /// every index is in range and every position finite.
 #[derive(Clone, Debug, Default)]
 pub struct Primitive {
+    /// Vertex positions in the node's space, metres; all finite.
     pub positions: Vec<Vec3>,
     /// Unit normals; computed (area-weighted) on import when the file has none.
     pub normals: Vec<Vec3>,
@@ -181,6 +201,7 @@ pub struct Primitive {
     /// JOINTS_1/WEIGHTS_1, JOINTS_2/WEIGHTS_2, ...: the influence sets past the first (meshes
     /// with more than four joints per vertex), each as long as `joints`; usually empty.
     pub extra_influences: Vec<Influences>,
+    /// Morph targets, all with `positions.len()` or no entries per attribute.
     pub targets: Vec<MorphTarget>,
     /// Index into [`Scene::materials`]; `None` uses the default material.
     pub material: Option<usize>,
@@ -215,18 +236,22 @@ pub struct MorphTarget {
 /// A skin: joints and their inverse bind matrices.
 #[derive(Clone, Debug, Default)]
 pub struct Skin {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
     /// Node indices of the joints.
     pub joints: Vec<usize>,
     /// One per joint (identity where the file gives none).
     pub inverse_bind: Vec<Mat4>,
+    /// The glTF `skeleton` node (a common root of the joints), if the file names one.
     pub skeleton: Option<usize>,
 }
 
 /// An animation clip: channels that each drive one node property.
 #[derive(Clone, Debug, Default)]
 pub struct Clip {
+    /// The glTF `name`, or a generated one (`clip N`) when the file has none.
     pub name: String,
+    /// The animated properties.
     pub channels: Vec<Channel>,
     /// The last key time over all channels, seconds.
     pub duration: f32,
@@ -235,19 +260,26 @@ pub struct Clip {
 /// One animated property of one node.
 #[derive(Clone, Debug)]
 pub struct Channel {
+    /// The node it drives, an index into [`Scene::nodes`].
     pub node: usize,
+    /// Key times and values.
     pub sampler: Sampler,
 }
 
 /// Which property a channel drives, with its keyframe values.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Keyframes {
+    /// Translations, metres.
     Translation(Vec<Vec3>),
+    /// Rotations, unit quaternions.
     Rotation(Vec<Quat>),
+    /// Scales per axis.
     Scale(Vec<Vec3>),
     /// `count` weights per key, flattened.
     Weights {
+        /// Morph targets per key.
         count: usize,
+        /// `count * keys` weights, key by key.
         values: Vec<f32>,
     },
 }
@@ -275,6 +307,7 @@ impl Keyframes {
     }
 
     #[must_use]
+    /// Whether there are no output elements.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -283,7 +316,9 @@ impl Keyframes {
 /// glTF sampler interpolation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Interpolation {
+    /// The value of the key at or before the time (no blending).
     Step,
+    /// Linear blending between the two neighbouring keys (shortest-arc slerp for rotations).
     Linear,
     /// Hermite spline; outputs hold (in-tangent, value, out-tangent) per key.
     CubicSpline,
@@ -291,6 +326,7 @@ pub enum Interpolation {
 
 impl Interpolation {
     #[must_use]
+    /// The glTF spelling: `STEP`, `LINEAR` or `CUBICSPLINE`.
     pub fn name(self) -> &'static str {
         match self {
             Interpolation::Step => "STEP",
@@ -305,8 +341,11 @@ impl Interpolation {
 /// `times.len()` (times 3 for CUBICSPLINE).
 #[derive(Clone, Debug)]
 pub struct Sampler {
+    /// How values between keys are found.
     pub interpolation: Interpolation,
+    /// Key times, seconds.
     pub times: Vec<f32>,
+    /// The driven property and its values.
     pub values: Keyframes,
 }
 
@@ -314,15 +353,20 @@ pub struct Sampler {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum AlphaMode {
     #[default]
+    /// Alpha is ignored; the surface is fully opaque.
     Opaque,
+    /// Alpha below [`Material::alpha_cutoff`] is fully transparent, above it fully opaque.
     Mask,
+    /// Alpha blends the surface with what is behind it.
     Blend,
 }
 
 /// A reference to a texture with the UV set it uses.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
+    /// Index into [`Scene::textures`].
     pub texture: usize,
+    /// Which UV set it reads: 0 for TEXCOORD_0, 1 for TEXCOORD_1.
     pub tex_coord: u32,
     /// `normalTexture.scale` (the normal's XY multiplier); 1 for every other texture.
     pub scale: f32,
@@ -351,9 +395,11 @@ impl TextureRef {
 /// scale` gives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvTransform {
+    /// Added after rotation, in UV units.
     pub offset: Vec2,
     /// Radians.
     pub rotation: f32,
+    /// Multiplies the UVs first, per axis.
     pub scale: Vec2,
 }
 
@@ -372,18 +418,25 @@ impl UvTransform {
 /// extensions (so dielectrics with Beer absorption work).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
     /// Linear RGBA.
     pub base_color: Vec4,
+    /// Multiplies `base_color`; sRGB-encoded RGBA.
     pub base_color_texture: Option<TextureRef>,
+    /// Metalness factor in [0, 1].
     pub metallic: f32,
+    /// Perceptual roughness factor in [0, 1].
     pub roughness: f32,
     /// Roughness in G, metalness in B.
     pub metallic_roughness_texture: Option<TextureRef>,
+    /// Tangent-space normal map, scaled by [`TextureRef::scale`].
     pub normal_texture: Option<TextureRef>,
     /// Linear RGB emitted radiance factor (times `emissive_strength`).
     pub emissive: Vec3,
+    /// KHR_materials_emissive_strength multiplier; 1 by default.
     pub emissive_strength: f32,
+    /// Multiplies `emissive`; sRGB-encoded RGB.
     pub emissive_texture: Option<TextureRef>,
     /// KHR_materials_transmission factor in [0, 1].
     pub transmission: f32,
@@ -395,8 +448,11 @@ pub struct Material {
     pub attenuation_distance: f32,
     /// KHR_materials_volume attenuation colour, linear RGB.
     pub attenuation_color: Vec3,
+    /// How the base colour's alpha is used.
     pub alpha_mode: AlphaMode,
+    /// The alpha threshold in [`AlphaMode::Mask`]; 0.5 by default.
     pub alpha_cutoff: f32,
+    /// glTF `doubleSided`, kept as in the file (and written back by export).
     pub double_sided: bool,
 }
 
@@ -466,8 +522,11 @@ impl Material {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Wrap {
     #[default]
+    /// Tiles the texture.
     Repeat,
+    /// Tiles the texture, mirrored every other tile.
     MirroredRepeat,
+    /// Repeats the edge texel.
     ClampToEdge,
 }
 
@@ -475,12 +534,17 @@ pub enum Wrap {
 /// textures hold sRGB-encoded values; the renderer decodes them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
+    /// The glTF image or texture name, if any.
     pub name: Option<String>,
+    /// Texels per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
     /// `width * height * 4` bytes.
     pub rgba8: Vec<u8>,
+    /// Wrap along U (glTF `wrapS`).
     pub wrap_s: Wrap,
+    /// Wrap along V (glTF `wrapT`).
     pub wrap_t: Wrap,
 }
 
@@ -490,7 +554,12 @@ pub enum LightKind {
     /// Radiates from the node's origin.
     Point,
     /// Along the node's -Z; cone angles in radians.
-    Spot { inner_cone: f32, outer_cone: f32 },
+    Spot {
+        /// Angle from the axis, radians, inside which the light is at full intensity.
+        inner_cone: f32,
+        /// Angle from the axis, radians, outside which there is no light.
+        outer_cone: f32,
+    },
     /// Along the node's -Z, from infinitely far away.
     Directional,
 }
@@ -498,7 +567,9 @@ pub enum LightKind {
 /// A punctual light, placed by the node that references it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Light {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
+    /// Point, spot or directional.
     pub kind: LightKind,
     /// Linear RGB.
     pub color: Vec3,
@@ -515,17 +586,26 @@ pub struct Light {
 /// A camera's projection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
+    /// A pinhole perspective projection.
     Perspective {
         /// Vertical field of view, radians.
         yfov: f32,
+        /// Width over height, as in the file; the renderer uses the film's aspect.
         aspect_ratio: Option<f32>,
+        /// Distance of the near plane, metres.
         znear: f32,
+        /// Distance of the far plane, metres; `None` is infinite.
         zfar: Option<f32>,
     },
+    /// A parallel projection.
     Orthographic {
+        /// Half the view's width, metres.
         xmag: f32,
+        /// Half the view's height, metres.
         ymag: f32,
+        /// Distance of the near plane, metres.
         znear: f32,
+        /// Distance of the far plane, metres.
         zfar: f32,
     },
 }
@@ -533,7 +613,9 @@ pub enum Projection {
 /// A camera, placed by the node that references it, looking down its -Z.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// The glTF `name`, if any.
     pub name: Option<String>,
+    /// Perspective or orthographic.
     pub projection: Projection,
     /// Lens aperture radius in metres (0: pinhole). Not part of glTF; read
     /// from `extras.aperture` when present.
@@ -545,9 +627,11 @@ pub struct Camera {
 /// An analytic sphere in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
+    /// Centre, metres.
     pub center: Vec3,
     /// Metres, > 0.
     pub radius: f32,
+    /// Index into [`Scene::materials`]; `None` uses the default material.
     pub material: Option<usize>,
 }
 
@@ -556,7 +640,9 @@ pub struct Sphere {
 pub struct Plane {
     /// Unit normal.
     pub normal: Vec3,
+    /// Signed distance of the plane from the origin along `normal`, metres.
     pub offset: f32,
+    /// Index into [`Scene::materials`]; `None` uses the default material.
     pub material: Option<usize>,
 }
 

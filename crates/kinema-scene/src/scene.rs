@@ -7,11 +7,14 @@ use glam::{Mat4, Vec3};
 /// An axis-aligned box; `EMPTY` has min = +inf and max = -inf.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
+    /// Smallest corner.
     pub min: Vec3,
+    /// Largest corner.
     pub max: Vec3,
 }
 
 impl Bounds {
+    /// The box holding nothing, the identity of [`Bounds::union`] and [`Bounds::grow`].
     pub const EMPTY: Bounds = Bounds { min: Vec3::INFINITY, max: Vec3::NEG_INFINITY };
 
     /// Grows the box to hold `p`.
@@ -56,8 +59,11 @@ impl Bounds {
 /// A mesh placed by a node of the chosen scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MeshInstance {
+    /// The placing node, an index into [`Scene::nodes`].
     pub node: usize,
+    /// The mesh, an index into [`Scene::meshes`].
     pub mesh: usize,
+    /// The node's skin, if any (then the node's own transform is ignored).
     pub skin: Option<usize>,
 }
 

@@ -8,10 +8,12 @@ use glam::{Mat4, Quat, Vec3};
 
 /// Builds a [`Scene`] step by step; indices returned are into the scene's arrays.
 pub struct SceneBuilder {
+    /// The scene so far.
     pub scene: Scene,
 }
 
 impl SceneBuilder {
+    /// An empty scene named `name`.
     #[must_use]
     pub fn new(name: &str) -> Self {
         SceneBuilder { scene: Scene { name: name.to_string(), ..Default::default() } }
@@ -104,6 +106,7 @@ impl SceneBuilder {
     }
 
     #[must_use]
+    /// The assembled scene.
     pub fn finish(self) -> Scene {
         self.scene
     }
