@@ -8,12 +8,38 @@ use kinema_scene::{Keyframes, Sampler, Scene};
 /// Why a scene's animations were refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AnimError {
+    /// A channel's sampler does not make a valid curve.
     #[error("clips[{clip}].channels[{channel}]: {source}")]
-    Curve { clip: usize, channel: usize, source: CurveError },
+    Curve {
+        /// Clip index.
+        clip: usize,
+        /// Channel index within the clip.
+        channel: usize,
+        /// Why [`Curve::new`] refused it (its text is in the message).
+        source: CurveError,
+    },
+    /// A channel targets a node the scene does not have.
     #[error("clips[{clip}].channels[{channel}]: targets nodes[{node}] but the scene has {nodes} nodes")]
-    BadNode { clip: usize, channel: usize, node: usize, nodes: usize },
+    BadNode {
+        /// Clip index.
+        clip: usize,
+        /// Channel index within the clip.
+        channel: usize,
+        /// The node index targeted.
+        node: usize,
+        /// Nodes in the scene.
+        nodes: usize,
+    },
+    /// A weights channel with zero values per key.
     #[error("clips[{clip}].channels[{channel}]: weights with {count} values per key")]
-    BadWeights { clip: usize, channel: usize, count: usize },
+    BadWeights {
+        /// Clip index.
+        clip: usize,
+        /// Channel index within the clip.
+        channel: usize,
+        /// Values per key.
+        count: usize,
+    },
     /// A panic while converting the clips, caught at [`AnimationSet::new`]: a bug, reported
     /// with the panic's message instead of a crash.
     #[error("internal error while preparing the clips (a bug, please report it): {0}")]
@@ -23,8 +49,11 @@ pub enum AnimError {
 /// A typed curve and the node property it drives.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Track {
+    /// Translation, metres.
     Translation(Curve<Vec3>),
+    /// Rotation, unit quaternions.
     Rotation(Curve<Quat>),
+    /// Scale per axis.
     Scale(Curve<Vec3>),
     /// One value per morph target.
     Weights(Curve<f32>),
@@ -62,13 +91,16 @@ impl Track {
 /// One animated property of one node.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NodeTrack {
+    /// The driven node, an index into [`Scene::nodes`](kinema_scene::Scene::nodes).
     pub node: usize,
+    /// The property and its curve.
     pub track: Track,
 }
 
 /// A clip's typed curves.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipCurves {
+    /// The clip's name, as in [`kinema_scene::Clip::name`].
     pub name: String,
     /// In the file's channel order; a later track for the same property wins.
     pub tracks: Vec<NodeTrack>,
@@ -79,6 +111,7 @@ pub struct ClipCurves {
 /// Every clip of a scene as typed curves, built once at load.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct AnimationSet {
+    /// One per clip of the scene, in the scene's order.
     pub clips: Vec<ClipCurves>,
 }
 

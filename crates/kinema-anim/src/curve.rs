@@ -12,18 +12,46 @@ use kinema_scene::Interpolation;
 /// Why a curve was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CurveError {
+    /// No key times.
     #[error("curve has no keys")]
     NoKeys,
+    /// Zero values per key.
     #[error("curve has width 0")]
     ZeroWidth,
+    /// A key time that is NaN or infinite.
     #[error("key time {index} is not finite")]
-    NonFiniteTime { index: usize },
+    NonFiniteTime {
+        /// The key's index.
+        index: usize,
+    },
+    /// A key time not after the previous one (times must increase strictly).
     #[error("key {index} at {time} s comes before the previous key")]
-    Decreasing { index: usize, time: f32 },
+    Decreasing {
+        /// The key's index.
+        index: usize,
+        /// Its time, seconds.
+        time: f32,
+    },
+    /// Not as many values as the keys, width and interpolation need.
     #[error("{values} values for {keys} keys of width {width} ({interpolation}) need {expected}")]
-    ValueCount { keys: usize, width: usize, values: usize, expected: usize, interpolation: &'static str },
+    ValueCount {
+        /// Key times.
+        keys: usize,
+        /// Values per key.
+        width: usize,
+        /// Values given.
+        values: usize,
+        /// Values needed: `keys * width`, times 3 for CUBICSPLINE.
+        expected: usize,
+        /// The interpolation's glTF name.
+        interpolation: &'static str,
+    },
+    /// A value with a NaN or infinite component.
     #[error("value {index} is not finite")]
-    NonFiniteValue { index: usize },
+    NonFiniteValue {
+        /// Index into the values.
+        index: usize,
+    },
 }
 
 /// A value type a curve can interpolate.

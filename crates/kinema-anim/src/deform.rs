@@ -30,6 +30,7 @@ pub const PARALLEL_MIN: usize = 16_384;
 /// Posed positions and normals of one primitive (vertex order kept).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DeformedPrimitive {
+    /// Posed positions, metres (world or object space as [`DeformedMesh::space`] says).
     pub positions: Vec<Vec3>,
     /// Unit normals.
     pub normals: Vec<Vec3>,
@@ -38,6 +39,7 @@ pub struct DeformedPrimitive {
 /// Posed geometry of one mesh instance, primitive by primitive.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DeformedMesh {
+    /// One per primitive of the mesh, in the mesh's order.
     pub primitives: Vec<DeformedPrimitive>,
     /// World space for skinned meshes, object space otherwise.
     pub space: Space,
@@ -57,6 +59,9 @@ pub struct Deformed {
 impl Deformed {
     /// Buffers for every instance that needs posed geometry, initialised to
     /// the stored (bind) positions and normals. This is the only allocation.
+    ///
+    /// Never panics: with a plan made for another scene, an instance whose mesh index is past
+    /// `scene.meshes` gets empty buffers (no primitives), which [`deform`] leaves alone.
     #[must_use]
     pub fn new(scene: &Scene, plan: &MotionPlan) -> Self {
         let meshes = plan
@@ -64,7 +69,10 @@ impl Deformed {
             .iter()
             .map(|inst| {
                 (inst.has_posed_geometry()).then(|| DeformedMesh {
-                    primitives: scene.meshes[inst.mesh].primitives.iter().map(buffers_for).collect(),
+                    primitives: scene
+                        .meshes
+                        .get(inst.mesh)
+                        .map_or_else(Vec::new, |m| m.primitives.iter().map(buffers_for).collect()),
                     space: inst.space(),
                 })
             })
@@ -93,7 +101,8 @@ fn buffers_for(p: &Primitive) -> DeformedPrimitive {
 /// chunks. Both use rayon's current pool.
 ///
 /// `out` must come from [`Deformed::new`] for the same scene and plan;
-/// instances whose buffers do not match the mesh are skipped (no panic).
+/// instances whose buffers do not match the mesh, or whose mesh is not in `scene`, are
+/// skipped. Never panics.
 pub fn deform(scene: &Scene, pose: &Pose, plan: &MotionPlan, out: &mut Deformed) {
     let mut busy = 0;
     let mut vertices = 0;
@@ -116,13 +125,13 @@ pub fn deform(scene: &Scene, pose: &Pose, plan: &MotionPlan, out: &mut Deformed)
 
 /// Poses one instance's buffers, if it has any and needs it this frame.
 fn deform_instance(scene: &Scene, pose: &Pose, inst: &InstanceMotion, dm: Option<&mut DeformedMesh>, posed: &mut bool) {
-    let Some(dm) = dm else { return };
+    let (Some(dm), Some(mesh)) = (dm, scene.meshes.get(inst.mesh)) else { return };
     if !inst.motion.is_deforming() && *posed {
         return;
     }
     let weights = pose.morph_weights.get(inst.node).map_or(&[][..], Vec::as_slice);
     let joints = if inst.skinned { inst.skin.and_then(|s| pose.joint_matrices.get(s)) } else { None };
-    for (prim, dp) in scene.meshes[inst.mesh].primitives.iter().zip(&mut dm.primitives) {
+    for (prim, dp) in mesh.primitives.iter().zip(&mut dm.primitives) {
         deform_primitive(prim, weights, joints.map(Vec::as_slice), dp);
     }
     *posed = true;

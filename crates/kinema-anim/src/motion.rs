@@ -32,10 +32,15 @@ use kinema_scene::Scene;
 /// How a mesh instance moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Motion {
+    /// Nothing that affects it animates (it may still be posed once).
     Static,
+    /// Only its instance transform changes: a transform track targets the node or an ancestor.
     Rigid,
+    /// Skinned by joints that move.
     Skinned,
+    /// Morph weights animated.
     Morphed,
+    /// Skinned by moving joints and morph weights animated.
     SkinnedMorphed,
 }
 
@@ -81,9 +86,13 @@ pub enum Space {
 /// The classification of one mesh instance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InstanceMotion {
+    /// The node placing the mesh, an index into [`Scene::nodes`].
     pub node: usize,
+    /// The mesh, an index into [`Scene::meshes`].
     pub mesh: usize,
+    /// The skin used, when the node has one and the mesh has skin attributes.
     pub skin: Option<usize>,
+    /// The class.
     pub motion: Motion,
     /// Human-readable: why the instance is in its class.
     pub reason: String,
@@ -120,9 +129,13 @@ impl InstanceMotion {
 /// morphed) counts in both. `r#static` is the JSON key `"static"`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MotionCounts {
+    /// Instances classified [`Motion::Static`].
     pub r#static: usize,
+    /// Instances classified [`Motion::Rigid`].
     pub rigid: usize,
+    /// Instances that are skinned ([`Motion::Skinned`] or [`Motion::SkinnedMorphed`]).
     pub skinned: usize,
+    /// Instances that are morphed ([`Motion::Morphed`] or [`Motion::SkinnedMorphed`]).
     pub morphed: usize,
 }
 
@@ -140,6 +153,7 @@ impl MotionCounts {
 pub struct MotionPlan {
     /// In [`Scene::mesh_instances`] order.
     pub instances: Vec<InstanceMotion>,
+    /// The clip selection the plan was made for.
     pub clip: ClipSelection,
     /// Per node: a transform track targets it or an ancestor.
     pub moving_nodes: Vec<bool>,

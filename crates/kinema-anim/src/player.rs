@@ -33,6 +33,7 @@ impl Default for ClipSelection {
 /// Mutable playback state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Player {
+    /// The clip(s) played.
     pub clip: ClipSelection,
     /// Playback time in seconds, before [`Repeat`] maps it into the clip.
     /// [`Player::advance`] keeps it within one period so precision does not
@@ -40,7 +41,9 @@ pub struct Player {
     pub time: f32,
     /// Playback rate (1 = real time; negative plays backwards).
     pub speed: f32,
+    /// What happens past the ends of the clip.
     pub repeat: Repeat,
+    /// Whether [`Player::advance`] moves time on.
     pub playing: bool,
 }
 
