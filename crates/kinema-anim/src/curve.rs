@@ -24,7 +24,7 @@ pub enum CurveError {
         /// The key's index.
         index: usize,
     },
-    /// A key time not after the previous one (times must increase strictly).
+    /// A key time before the previous one (equal times are accepted here; import refuses them).
     #[error("key {index} at {time} s comes before the previous key")]
     Decreasing {
         /// The key's index.
