@@ -20,6 +20,10 @@ use kinema_scene::{LocalTransform, Mesh, Node, Primitive, Scene};
 ///
 /// Degenerate cases: a clip index out of range bakes the rest pose; a
 /// singular instance matrix keeps the stored normals for that instance.
+///
+/// # Panics
+/// As [`Pose::rest`] and [`MotionPlan::new`]: when `scene` has a node `parent` or `mesh`
+/// index out of range, which import refuses.
 #[must_use]
 pub fn bake(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32) -> Scene {
     let mut pose = Pose::rest(scene);

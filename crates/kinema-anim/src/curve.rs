@@ -255,6 +255,9 @@ impl<T: Animatable> Curve<T> {
     }
 
     /// The `width` values of key `k` (not the tangents).
+    ///
+    /// # Panics
+    /// When `k` is not below the number of keys (`times().len()`).
     #[must_use]
     pub fn key_values(&self, k: usize) -> &[T] {
         let w = self.width;

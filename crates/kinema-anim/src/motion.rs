@@ -219,7 +219,12 @@ fn moving_nodes(scene: &Scene, transform: &[bool]) -> Vec<bool> {
 }
 
 impl MotionPlan {
-    /// Classifies every mesh instance of `scene` for the selected clip(s).
+    /// Classifies every mesh instance of `scene` for the selected clip(s). `anims` made for
+    /// another scene does not panic: tracks for nodes `scene` lacks are ignored.
+    ///
+    /// # Panics
+    /// When a node of the chosen scene has a `mesh` that is not a mesh index of `scene`, which
+    /// import refuses.
     #[must_use]
     pub fn new(scene: &Scene, anims: &AnimationSet, clip: ClipSelection) -> Self {
         let a = animated(scene, anims, clip);

@@ -32,6 +32,10 @@ impl Pose {
     /// The rest pose of `scene` (no clip applied). Nodes in a cycle (which
     /// import refuses) are left out of the traversal and keep identity
     /// world matrices.
+    ///
+    /// # Panics
+    /// When a node's `parent` is not a node index of `scene`, which neither import nor
+    /// [`SceneBuilder`](kinema_scene::procedural::SceneBuilder) produces.
     #[must_use]
     pub fn rest(scene: &Scene) -> Pose {
         let n = scene.nodes.len();
@@ -97,7 +101,12 @@ fn parents_first(scene: &Scene) -> Vec<usize> {
 /// or after the keys each curve holds its first or last value.
 ///
 /// Allocates only when `pose` does not fit `scene` (it is then rebuilt
-/// with [`Pose::rest`]); otherwise it only overwrites buffers.
+/// with [`Pose::rest`]); otherwise it only overwrites buffers. `anims` and `pose` made for
+/// another scene do not panic: tracks for nodes `scene` lacks are ignored and `pose` is rebuilt.
+///
+/// # Panics
+/// When a node's `parent` is not a node index of `scene`, which neither import nor
+/// [`SceneBuilder`](kinema_scene::procedural::SceneBuilder) produces.
 pub fn evaluate(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32, pose: &mut Pose) {
     if !pose.fits(scene) {
         *pose = Pose::rest(scene);

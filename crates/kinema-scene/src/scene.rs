@@ -87,15 +87,20 @@ impl Scene {
 
     /// Rest-pose world matrices (world_from_local) for every node; nodes
     /// outside the chosen scene get their local-chain matrix too.
+    ///
+    /// Never panics, also on a hand-built scene that breaks the model's rules: a parent index
+    /// out of range counts as no parent, and the walk up a parent cycle (which import refuses)
+    /// stops after `nodes.len()` steps, leaving those nodes' matrices unspecified.
     #[must_use]
     pub fn rest_world_matrices(&self) -> Vec<Mat4> {
-        let mut world = vec![Mat4::IDENTITY; self.nodes.len()];
-        let mut done = vec![false; self.nodes.len()];
-        for start in 0..self.nodes.len() {
+        let n_nodes = self.nodes.len();
+        let mut world = vec![Mat4::IDENTITY; n_nodes];
+        let mut done = vec![false; n_nodes];
+        for start in 0..n_nodes {
             // Walk up to the first computed ancestor, then down again.
             let mut chain = Vec::new();
             let mut n = Some(start);
-            while let Some(i) = n {
+            while let Some(i) = n.filter(|&i| i < n_nodes && chain.len() <= n_nodes) {
                 if done[i] {
                     break;
                 }
@@ -103,7 +108,7 @@ impl Scene {
                 n = self.nodes[i].parent;
             }
             for &i in chain.iter().rev() {
-                let parent = self.nodes[i].parent.map_or(Mat4::IDENTITY, |p| world[p]);
+                let parent = self.nodes[i].parent.and_then(|p| world.get(p)).copied().unwrap_or(Mat4::IDENTITY);
                 world[i] = parent * self.nodes[i].local.matrix();
                 done[i] = true;
             }
@@ -131,14 +136,15 @@ impl Scene {
     /// World-space bounds of the rest pose: mesh instances under their node
     /// transforms (skinned meshes in their bind space, since a skinned mesh
     /// ignores its node's transform), plus spheres. Planes are infinite and
-    /// not included.
+    /// not included. Never panics: a node whose mesh index is out of range adds nothing.
     #[must_use]
     pub fn rest_bounds(&self) -> Bounds {
         let world = self.rest_world_matrices();
         let mut b = Bounds::EMPTY;
         for inst in self.mesh_instances() {
             let m = if inst.skin.is_some() { Mat4::IDENTITY } else { world[inst.node] };
-            for prim in &self.meshes[inst.mesh].primitives {
+            let Some(mesh) = self.meshes.get(inst.mesh) else { continue };
+            for prim in &mesh.primitives {
                 for &p in &prim.positions {
                     b.grow(m.transform_point3(p));
                 }

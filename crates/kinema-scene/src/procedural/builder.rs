@@ -32,7 +32,10 @@ impl SceneBuilder {
         self.scene.meshes.len() - 1
     }
 
-    /// Adds a TRS node under `parent` (a root when `None`).
+    /// Adds a TRS node under `parent` (a root when `None`) and returns its index.
+    ///
+    /// # Panics
+    /// When `parent` is not the index of a node added before.
     pub fn node(&mut self, name: &str, parent: Option<usize>, t: Vec3, r: Quat, s: Vec3) -> usize {
         let mut node = Node::new(name);
         node.local = LocalTransform::Trs(Trs { translation: t, rotation: r, scale: s });
@@ -46,7 +49,12 @@ impl SceneBuilder {
         index
     }
 
-    /// Adds a mesh instance node.
+    /// Adds a node under `parent` (a root when `None`) that places mesh `mesh`, and returns
+    /// the node's index. `mesh` is not checked (import would refuse a scene where it is out of
+    /// range).
+    ///
+    /// # Panics
+    /// When `parent` is not the index of a node added before.
     pub fn instance(&mut self, name: &str, parent: Option<usize>, mesh: usize, t: Vec3, r: Quat, s: Vec3) -> usize {
         let n = self.node(name, parent, t, r, s);
         self.scene.nodes[n].mesh = Some(mesh);
@@ -105,8 +113,8 @@ impl SceneBuilder {
         self.scene.clips.len() - 1
     }
 
-    #[must_use]
     /// The assembled scene.
+    #[must_use]
     pub fn finish(self) -> Scene {
         self.scene
     }
