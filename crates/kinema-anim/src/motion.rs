@@ -19,7 +19,7 @@
 //! its geometry is not the mesh as stored either. Such an instance is
 //! classified by what moves (Static, or Rigid for a morphed-only mesh on a
 //! moving node) and flagged [`InstanceMotion::posed_once`]: [`crate::Deformed`]
-//! holds its posed geometry, written by the first [`crate::deform`] call and
+//! holds its posed geometry, written by the first [`crate::deform()`] call and
 //! never touched again. This keeps "static ones are never touched after
 //! load" true while still showing the right shape; the alternative (calling
 //! it Skinned and deforming it every frame) would refit a BLAS per frame
