@@ -83,3 +83,24 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::FarmReport(args)) => farm::run(&args),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::error_chain;
+    use anyhow::Context;
+
+    #[test]
+    fn error_chain_is_one_line_without_repeated_causes() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = Err::<(), _>(io).context("cannot write out.png").unwrap_err();
+        assert_eq!(error_chain(&e), "cannot write out.png: gone");
+        // An import error's message already holds its io::Error source: said once.
+        let missing = std::path::Path::new("/no/such/dir/scene.glb");
+        let import = kinema_scene::import_file(missing, &kinema_scene::ImportOptions::default()).unwrap_err();
+        let cause = std::error::Error::source(&import).map(ToString::to_string).unwrap_or_default();
+        assert!(!cause.is_empty(), "the io::Error is the source");
+        let line = error_chain(&anyhow::Error::new(import).context("scene.glb: cannot prepare the scene"));
+        assert_eq!(line.matches(&cause).count(), 1, "{line}");
+        assert!(line.starts_with("scene.glb: cannot prepare the scene: /no/such/dir/scene.glb: cannot read file: "));
+    }
+}

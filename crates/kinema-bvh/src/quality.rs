@@ -121,3 +121,24 @@ pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), ValidateErro
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Blas, BuildConfig, ValidateError};
+    use glam::Vec3;
+
+    #[test]
+    fn broken_invariants_are_named() {
+        let pos = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        let mut blas = Blas::build(&pos, &[[0, 1, 2], [0, 2, 3]], &BuildConfig::balanced()).unwrap();
+        assert_eq!(blas.validate(), Ok(()));
+        let mut levels = blas.clone();
+        levels.wide.levels.push(0);
+        assert!(matches!(levels.validate(), Err(ValidateError::LevelTable { .. })));
+        let slot = blas.prim_ids.iter().position(|&id| id == 1).unwrap();
+        blas.prim_ids[slot] = 0;
+        let e = blas.validate().unwrap_err();
+        assert_eq!(e, ValidateError::OrderMap { index: 0 });
+        assert_eq!(e.to_string(), "order map holds 0 twice or out of range");
+    }
+}

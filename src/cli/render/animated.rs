@@ -157,7 +157,7 @@ impl AnimatedWriter {
                 match child.wait() {
                     Ok(s) if s.success() => Ok(()),
                     Ok(s) => Err(anyhow::anyhow!("ffmpeg failed ({s})")),
-                    Err(e) => Err(anyhow::anyhow!("ffmpeg: {e}")),
+                    Err(e) => Err(anyhow::Error::new(e).context("ffmpeg")),
                 }
             }
         };
