@@ -92,7 +92,7 @@ pub fn parse(text: &str, count_flag: Option<u32>, env: &dyn Fn(&str) -> Option<S
     if count_flag.is_some_and(|c| c != count) {
         bail!("--shard {text} and --shard-count {} disagree", count_flag.unwrap_or_default());
     }
-    Shard::new(index, count).with_context(|| format!("--shard {text}"))
+    Shard::new(index, count).map_err(|e| anyhow::anyhow!("--shard {text}: {e}"))
 }
 
 /// A variable of the environment as a number, or a clear error naming it.
@@ -136,7 +136,7 @@ pub fn from_env(count_flag: Option<u32>, env: &dyn Fn(&str) -> Option<String>) -
             let count = count_flag.context(
                 "--shard auto under Kubernetes (JOB_COMPLETION_INDEX) needs --shard-count N (the Job's completions)",
             )?;
-            Shard::new(index, count).context("--shard auto (JOB_COMPLETION_INDEX)")?
+            Shard::new(index, count).map_err(|e| anyhow::anyhow!("--shard auto (JOB_COMPLETION_INDEX): {e}"))?
         }
     };
     Ok(shard)
@@ -177,7 +177,7 @@ fn slurm_shard(id: u32, count_flag: Option<u32>, env: &dyn Fn(&str) -> Option<St
     if let Some(c) = count_flag.filter(|&c| c != count) {
         bail!("--shard-count {c} disagrees with the Slurm array's {count} tasks");
     }
-    Shard::new(index, count).context("--shard auto (SLURM_ARRAY_TASK_ID)")
+    Shard::new(index, count).map_err(|e| anyhow::anyhow!("--shard auto (SLURM_ARRAY_TASK_ID): {e}"))
 }
 
 #[cfg(test)]
