@@ -10,7 +10,6 @@ use frames::Frames;
 
 use kinema_scene::{import_file, ImportOptions, Scene};
 use kinema_trace::{ClipSelection, Film, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
-use std::path::Path;
 
 const ASSETS: [&str; 8] = [
     "CesiumMan/CesiumMan.glb",

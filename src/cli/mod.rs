@@ -44,6 +44,25 @@ pub enum Command {
     FarmReport(farm::FarmReportArgs),
 }
 
+/// `e` and its causes on one line, `message: cause: cause`, for stderr and the viewer's panel.
+///
+/// A cause whose text is already part of the line is left out: the library errors' messages
+/// are self-contained (an [`kinema_scene::ImportError`] for a missing file says "No such file
+/// or directory" and also keeps the `io::Error` as its source), so anyhow's `{:#}` would
+/// repeat it.
+#[must_use]
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut line = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !text.is_empty() && !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
 /// Runs the parsed command line.
 ///
 /// # Errors
@@ -63,5 +82,26 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Bake(args)) => bake::run(&args),
         Some(Command::Raybench(args)) => raybench::run(&args),
         Some(Command::FarmReport(args)) => farm::run(&args),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_chain;
+    use anyhow::Context;
+
+    #[test]
+    fn error_chain_is_one_line_without_repeated_causes() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = Err::<(), _>(io).context("cannot write out.png").unwrap_err();
+        assert_eq!(error_chain(&e), "cannot write out.png: gone");
+        // An import error's message already holds its io::Error source: said once.
+        let missing = std::path::Path::new("/no/such/dir/scene.glb");
+        let import = kinema_scene::import_file(missing, &kinema_scene::ImportOptions::default()).unwrap_err();
+        let cause = std::error::Error::source(&import).map(ToString::to_string).unwrap_or_default();
+        assert!(!cause.is_empty(), "the io::Error is the source");
+        let line = error_chain(&anyhow::Error::new(import).context("scene.glb: cannot prepare the scene"));
+        assert_eq!(line.matches(&cause).count(), 1, "{line}");
+        assert!(line.starts_with("scene.glb: cannot prepare the scene: /no/such/dir/scene.glb: cannot read file: "));
     }
 }

@@ -340,10 +340,13 @@ impl Worker {
 
     fn set_clip(&mut self, clip: ClipSelection) -> Result<(), String> {
         let mut animator = self.animator.clone();
-        animator.set_clip(clip).map_err(|e| format!("cannot switch clips: {e}"))?;
+        animator
+            .set_clip(clip)
+            .map_err(|e| format!("cannot switch clips: {}", crate::cli::error_chain(&anyhow::Error::new(e))))?;
         let config = config_of(self.applied);
-        let world = World::new(animator.scene(), animator.plan(), &config)
-            .map_err(|e| format!("cannot prepare the clip for tracing: {e}"))?;
+        let world = World::new(animator.scene(), animator.plan(), &config).map_err(|e| {
+            format!("cannot prepare the clip for tracing: {}", crate::cli::error_chain(&anyhow::Error::new(e)))
+        })?;
         (self.animator, self.world) = (animator, world);
         self.reset();
         Ok(())
@@ -371,7 +374,7 @@ impl Worker {
                 self.reset();
                 None
             }
-            Err(e) => Some(format!("cannot rebuild the BVHs: {e}")),
+            Err(e) => Some(format!("cannot rebuild the BVHs: {}", crate::cli::error_chain(&anyhow::Error::new(e)))),
         }
     }
 

@@ -151,7 +151,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let world = World::new(animator.scene(), animator.plan(), &config)?;
         Ok((animator, world))
     };
-    let (animator, world) = prepare().map_err(|e| anyhow::anyhow!("{}: cannot prepare the scene: {e}", name))?;
+    let (animator, world) = prepare().with_context(|| format!("{name}: cannot prepare the scene"))?;
     let mut r = Renderer::new(args, animator, world, (w, h));
     let Some(range) = range else {
         r.start_progress(1);
