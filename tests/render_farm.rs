@@ -89,12 +89,12 @@ fn three_shards_at_once_equal_one_machine_byte_for_byte() {
         // The sidecars name their shard, and farm-report finds the job whole.
         let side: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("f_0005.json")).expect("sidecar")).expect("json");
-        assert_eq!(side["schema"], "kinema-frame/1");
+        assert_eq!(side["schema"], "kinema-frame/2");
         assert_eq!(side["frame"], 5);
         assert_eq!(side["shard"]["count"], 3);
         let expect_shard = if order == "strided" { 2 } else { 1 };
         assert_eq!(side["shard"]["index"], expect_shard, "{order}");
-        for key in ["animate_ms", "deform_ms", "blas_ms", "tlas_ms", "trace_ms", "write_ms", "primary_rays"] {
+        for key in ["animate_ms", "deform_ms", "blas_ms", "tlas_ms", "trace_ms", "present_ms", "primary_rays"] {
             assert!(side["record"][key].is_number(), "record.{key} missing: {side}");
         }
         assert!(side["host"].is_string() && side["isa"].is_string() && side["cpu_ms"].is_number(), "{side}");

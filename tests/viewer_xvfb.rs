@@ -165,3 +165,32 @@ fn dropping_a_bad_file_keeps_the_scene() {
     assert!(stderr.contains("current scene stays open"), "stderr: {stderr}");
     assert!(!stdout.contains("opened"), "stdout: {stdout}");
 }
+
+/// The figures of the viewer's exit line: display frames, those drawn while a frame was being
+/// traced, frames traced, slowest display frame (ms), slowest trace (ms).
+fn responsiveness(stdout: &str) -> (u32, u32, u32, f64, f64) {
+    let line = stdout.lines().find(|l| l.starts_with("kinema view: ") && l.contains("display frames")).expect("report");
+    let nums: Vec<f64> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.trim_matches('.').parse().ok())
+        .collect();
+    // "N display frames (M while ...), T frames traced, C cancelled; slowest display frame X ms, slowest trace Y ms"
+    (nums[0] as u32, nums[1] as u32, nums[2] as u32, nums[4], nums[5])
+}
+
+/// A slow frame (path tracing, 64 samples per pixel in one frame) is traced on the render
+/// thread while the window keeps drawing: every display frame but the screenshot's (which
+/// waits for the image on purpose) is much shorter than the trace in flight.
+#[test]
+fn the_window_keeps_drawing_while_a_slow_frame_traces() {
+    let args: Vec<&std::ffi::OsStr> = ["--mode", "path", "--spp", "64"].iter().map(|s| s.as_ref()).collect();
+    let Some((stdout, _)) = view_and_check("slow_frame", None, &args) else { return };
+    let (display, while_tracing, traced, slowest_display, slowest_trace) = responsiveness(&stdout);
+    assert_eq!(display, FRAMES.parse::<u32>().unwrap(), "{stdout}");
+    assert!(traced >= 1, "the screenshot shows a finished frame: {stdout}");
+    assert!(while_tracing * 4 >= display * 3, "most display frames drew during a trace: {stdout}");
+    assert!(
+        slowest_display * 3.0 < slowest_trace,
+        "display frames ({slowest_display} ms) must not wait for the trace ({slowest_trace} ms): {stdout}"
+    );
+}

@@ -141,7 +141,7 @@ pub fn encode_png(width: u32, height: u32, rgba: Vec<u8>) -> anyhow::Result<Vec<
 /// Reads a sidecar (none if the file is missing; an error if it is not a sidecar).
 ///
 /// # Errors
-/// The file exists but cannot be read or is not a `kinema-frame/1` sidecar.
+/// The file exists but cannot be read or is not a sidecar of this version ([`SIDECAR_SCHEMA`]).
 pub fn read_sidecar(path: &Path) -> anyhow::Result<Option<Sidecar>> {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
