@@ -167,20 +167,21 @@ fn dropping_a_bad_file_keeps_the_scene() {
 }
 
 /// The figures of the viewer's exit line: display frames, those drawn while a frame was being
-/// traced, frames traced, slowest display frame (ms), slowest trace (ms).
+/// traced, frames traced, slowest display frame after the first (ms), slowest trace (ms).
 fn responsiveness(stdout: &str) -> (u32, u32, u32, f64, f64) {
     let line = stdout.lines().find(|l| l.starts_with("kinema view: ") && l.contains("display frames")).expect("report");
     let nums: Vec<f64> = line
         .split(|c: char| !(c.is_ascii_digit() || c == '.'))
         .filter_map(|w| w.trim_matches('.').parse().ok())
         .collect();
-    // "N display frames (M while ...), T frames traced, C cancelled; slowest display frame X ms, slowest trace Y ms"
+    // "N display frames (M while ...), T frames traced, C cancelled; slowest display frame after the first X ms, slowest trace Y ms"
     (nums[0] as u32, nums[1] as u32, nums[2] as u32, nums[4], nums[5])
 }
 
 /// A slow frame (path tracing, 64 samples per pixel in one frame) is traced on the render
-/// thread while the window keeps drawing: every display frame but the screenshot's (which
-/// waits for the image on purpose) is much shorter than the trace in flight.
+/// thread while the window keeps drawing: every display frame but the first (GPU set-up) and
+/// the screenshot's (which waits for the image on purpose) is much shorter than the trace in
+/// flight.
 #[test]
 fn the_window_keeps_drawing_while_a_slow_frame_traces() {
     let args: Vec<&std::ffi::OsStr> = ["--mode", "path", "--spp", "64"].iter().map(|s| s.as_ref()).collect();

@@ -24,8 +24,9 @@ pub struct ViewArgs {
     /// instances or heatmap.
     #[arg(long, value_name = "MODE", value_parser = parse_mode)]
     pub mode: Option<RenderMode>,
-    /// Samples per pixel per traced frame (default 1; the panel goes to 16).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    /// Samples per pixel per traced frame (default 1, at most 4096; the panel's slider covers
+    /// the same range).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::view::MAX_SPP)))]
     pub spp: Option<u32>,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]

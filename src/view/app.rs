@@ -58,7 +58,8 @@ pub struct App {
 
 /// How the UI thread fared: display frames drawn, and those drawn while the render thread
 /// was busy (the window kept drawing instead of waiting), and the slowest display frame
-/// that did not wait for a frame on purpose (a scripted screenshot).
+/// that did not wait for a frame on purpose (a scripted screenshot), not counting the first
+/// (which creates the GPU pipelines and uploads egui's font atlas).
 #[derive(Clone, Copy, Debug, Default)]
 struct Responsiveness {
     frames: u32,
@@ -103,7 +104,7 @@ impl App {
         let c = self.session.tracer_counts();
         format!(
             "kinema view: {} display frames ({} while a frame was being traced), {} frames traced, {} cancelled; \
-             slowest display frame {:.1} ms, slowest trace {:.1} ms",
+             slowest display frame after the first {:.1} ms, slowest trace {:.1} ms",
             r.frames, r.while_tracing, c.traced, c.cancelled, r.slowest_ms, r.slowest_trace_ms
         )
     }
@@ -159,7 +160,17 @@ impl App {
         }
         let shot = self.due_screenshot();
         let tracing = self.session.tracing();
-        let shown = self.show_latest(&out, dt, shot.is_some());
+        let mut shown = self.show_latest(&out, dt, shot.is_some());
+        if shot.is_some() {
+            // The screenshot's panel describes the frame it captures: record that frame and
+            // lay the panel out again now that it arrived.
+            if let Some(record) = shown.take() {
+                self.note_shown(&record, ui_ms);
+            }
+            let Some(gfx) = self.gfx.as_mut() else { return };
+            let (gui, session) = (&mut self.gui, &mut self.session);
+            gfx.framework.run(&gfx.window, |ui| out = gui.ui(ui, session, texture));
+        }
         let present_start = Instant::now();
         match self.present(shot.as_deref(), &out) {
             Ok(drawn) => {
@@ -178,19 +189,24 @@ impl App {
         let frame_ms = ui_ms + ms_since(present_start);
         self.session.history.push_ui(frame_ms);
         if let Some(record) = shown {
-            self.responsiveness.slowest_trace_ms = self.responsiveness.slowest_trace_ms.max(record.trace_ms());
-            self.session.history.push(&record, frame_ms);
+            self.note_shown(&record, frame_ms);
         }
         let r = &mut self.responsiveness;
         r.frames += 1;
         r.while_tracing += u32::from(tracing);
-        if shot.is_none() {
+        if shot.is_none() && r.frames > 1 {
             r.slowest_ms = r.slowest_ms.max(ms_since(now));
         }
         self.frames += 1;
         if self.opts.frames.is_some_and(|n| self.frames >= n.max(1)) {
             event_loop.exit();
         }
+    }
+
+    /// Records a finished frame shown by a display frame of `frame_ms`.
+    fn note_shown(&mut self, record: &kinema_trace::FrameRecord, frame_ms: f64) {
+        self.responsiveness.slowest_trace_ms = self.responsiveness.slowest_trace_ms.max(record.trace_ms());
+        self.session.history.push(record, frame_ms);
     }
 
     /// Asks the render thread for a frame sized to the render area and, when a finished

@@ -18,6 +18,8 @@ mod session;
 mod settings;
 mod tracer;
 
+pub use settings::MAX_SPP;
+
 use anyhow::{bail, Context as _};
 use std::path::PathBuf;
 

@@ -4,6 +4,9 @@
 
 use kinema_trace::{Display, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, WorldConfig};
 
+/// Most samples per pixel per traced frame (`kinema view --spp` and the panel's slider).
+pub const MAX_SPP: u32 = 4096;
+
 /// Render settings chosen in the panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderControls {

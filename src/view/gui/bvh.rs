@@ -3,7 +3,6 @@
 
 use super::plot;
 use super::Session;
-use crate::view::history::HISTORY_LEN;
 use crate::view::settings::{preset_label, PolicyKind};
 use kinema_trace::Preset;
 
@@ -36,7 +35,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
     table(ui, session);
     let ratios: Vec<f32> = session.history.iter().map(|s| s.sah_ratio).collect();
     ui.label("worst SAH ratio (now / after last rebuild)");
-    let (lo, hi) = plot::line(ui, &ratios, 1.0, 0.25, HISTORY_LEN, 60.0);
+    let (lo, hi) = plot::line(ui, "worst SAH ratio", &ratios, 1.0, 0.25, 60.0);
     ui.small(format!("range {lo:.2} – {hi:.2}; dashed line = 1.0"));
 }
 

@@ -2,7 +2,7 @@
 //! and the ray/triangle test.
 
 use super::Session;
-use crate::view::settings::{mode_label, test_label};
+use crate::view::settings::{mode_label, test_label, MAX_SPP};
 use kinema_trace::{RenderMode, TriangleTest};
 
 /// Render controls for `session.render`, and what the last frame used.
@@ -15,7 +15,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
     });
     ui.add(egui::Slider::new(&mut r.scale, 0.1..=1.0).text("resolution scale"));
     ui.checkbox(&mut r.adaptive, "adaptive (lower it while frames are slow)");
-    ui.add(egui::Slider::new(&mut r.spp, 1..=16).text("samples / pixel / frame"));
+    ui.add(egui::Slider::new(&mut r.spp, 1..=MAX_SPP).logarithmic(true).text("samples / pixel / frame"));
     ui.add(egui::Slider::new(&mut r.max_depth, 0..=32).text("max depth"));
     if r.mode == RenderMode::Heatmap {
         ui.add(egui::Slider::new(&mut r.heatmap_scale, 8.0..=512.0).logarithmic(true).text("heat map: hottest cost"));

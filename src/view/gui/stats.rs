@@ -3,7 +3,6 @@
 
 use super::plot::{self, STAGE_COLORS};
 use super::Session;
-use crate::view::history::HISTORY_LEN;
 use kinema_trace::FrameRecord;
 
 /// Frames averaged for the rate readouts.
@@ -23,7 +22,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
         ui.small("tracing… (the window keeps drawing; the image updates when the frame is done)");
     }
     let columns: Vec<[f32; 6]> = session.history.iter().map(|s| s.record.stages().map(|ms| ms as f32)).collect();
-    let top = plot::stacked(ui, &columns, HISTORY_LEN, 90.0);
+    let top = plot::stacked(ui, "stage_plot", &columns, &FrameRecord::STAGES, 90.0);
     let last = session.history.last().map(|s| s.record.clone()).unwrap_or_default();
     ui.small(format!(
         "last {} traced frames · top edge {top:.1} ms · this frame {:.1} ms",
