@@ -8,7 +8,6 @@
 
 pub mod args;
 mod edges;
-pub(crate) mod font;
 mod measure;
 pub(crate) mod plot;
 pub mod rays;

@@ -2,6 +2,7 @@
 
 mod bake;
 mod bench;
+mod chart;
 mod farm;
 mod frame_row;
 mod info;

@@ -1,87 +1,104 @@
 //! The farm report's plot: each frame's wall time as a bar, coloured by the host that
 //! rendered it (by shard when one host did everything), one panel per job; missing frames
-//! are marked in red under the axis.
+//! are shaded and marked in red along the axis. Drawn with `plotters` (see `cli::chart`).
 
-use super::JobReport;
-use crate::cli::bench::font::text_width;
-use crate::cli::bench::plot::{fill, text as bench_text};
-use anyhow::Context;
-use image::{Rgb, RgbImage};
+use super::{FrameLine, JobReport};
+use crate::cli::chart::{plot_error, write_png, Area, FONT, INK, PALETTE};
+use plotters::prelude::*;
 use std::path::Path;
 
 const WIDTH: u32 = 1000;
-const PANEL_H: u32 = 300;
-const LEFT: i32 = 80;
-const RIGHT: i32 = 24;
-const TOP: i32 = 48;
-const BOTTOM: i32 = 50;
-const PALETTE: [[u8; 3]; 6] =
-    [[31, 119, 180], [44, 160, 44], [255, 127, 14], [148, 103, 189], [23, 190, 207], [140, 86, 75]];
-const INK: Rgb<u8> = Rgb([30, 30, 30]);
-const MISSING: Rgb<u8> = Rgb([214, 39, 40]);
+const PANEL_H: u32 = 320;
+/// The strip under each panel's chart that holds its legend.
+const LEGEND_H: u32 = 30;
+/// Missing frames: the strip along the axis, and the shading above it.
+const MISSING: RGBColor = RGBColor(214, 39, 40);
+const MISSING_SHADE: RGBColor = RGBColor(250, 222, 222);
+/// Palette without the red that marks missing frames.
+const HOST_COLOURS: [RGBColor; 8] =
+    [PALETTE[0], PALETTE[2], PALETTE[3], PALETTE[4], PALETTE[5], PALETTE[6], PALETTE[8], PALETTE[9]];
 
 /// Draws one panel per job into a PNG at `path`.
 ///
 /// # Errors
 /// The file cannot be written.
 pub fn write(reports: &[JobReport], path: &Path) -> anyhow::Result<()> {
-    let mut img = RgbImage::from_pixel(WIDTH, PANEL_H * reports.len().max(1) as u32, Rgb([255, 255, 255]));
-    for (i, r) in reports.iter().enumerate() {
-        panel(&mut img, i as i32 * PANEL_H as i32, r);
-    }
-    img.save(path).with_context(|| format!("cannot write {}", path.display()))
+    write_png(path, (WIDTH, PANEL_H * reports.len().max(1) as u32), |root| {
+        let panels = root.split_evenly((reports.len().max(1), 1));
+        for (area, r) in panels.iter().zip(reports) {
+            panel(area, r)?;
+        }
+        Ok(())
+    })
 }
 
-/// Text at the plot's one size.
-fn text(img: &mut RgbImage, s: &str, x: i32, y: i32, c: Rgb<u8>) {
-    bench_text(img, s, x, y, 2, c);
-}
-
-fn panel(img: &mut RgbImage, y0: i32, r: &JobReport) {
-    text(img, &r.job, LEFT, y0 + 4, INK);
+fn panel(area: &Area, r: &JobReport) -> anyhow::Result<()> {
     let by_host = r.hosts.len() > 1;
     let what = if by_host { "host" } else { "shard" };
-    let title = format!("frame wall time (ms) by {what}, {} of {} frames complete", r.complete, r.expected);
-    text(img, &title, LEFT, y0 + 22, INK);
-    let (x0, x1) = (LEFT, WIDTH as i32 - RIGHT);
-    let (top, bottom) = (y0 + TOP, y0 + PANEL_H as i32 - BOTTOM);
-    fill(img, x0, top, 1, bottom - top, INK);
-    fill(img, x0, bottom, x1 - x0, 1, INK);
-    let max = r.frames.iter().map(|f| f.wall_ms).fold(0.0f64, f64::max).max(1e-9);
-    text(img, &format!("{max:.0}"), x0 - 8 - text_width(&format!("{max:.0}"), 2) as i32, top, INK);
-    text(img, "0", x0 - 20, bottom - 14, INK);
-    let first = r.range[0];
-    let n = r.expected.max(1) as f64;
-    let bar_w = (((x1 - x0) as f64 / n).floor() as i32).max(1);
-    let key = |f: &super::FrameLine| if by_host { f.host.clone() } else { f.shard.clone() };
+    let key = |f: &FrameLine| if by_host { f.host.clone() } else { f.shard.clone() };
     let mut groups: Vec<String> = r.frames.iter().map(key).collect();
     groups.sort();
     groups.dedup();
-    let colour = |g: &str| Rgb(PALETTE[groups.iter().position(|k| k == g).unwrap_or(0) % PALETTE.len()]);
-    for f in &r.frames {
-        let x = x0 + 1 + (((f.frame - first) as f64) / n * (x1 - x0) as f64) as i32;
-        let h = ((f.wall_ms / max) * (bottom - top) as f64) as i32;
-        fill(img, x, bottom - h, (bar_w - 1).max(1), h, colour(&key(f)));
-    }
-    let last = first + r.expected.max(1) as u32 - 1;
-    text(img, &first.to_string(), x0, bottom + 8, INK);
-    let lw = text_width(&last.to_string(), 2) as i32;
-    text(img, &last.to_string(), x1 - lw, bottom + 8, INK);
+    let colour = |g: &str| HOST_COLOURS[groups.iter().position(|k| k == g).unwrap_or(0) % HOST_COLOURS.len()];
+
+    let (head, rest) = area.split_vertically(26);
+    let (body, foot) = rest.split_vertically(PANEL_H - 26 - LEGEND_H);
+    head.draw(&Text::new(r.job.clone(), (80, 6), (FONT, 18).into_font().color(&INK))).map_err(plot_error)?;
+
+    let first = f64::from(r.range[0]);
+    let end = first + r.expected.max(1) as f64;
+    let max = r.frames.iter().map(|f| f.wall_ms).fold(0.0f64, f64::max).max(1e-9) * 1.05;
+    let title = format!("frame wall time by {what}, {} of {} frames complete", r.complete, r.expected);
+    let mut chart = ChartBuilder::on(&body)
+        .caption(title, (FONT, 20).into_font().color(&INK))
+        .margin_left(10)
+        .margin_right(24)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(first..end, 0.0..max)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_desc("frame")
+        .y_desc("wall time (ms)")
+        .axis_desc_style((FONT, 16).into_font().color(&INK))
+        .label_style((FONT, 14).into_font().color(&INK))
+        .axis_style(INK)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(TRANSPARENT)
+        .x_labels(10)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_labels(6)
+        .draw()
+        .map_err(plot_error)?;
     for m in &r.missing {
         let (a, b) = m.split_once('-').unwrap_or((m, m));
         let (Ok(a), Ok(b)) = (a.parse::<u32>(), b.parse::<u32>()) else { continue };
-        let xa = x0 + 1 + ((a.saturating_sub(first)) as f64 / n * (x1 - x0) as f64) as i32;
-        let xb = x0 + 1 + ((b + 1).saturating_sub(first) as f64 / n * (x1 - x0) as f64) as i32;
-        fill(img, xa, bottom + 2, (xb - xa).max(2), 4, MISSING);
+        let (a, b) = (f64::from(a), f64::from(b) + 1.0);
+        chart.draw_series([Rectangle::new([(a, 0.0), (b, max)], MISSING_SHADE.filled())]).map_err(plot_error)?;
+        chart.draw_series([Rectangle::new([(a, 0.0), (b, max * 0.03)], MISSING.filled())]).map_err(plot_error)?;
     }
-    let mut lx = LEFT;
-    for g in &groups {
-        fill(img, lx, bottom + 28, 20, 8, colour(g));
-        text(img, g, lx + 26, bottom + 25, INK);
-        lx += 40 + text_width(g, 2) as i32;
-    }
+    // Bars fill 80% of a frame's width; one-frame-wide when there are too many frames to gap.
+    let gap = if r.expected > 200 { 0.0 } else { 0.1 };
+    chart
+        .draw_series(r.frames.iter().map(|f| {
+            let x = f64::from(f.frame);
+            Rectangle::new([(x + gap, 0.0), (x + 1.0 - gap, f.wall_ms)], colour(&key(f)).filled())
+        }))
+        .map_err(plot_error)?;
+
+    let mut entries: Vec<(String, RGBColor)> = groups.iter().map(|g| (g.clone(), colour(g))).collect();
     if !r.missing.is_empty() {
-        fill(img, lx, bottom + 28, 20, 8, MISSING);
-        text(img, "missing", lx + 26, bottom + 25, INK);
+        entries.push(("missing".to_owned(), MISSING));
     }
+    let style = (FONT, 16).into_font().color(&INK);
+    let mut x = 80;
+    for (label, c) in entries {
+        foot.draw(&Rectangle::new([(x, 10), (x + 20, 18)], c.filled())).map_err(plot_error)?;
+        foot.draw(&Text::new(label.clone(), (x + 26, 5), style.clone())).map_err(plot_error)?;
+        let (w, _) = foot.estimate_text_size(&label, &style).map_err(plot_error)?;
+        x += 26 + w as i32 + 24;
+    }
+    Ok(())
 }
