@@ -15,10 +15,10 @@ mod report;
 mod trade;
 
 use anyhow::bail;
-use args::{frame_times, parse_builders, parse_policies, parse_size};
+use args::{frame_times, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use kinema_trace::{Animator, RenderMode, RenderSettings, World, WorldConfig};
+use kinema_trace::{Animator, Preset, RenderMode, RenderSettings, UpdatePolicy, World, WorldConfig};
 use measure::{run_interleaved, RunSpec};
 use report::{fill_ratios, BenchReport, PolicySummary};
 use std::path::PathBuf;
@@ -37,11 +37,11 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 48)]
     pub frames: u32,
     /// Update policies, comma-separated: refit, rebuild, every:N, sah:R, auto.
-    #[arg(long, default_value = "refit,rebuild,every:8,sah:1.5,auto")]
-    pub policies: String,
+    #[arg(long, value_delimiter = ',', default_value = "refit,rebuild,every:8,sah:1.5,auto")]
+    pub policies: Vec<UpdatePolicy>,
     /// BLAS builder presets, comma-separated: fast, balanced, high.
-    #[arg(long, default_value = "balanced")]
-    pub builders: String,
+    #[arg(long, value_delimiter = ',', default_value = "balanced")]
+    pub builders: Vec<Preset>,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "320x180")]
     pub size: String,
@@ -144,9 +144,7 @@ fn run_trade(name: &str, spec: &RunSpec, repeat: u32) -> anyhow::Result<ExitCode
 
 /// Every (builder, policy) run, interleaved frame by frame, summarised.
 fn measure_all(a: &BenchArgs, spec: &RunSpec) -> anyhow::Result<Vec<PolicySummary>> {
-    let policies = parse_policies(&a.policies)?;
-    let builders = parse_builders(&a.builders)?;
-    let pairs: Vec<_> = builders.iter().flat_map(|&b| policies.iter().map(move |&p| (b, p))).collect();
+    let pairs: Vec<_> = a.builders.iter().flat_map(|&b| a.policies.iter().map(move |&p| (b, p))).collect();
     // Two untimed frames first: thread pool, page faults and caches warm up on them.
     let warm = RunSpec { times: &spec.times[..spec.times.len().min(2)], ..spec.clone() };
     run_interleaved(&warm, &pairs[..1], 1, || {})?;

@@ -105,4 +105,28 @@ mod tests {
         assert_eq!(line.matches(&cause).count(), 1, "{line}");
         assert!(line.starts_with("scene.glb: cannot prepare the scene: /no/such/dir/scene.glb: cannot read file: "));
     }
+
+    #[test]
+    fn comma_lists_are_split_by_clap_and_bad_items_named() {
+        use super::{Cli, Command};
+        use clap::Parser;
+        use kinema_trace::{Preset, UpdatePolicy};
+        let cli =
+            Cli::try_parse_from(["kinema", "bench", "--policies", "refit,every:4,auto", "--builders", "fast,high"]);
+        let Some(Command::Bench(a)) = cli.expect("parses").command else { panic!("bench") };
+        assert_eq!(a.policies, [UpdatePolicy::Refit, UpdatePolicy::RefitRebuildEvery(4), UpdatePolicy::Auto]);
+        assert_eq!(a.builders, [Preset::Fast, Preset::High]);
+        let Some(Command::Verify(v)) = Cli::try_parse_from(["kinema", "verify"]).expect("parses").command else {
+            panic!("verify")
+        };
+        assert_eq!(v.builders, [Preset::Fast, Preset::Balanced, Preset::High], "the default list");
+        for (flag, list, bad) in [
+            ("--policies", "refit,nope", "nope"),
+            ("--builders", "fast,quick", "quick"),
+            ("--policies", "refit,", "''"),
+        ] {
+            let e = Cli::try_parse_from(["kinema", "bench", flag, list]).expect_err(list).to_string();
+            assert!(e.contains(bad) && e.contains(flag), "{e}");
+        }
+    }
 }

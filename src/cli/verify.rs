@@ -7,7 +7,7 @@
 //! refitted trees are also checked with `validate`. The last line printed is
 //! `frames: N rays: M mismatches: K`; the exit status is 1 when K > 0.
 
-use super::bench::args::{frame_times, load, parse_builders, parse_size};
+use super::bench::args::{frame_times, load, parse_size};
 use super::bench::rays::{ray_set, trace, Outcome, TaggedRay};
 use anyhow::Context;
 use clap::Args;
@@ -36,8 +36,8 @@ pub struct VerifyArgs {
     #[arg(long)]
     pub clip: Option<String>,
     /// Builder presets to check, comma-separated.
-    #[arg(long, default_value = "fast,balanced,high")]
-    pub builders: String,
+    #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
+    pub builders: Vec<Preset>,
 }
 
 /// The first ray whose hits differ.
@@ -71,11 +71,10 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
     let (scene, name) = load(args.file.as_ref(), args.tube)?;
     let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
-    let presets = parse_builders(&args.builders)?;
-    let bar = progress(presets.len() as u64 * u64::from(args.frames));
+    let bar = progress(args.builders.len() as u64 * u64::from(args.frames));
     let mut animator = Animator::new(Arc::new(scene), clip).context("cannot prepare the clips")?;
     let mut total = Tally::default();
-    for &preset in &presets {
+    for &preset in &args.builders {
         let tally = verify_preset(&mut animator, preset, args.frames, (w, h), &bar)?;
         bar.suspend(|| {
             println!(

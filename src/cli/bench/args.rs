@@ -1,9 +1,9 @@
-//! Argument helpers shared by `kinema bench` and `kinema verify`: sizes, clips, lists of
-//! policies and builders, and the clip times of a run.
+//! Argument helpers shared by `kinema bench` and `kinema verify`: sizes, scenes, clips and
+//! the clip times of a run (lists of policies and builders are clap's `value_delimiter`).
 
 use anyhow::bail;
 use kinema_scene::Scene;
-use kinema_trace::{Preset, UpdatePolicy};
+use kinema_trace::UpdatePolicy;
 use std::path::PathBuf;
 
 pub use crate::cli::parse_size;
@@ -35,24 +35,6 @@ pub fn tube_shape(n: u32) -> (u32, u32) {
     ((n / (2 * sides)).saturating_sub(1).max(1), sides)
 }
 
-/// Parses a comma-separated list of update policies (`refit,rebuild,every:N,sah:R,auto`).
-pub fn parse_policies(s: &str) -> anyhow::Result<Vec<UpdatePolicy>> {
-    let list: Vec<UpdatePolicy> = s.split(',').map(str::parse).collect::<Result<_, _>>()?;
-    if list.is_empty() {
-        bail!("no policies given");
-    }
-    Ok(list)
-}
-
-/// Parses a comma-separated list of builder presets (`fast,balanced,high`).
-pub fn parse_builders(s: &str) -> anyhow::Result<Vec<Preset>> {
-    let list: Vec<Preset> = s.split(',').map(str::parse).collect::<Result<_, _>>()?;
-    if list.is_empty() {
-        bail!("no builders given");
-    }
-    Ok(list)
-}
-
 /// `n` clip times spread evenly over `[0, duration]`, both ends included (all 0 for a
 /// clip of zero length; one frame is at 0).
 #[must_use]
@@ -79,10 +61,6 @@ mod tests {
     fn parses_lists_sizes_and_times() {
         assert_eq!(parse_size("64x36").unwrap(), (64, 36));
         assert!(parse_size("0x1").is_err() && parse_size("12").is_err());
-        let p = parse_policies("refit,every:4,auto").unwrap();
-        assert_eq!(p, vec![UpdatePolicy::Refit, UpdatePolicy::RefitRebuildEvery(4), UpdatePolicy::Auto]);
-        assert!(parse_policies("refit,nope").is_err());
-        assert_eq!(parse_builders("fast,high").unwrap(), vec![Preset::Fast, Preset::High]);
         assert_eq!(frame_times(3, 2.0), vec![0.0, 1.0, 2.0]);
         assert_eq!(frame_times(1, 2.0), vec![0.0]);
         assert!(frame_times(4, f32::NAN).iter().all(|&t| t == 0.0));
