@@ -9,7 +9,26 @@ use std::time::Instant;
 #[path = "../../tests/support/data.rs"]
 mod data;
 
-/// Command-line options.
+/// Command-line options (`cargo bench` adds `--bench`).
+#[derive(clap::Parser, Debug)]
+struct Args {
+    /// Rounds per trace timing; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Build threads of every library (traversal is single-threaded).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Add sphereflake_d4 to the default meshes.
+    #[arg(long)]
+    all: bool,
+    /// Passed by `cargo bench` to every bench; ignored.
+    #[arg(long, hide = true)]
+    bench: bool,
+    /// Meshes of `../shared/bench` by name (`.glb` optional); the standard set when none.
+    meshes: Vec<String>,
+}
+
+/// The options the benchmark runs with.
 pub struct Opts {
     pub runs: usize,
     pub threads: usize,
@@ -17,28 +36,18 @@ pub struct Opts {
 }
 
 impl Opts {
+    /// The options of this process's command line; exits with clap's message on a bad one.
     pub fn parse() -> Self {
-        let mut o = Opts { runs: 5, threads: 1, meshes: Vec::new() };
-        let mut all = false;
-        let mut args = std::env::args().skip(1);
-        while let Some(a) = args.next() {
-            match a.as_str() {
-                "--runs" => o.runs = args.next().and_then(|v| v.parse().ok()).unwrap_or(5),
-                "--threads" => o.threads = args.next().and_then(|v| v.parse().ok()).unwrap_or(1),
-                "--all" => all = true,
-                "--bench" => {}
-                m if !m.starts_with('-') => o.meshes.push(m.trim_end_matches(".glb").to_string()),
-                _ => {}
-            }
-        }
-        if o.meshes.is_empty() {
-            o.meshes =
+        let a = <Args as clap::Parser>::parse();
+        let mut meshes: Vec<String> = a.meshes.iter().map(|m| m.trim_end_matches(".glb").to_string()).collect();
+        if meshes.is_empty() {
+            meshes =
                 ["suzanne", "legocar", "head", "bunny", "bunny_indexed", "sphereflake_d3"].map(String::from).to_vec();
-            if all {
-                o.meshes.push("sphereflake_d4".into());
+            if a.all {
+                meshes.push("sphereflake_d4".into());
             }
         }
-        o
+        Opts { runs: a.runs, threads: a.threads, meshes }
     }
 }
 

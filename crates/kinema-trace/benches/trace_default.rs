@@ -4,6 +4,7 @@
 //!
 //! `cargo bench -p kinema-trace --bench trace_default [-- FRAMES [WIDTHxHEIGHT [POLICY [MODE]]]]`
 
+use clap::Parser;
 use kinema_trace::{
     render, update_world, Animator, Camera, ClipSelection, Film, FrameTotals, RenderMode, RenderSettings, UpdatePolicy,
     World, WorldConfig,
@@ -11,16 +12,38 @@ use kinema_trace::{
 use std::sync::Arc;
 use std::time::Instant;
 
+/// `trace_default` arguments, all positional and optional (`cargo bench` adds `--bench`).
+#[derive(Parser, Debug)]
+struct Args {
+    /// Frames to time (after 10 untimed warm-up frames).
+    #[arg(default_value_t = 240)]
+    frames: u32,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(default_value = "640x360", value_parser = parse_size)]
+    size: (u32, u32),
+    /// BLAS update policy: refit, rebuild, every:N, sah:R or auto.
+    #[arg(default_value = "auto")]
+    policy: UpdatePolicy,
+    /// Render mode: whitted, path or a debug view.
+    #[arg(default_value = "whitted")]
+    mode: RenderMode,
+    /// Passed by `cargo bench` to every bench; ignored.
+    #[arg(long, hide = true)]
+    bench: bool,
+}
+
+/// `WxH` with both sides above zero.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("expected WIDTHxHEIGHT, not {s:?}");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    match (w.parse(), h.parse()) {
+        (Ok(w), Ok(h)) if w > 0 && h > 0 => Ok((w, h)),
+        _ => Err(bad()),
+    }
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
-    let frames: u32 = args.first().and_then(|s| s.parse().ok()).unwrap_or(240);
-    let (w, h) = args
-        .get(1)
-        .and_then(|s| s.split_once('x'))
-        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-        .unwrap_or((640u32, 360u32));
-    let policy: UpdatePolicy = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(UpdatePolicy::Auto);
-    let mode: RenderMode = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(RenderMode::Whitted);
+    let Args { frames, size: (w, h), policy, mode, .. } = Args::parse();
     let scene = Arc::new(kinema_scene::procedural::default_scene());
     let mut animator = Animator::new(scene, ClipSelection::One(0)).expect("default scene");
     let mut world = World::new(animator.scene(), animator.plan(), &WorldConfig::default()).expect("default scene");
