@@ -20,8 +20,7 @@ fn world_with(material: Material, texture: Option<Texture>) -> World {
     b.instance("quad", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     b.scene.planes.push(Plane { normal: Vec3::Z, offset: -2.0, material: Some(back) });
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 /// Alpha 0 on the left half of the image (u < 0.5), 1 on the right, nearest-texel sharp

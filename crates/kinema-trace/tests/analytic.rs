@@ -19,8 +19,7 @@ fn sphere_at(material: Material, center: Vec3) -> World {
         ..Default::default()
     };
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 fn camera() -> Camera {

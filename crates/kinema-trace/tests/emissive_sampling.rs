@@ -85,8 +85,7 @@ fn scene() -> World {
         b.instance(&format!("lamp {i}"), None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     }
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 fn camera() -> Camera {

@@ -18,8 +18,7 @@ fn quad(half: f32, y: f32) -> Primitive {
 
 fn pipeline(b: SceneBuilder) -> World {
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 fn floor_camera() -> Camera {

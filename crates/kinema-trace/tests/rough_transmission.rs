@@ -20,8 +20,7 @@ fn rough_glass(roughness: f32) -> Material {
 
 fn pipeline(scene: Scene) -> World {
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&scene, ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 fn one_sphere(material: Material) -> World {

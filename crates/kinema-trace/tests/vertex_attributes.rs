@@ -16,8 +16,7 @@ fn pipeline(prim: Primitive, material: Material, textures: Vec<Texture>) -> Worl
     let mesh = b.mesh("quad", prim, Some(m));
     b.instance("quad", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
     let config = WorldConfig { default_light: false, ..Default::default() };
-    let p = World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap();
-    p
+    World::posed(&b.finish(), ClipSelection::One(0), 0.0, &config).unwrap()
 }
 
 fn down(x: f32, y: f32) -> Ray {
@@ -27,7 +26,7 @@ fn down(x: f32, y: f32) -> Ray {
 fn base_at(p: &World, x: f32, y: f32) -> Vec3 {
     let ray = down(x, y);
     let hit = p.intersect(&ray).expect("the quad");
-    shade(&p, &p.surface(&ray, &hit)).base
+    shade(p, &p.surface(&ray, &hit)).base
 }
 
 #[test]
