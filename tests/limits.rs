@@ -2,8 +2,8 @@
 //! are refused with a message; nothing overflows the stack.
 
 use glam::{Quat, Vec3};
-use kinema_anim::{deform, evaluate, generated, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
-use kinema_scene::procedural::SceneBuilder;
+use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
+use kinema_scene::procedural::{generated, SceneBuilder};
 use kinema_scene::{export::write_glb, import_slice, ImportOptions, Interpolation, Keyframes, Problem, Scene};
 use std::time::{Duration, Instant};
 

@@ -23,7 +23,7 @@ fn scenes() -> Vec<(&'static str, Scene)> {
     if let Some(s) = sample("Fox/Fox.glb") {
         v.push(("Fox", s));
     }
-    v.push(("tube100k", kinema_anim::generated::skinned_tube(128, 1249, 80)));
+    v.push(("tube100k", kinema_scene::procedural::generated::skinned_tube(128, 1249, 80)));
     v
 }
 

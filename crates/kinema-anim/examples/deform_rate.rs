@@ -24,7 +24,7 @@ fn main() {
             scenes.push((rel.to_string(), s));
         }
     }
-    scenes.push(("tube100k".into(), kinema_anim::generated::skinned_tube(128, 1249, 80)));
+    scenes.push(("tube100k".into(), kinema_scene::procedural::generated::skinned_tube(128, 1249, 80)));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     for (name, scene) in scenes {
         let anims = AnimationSet::new(&scene).expect("clips");

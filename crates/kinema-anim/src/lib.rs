@@ -31,11 +31,9 @@ pub mod bake;
 pub mod clips;
 pub mod curve;
 pub mod deform;
-pub mod generated;
 pub mod motion;
 pub mod player;
 pub mod pose;
-pub mod showcase;
 
 pub use animator::{Animator, PoseTimes};
 pub use bake::bake;

@@ -228,7 +228,7 @@ proptest! {
 #[test]
 fn many_instances_deform_in_parallel_like_one_by_one() {
     // 24 skinned tubes sharing one mesh and skin: parallel over instances.
-    let mut scene = kinema_anim::generated::skinned_tube(16, 64, 16);
+    let mut scene = kinema_scene::procedural::generated::skinned_tube(16, 64, 16);
     let tube = scene.mesh_instances()[0];
     for k in 0..23 {
         let mut n = scene.nodes[tube.node].clone();

@@ -58,11 +58,11 @@ fn per_frame_work_does_not_allocate() {
         assert_eq!(frames_allocate(&scene, ClipSelection::All), 0, "{rel}");
     }
     // Large enough to run in parallel on rayon's pool.
-    let tube = kinema_anim::generated::skinned_tube(128, 400, 64);
+    let tube = kinema_scene::procedural::generated::skinned_tube(128, 400, 64);
     assert!(tube.vertex_count() >= kinema_anim::deform::PARALLEL_MIN);
     assert_eq!(frames_allocate(&tube, ClipSelection::One(0)), 0, "parallel tube");
     // Many instances: parallel over instances.
-    let mut many = kinema_anim::generated::skinned_tube(16, 64, 16);
+    let mut many = kinema_scene::procedural::generated::skinned_tube(16, 64, 16);
     let node = many.mesh_instances()[0].node;
     for _ in 0..23 {
         let n = many.nodes[node].clone();

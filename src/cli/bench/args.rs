@@ -20,7 +20,10 @@ pub fn load(file: Option<&PathBuf>, tube: Option<u32>) -> anyhow::Result<(Scene,
                 bail!("--tube takes 100 to 20000000 triangles, not {n}");
             }
             let (segments, sides) = tube_shape(n);
-            Ok((kinema_anim::generated::skinned_tube(32, segments, sides), "generated skinned tube".into()))
+            Ok((
+                kinema_scene::procedural::generated::skinned_tube(32, segments, sides),
+                "generated skinned tube".into(),
+            ))
         }
         (None, Some(f)) => Ok((super::super::load_scene(Some(f))?, f.display().to_string())),
         (None, None) => Ok((super::super::load_scene(None)?, "embedded default".into())),

@@ -5,10 +5,15 @@
 //!   mesh, analytic spheres, a floor plane, two lights, a camera).
 //! - [`sphere_flake`]: Haines' sphere flake of a given depth, for scaling.
 //! - [`instance_field`]: N rigidly moving instances of one mesh, for TLAS scaling.
+//! - [`generated`]: the project's animated test assets (`assets/*.glb`) and the scenes they
+//!   hold (interpolation showcase, deep hierarchy, skinned tube); [`showcase`]: the material
+//!   showcase among them.
 
 mod builder;
 mod default_scene;
+pub mod generated;
 mod shapes;
+pub mod showcase;
 
 pub use builder::SceneBuilder;
 pub use default_scene::default_scene;

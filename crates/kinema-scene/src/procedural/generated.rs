@@ -1,6 +1,6 @@
 //! Project-made animated test scenes, written to `assets/*.glb`.
 //!
-//! Regenerate them with `cargo run -p kinema-anim --example gen_assets`
+//! Regenerate them with `cargo run -p kinema-scene --example gen_assets`
 //! (writes into `assets/` at the repository root); a test checks that the
 //! committed files equal what the generators produce, byte for byte. Every
 //! value comes from fixed arithmetic (f32 sin/cos of fixed angles), so the
@@ -8,11 +8,11 @@
 //!
 //! Validate them with the Khronos glTF-Validator (`npm install -g
 //! gltf-validator`): `NODE_PATH=$(npm root -g) node
-//! crates/kinema-anim/tools/validate.mjs assets/*.glb` (0 errors required).
+//! crates/kinema-scene/tools/validate.mjs assets/*.glb` (0 errors required).
 
+use super::{box_mesh, default_scene, tube, SceneBuilder};
+use crate::{Interpolation, Keyframes, LightKind, Material, MorphTarget, Primitive, Scene};
 use glam::{Mat4, Quat, Vec3, Vec4};
-use kinema_scene::procedural::{box_mesh, default_scene, tube, SceneBuilder};
-use kinema_scene::{Interpolation, Keyframes, LightKind, Material, MorphTarget, Primitive, Scene};
 use std::f32::consts::TAU;
 use std::path::{Path, PathBuf};
 
@@ -27,7 +27,7 @@ pub fn assets() -> Vec<(&'static str, Scene)> {
         ("deep_hierarchy.glb", deep_hierarchy(72)),
         ("many_joints.glb", skinned_tube(128, 256, 12)),
         ("default_scene.glb", default_scene()),
-        ("materials.glb", crate::showcase::material_showcase()),
+        ("materials.glb", super::showcase::material_showcase()),
     ]
 }
 
@@ -40,7 +40,7 @@ pub fn write_assets(dir: &Path) -> std::io::Result<Vec<(PathBuf, usize)>> {
     std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
     for (name, scene) in assets() {
-        let bytes = kinema_scene::export::write_glb(&scene);
+        let bytes = crate::export::write_glb(&scene);
         let path = dir.join(name);
         std::fs::write(&path, &bytes)?;
         written.push((path, bytes.len()));

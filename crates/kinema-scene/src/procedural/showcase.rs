@@ -2,12 +2,12 @@
 //! tracer reads, in one small animated scene. Its textures are computed here (no image
 //! files): fixed arithmetic, so the bytes are reproducible like the other generated assets.
 
-use glam::{Quat, Vec2, Vec3, Vec4};
-use kinema_scene::procedural::SceneBuilder;
-use kinema_scene::{
+use super::SceneBuilder;
+use crate::{
     AlphaMode, Interpolation, Keyframes, LightKind, Material, Primitive, Scene, Sphere, Texture, TextureRef,
     UvTransform, Wrap,
 };
+use glam::{Quat, Vec2, Vec3, Vec4};
 use std::f32::consts::TAU;
 
 /// Texels per side of the generated textures.

@@ -1,5 +1,5 @@
 // Validates glTF/GLB files with the Khronos glTF-Validator (npm gltf-validator).
-// Usage: NODE_PATH=$(npm root -g) node crates/kinema-anim/tools/validate.mjs FILE...
+// Usage: NODE_PATH=$(npm root -g) node crates/kinema-scene/tools/validate.mjs FILE...
 // Prints one line per file (errors, warnings, infos) and the first messages;
 // exits 1 when any file has an error.
 import { createRequire } from "module";
