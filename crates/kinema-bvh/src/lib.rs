@@ -42,7 +42,6 @@ mod ray;
 mod refit;
 mod slab;
 mod sphere;
-pub mod standard_rays;
 mod tlas;
 mod traverse;
 mod tri;

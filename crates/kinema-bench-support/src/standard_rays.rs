@@ -4,7 +4,7 @@
 //! Generation is separate from tracing: build the ray lists first, then time only the
 //! closures that trace them.
 
-use crate::{Aabb, Ray};
+use kinema_bvh::{Aabb, Ray};
 use glam::Vec3;
 
 /// Screen width in pixels.
@@ -191,6 +191,18 @@ pub fn trace_closest<F: FnMut(&Ray) -> Option<f32>>(rays: &[Ray], mut closest: F
     sum
 }
 
+/// The checksum of closest hits already traced (`(t, geometric normal)` per ray, `None` for a
+/// miss), as [`trace_closest`] would sum them.
+#[must_use]
+pub fn closest_checksum(hits: &[Option<(f32, Vec3)>]) -> Checksum {
+    let mut sum = Checksum { rays: hits.len() as u64, ..Checksum::default() };
+    for (t, _) in hits.iter().flatten() {
+        sum.hits += 1;
+        sum.sum_t += f64::from(*t);
+    }
+    sum
+}
+
 /// Traces occlusion rays; `hits` counts occluded rays.
 pub fn trace_occlusion<F: FnMut(&Ray) -> bool>(rays: &[Ray], mut occluded: F) -> Checksum {
     let hits = rays.iter().filter(|r| occluded(r)).count() as u64;
@@ -230,6 +242,17 @@ mod tests {
         let to_c = (v.center - v.eye).normalize();
         assert!(r.dir.dot(to_c) > 0.999);
         assert!(rays.iter().all(|r| (r.dir.length() - 1.0).abs() < 1e-5));
+    }
+
+    #[test]
+    fn closest_checksum_sums_like_trace_closest() {
+        let v = StandardView::new(Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0)));
+        let rays = v.batch(&[0]);
+        let hit = |r: &Ray| (r.dir.y > 0.0).then(|| (1.0 + r.dir.x.abs(), Vec3::Y));
+        let traced: Vec<Option<(f32, Vec3)>> = rays.iter().map(hit).collect();
+        let expected = trace_closest(&rays, |r| hit(r).map(|h| h.0));
+        assert_eq!(closest_checksum(&traced), expected);
+        assert!(expected.hits > 0 && expected.hits < expected.rays);
     }
 
     #[test]
