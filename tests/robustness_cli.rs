@@ -26,8 +26,17 @@ fn fails_one_line(args: &[&str], needle: &str) {
 }
 
 /// The bad files every file-taking subcommand is tried on: missing, a directory, a GLB cut
-/// short, and PNG bytes. Returns `(path, what stderr must contain)`.
+/// short, PNG bytes, and glTF files with a NaN position and an infinite translation (whose
+/// errors name the element). Returns `(path, what stderr must contain)`.
 fn bad_files(dir: &Path) -> Vec<(PathBuf, &'static str)> {
+    let mut nan = triangle_buffer();
+    nan[12..16].copy_from_slice(&f32::NAN.to_le_bytes());
+    let mut doc = triangle_gltf();
+    set_buffer(&mut doc, &nan);
+    let nan_position = write_doc(dir, "nan-position.gltf", &doc);
+    let mut doc = triangle_gltf();
+    doc["nodes"][1]["translation"] = serde_json::json!([1e39, 0.0, 0.0]);
+    let inf_translation = write_doc(dir, "inf-translation.gltf", &doc);
     let glb = kinema_scene::export::write_glb(&kinema_scene::procedural::default_scene());
     let truncated = dir.join("truncated.glb");
     std::fs::write(&truncated, &glb[..glb.len() / 2]).expect("write");
@@ -38,6 +47,8 @@ fn bad_files(dir: &Path) -> Vec<(PathBuf, &'static str)> {
         (dir.to_path_buf(), "cannot read file"),
         (truncated, "truncated GLB"),
         (png, "not a glTF file"),
+        (nan_position, "accessors[0]"),
+        (inf_translation, "nodes[1]"),
     ]
 }
 
@@ -158,4 +169,22 @@ fn viewer_bench_and_verify_refuse_bad_input_before_opening_anything() {
     for cmd in ["bench", "verify"] {
         fails_one_line(&[cmd, "/nonexistent/scene.glb"], "cannot read file");
     }
+}
+
+#[test]
+fn fixable_oddities_are_the_warnings_of_info_json() {
+    let dir = scratch("robustness_cli_oddities");
+    let mut doc = triangle_gltf();
+    doc["nodes"][1]["rotation"] = serde_json::json!([0.0, 0.0, 0.0, 2.0]);
+    let path = write_doc(&dir, "oddities.gltf", &doc);
+    let scene = kinema_scene::import_file(&path, &Default::default()).expect("oddities are fixed");
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("nodes[1]: rotation quaternion had length 2")),
+        "{:?}",
+        scene.warnings
+    );
+    let json = info_json(&path);
+    let shown: Vec<&str> =
+        json["warnings"].as_array().expect("warnings array").iter().filter_map(|w| w.as_str()).collect();
+    assert_eq!(shown, scene.warnings.iter().map(String::as_str).collect::<Vec<_>>());
 }

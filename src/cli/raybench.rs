@@ -6,14 +6,14 @@ use super::load_scene;
 use anyhow::Context;
 use clap::Args;
 use glam::Vec3;
-use kinema_bvh::standard_rays::{self as sr, Checksum, StandardView};
+use kinema_bench_support::standard_rays::{self as sr, Checksum, StandardView};
+use kinema_bench_support::{median, time_ms};
 use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest};
 use kinema_scene::Scene;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// The most worker threads `--threads` may ask for (each is a real OS thread).
 const MAX_THREADS: usize = 1024;
@@ -76,25 +76,16 @@ fn world_triangles(scene: &Scene) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     (positions, indices)
 }
 
-fn ms_since(start: Instant) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
-
-/// Runs `trace` `runs` times; returns its result and the median seconds.
+/// Runs `trace` `runs` times (at least once); returns its last result and the median seconds.
 fn timed<T>(runs: usize, mut trace: impl FnMut() -> T) -> (T, f64) {
     let mut times = Vec::new();
     let mut out = None;
     for _ in 0..runs.max(1) {
-        let start = Instant::now();
-        out = Some(trace());
-        times.push(start.elapsed().as_secs_f64());
+        let (ms, r) = time_ms(&mut trace);
+        out = Some(r);
+        times.push(ms / 1e3);
     }
-    (out.unwrap_or_else(trace), median(times))
+    (out.unwrap_or_else(trace), median(&mut times))
 }
 
 fn kind(c: Checksum, secs: f64) -> Kind {
@@ -133,12 +124,10 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
     let (pos, idx) = world_triangles(scene);
     anyhow::ensure!(!idx.is_empty(), "{}: no triangles to trace", scene.name);
     let config = BuildConfig::preset(args.builder);
-    let start = Instant::now();
-    let mut blas = Blas::build(&pos, &idx, &config).with_context(|| format!("{}: BVH build", scene.name))?;
-    let build_ms = ms_since(start);
-    let start = Instant::now();
-    blas.refit(&pos).with_context(|| format!("{}: BVH refit", scene.name))?;
-    let refit_ms = ms_since(start);
+    let (build_ms, blas) = time_ms(|| Blas::build(&pos, &idx, &config));
+    let mut blas = blas.with_context(|| format!("{}: BVH build", scene.name))?;
+    let (refit_ms, refit) = time_ms(|| blas.refit(&pos));
+    refit.with_context(|| format!("{}: BVH refit", scene.name))?;
     let mut bounds = Aabb::EMPTY;
     for &p in &pos {
         bounds = bounds.grow(p);

@@ -8,6 +8,7 @@ use super::gui::{Action, Gui, GuiOutput};
 use super::session::Session;
 use super::ViewOptions;
 use anyhow::Context as _;
+use kinema_trace::ms_since;
 use pixels::{wgpu, Pixels, PixelsBuilder, SurfaceTexture};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -425,10 +426,6 @@ fn rect_px(rect: Option<egui::Rect>, ppp: f32) -> String {
         || "none".to_owned(),
         |r| format!("{:.0},{:.0},{:.0},{:.0}", r.min.x * ppp, r.min.y * ppp, r.max.x * ppp, r.max.y * ppp),
     )
-}
-
-fn ms_since(start: Instant) -> f64 {
-    kinema_trace::ms_since(start)
 }
 
 /// A waker for the render thread: an empty user event on the event loop.

@@ -85,7 +85,7 @@ impl Animator {
         let t1 = Instant::now();
         deform(&self.scene, &self.pose, &self.plan, &mut self.deformed);
         self.time = t;
-        PoseTimes { animate_ms: (t1 - t0).as_secs_f64() * 1e3, deform_ms: t1.elapsed().as_secs_f64() * 1e3 }
+        PoseTimes { animate_ms: (t1 - t0).as_secs_f64() * 1e3, deform_ms: ms_since(t1) }
     }
 
     /// The scene.
@@ -160,4 +160,11 @@ mod tests {
         assert_eq!(a.deformed(), &first, "the same time gives the same vertices");
         assert_eq!(a.time(), 0.4 * a.duration());
     }
+}
+
+/// Milliseconds of wall time since `start`: the one timing helper every stage of the frame uses
+/// (re-exported as `kinema_trace::ms_since`).
+#[must_use]
+pub fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
 }

@@ -35,7 +35,7 @@ pub mod motion;
 pub mod player;
 pub mod pose;
 
-pub use animator::{Animator, PoseTimes};
+pub use animator::{ms_since, Animator, PoseTimes};
 pub use bake::bake;
 pub use clips::{AnimError, AnimationSet, ClipCurves, ClipSet, NodeTrack, Track};
 pub use curve::{slerp_shortest, Animatable, Curve, CurveError};

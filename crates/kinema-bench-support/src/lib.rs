@@ -6,7 +6,8 @@
 //! - [`standard_rays`]: the standard benchmark camera, rays and checksums of
 //!   `shared/bench/MANIFEST.md` (a copy lives in `tests/data/bench/MANIFEST.md`), so every
 //!   BVH library traces the same rays;
-//! - [`median`] and [`median_of`]: the one median of timed runs every bench reports.
+//! - [`median`], [`median_of`] and [`time_ms`]: the one median of timed runs every bench
+//!   reports, and the timer they use.
 //!
 //! ```
 //! use kinema_bench_support::median;
@@ -18,7 +19,7 @@
 
 #![warn(missing_docs)]
 
-mod stats;
 pub mod standard_rays;
+mod stats;
 
-pub use stats::{median, median_of};
+pub use stats::{median, median_of, time_ms};

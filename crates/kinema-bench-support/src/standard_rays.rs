@@ -4,8 +4,8 @@
 //! Generation is separate from tracing: build the ray lists first, then time only the
 //! closures that trace them.
 
-use kinema_bvh::{Aabb, Ray};
 use glam::Vec3;
+use kinema_bvh::{Aabb, Ray};
 
 /// Screen width in pixels.
 pub const WIDTH: u32 = 480;

@@ -1,4 +1,14 @@
-//! The median of timed runs.
+//! Timing and the median of timed runs.
+
+use std::time::Instant;
+
+/// Milliseconds `f` took (wall clock), and its result (passed through [`std::hint::black_box`]
+/// so the work is not optimised away).
+pub fn time_ms<R>(f: impl FnOnce() -> R) -> (f64, R) {
+    let start = Instant::now();
+    let r = std::hint::black_box(f());
+    (start.elapsed().as_secs_f64() * 1e3, r)
+}
 
 /// The median of `samples`, sorting them in place (so `samples[0]` is the minimum afterwards):
 /// the middle sample for an odd count, the upper of the two middle ones for an even count

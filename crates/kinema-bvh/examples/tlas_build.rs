@@ -3,9 +3,21 @@
 //!
 //! `cargo run --release -p kinema-bvh --example tlas_build [-- N [REPEATS]]`
 
+use clap::Parser;
 use glam::{Affine3A, EulerRot, Quat, Vec3};
+use kinema_bench_support::{median, time_ms};
 use kinema_bvh::{Blas, BuildConfig, Builder, Instance, Tlas};
-use std::time::Instant;
+
+/// `tlas_build [N [REPEATS]]`.
+#[derive(Parser, Debug)]
+struct Args {
+    /// Instances in the TLAS.
+    #[arg(default_value_t = 16_000)]
+    n: u32,
+    /// Builds timed per builder; the median and minimum are printed.
+    #[arg(default_value_t = 50)]
+    repeats: usize,
+}
 
 fn hash(mut x: u32) -> f32 {
     x ^= x >> 16;
@@ -17,9 +29,7 @@ fn hash(mut x: u32) -> f32 {
 }
 
 fn main() {
-    let args: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
-    let n = args.first().copied().unwrap_or(16_000) as u32;
-    let repeats = args.get(1).copied().unwrap_or(50);
+    let Args { n, repeats } = Args::parse();
     let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let indices = vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
     let blases = vec![Blas::build(&positions, &indices, &BuildConfig::balanced()).expect("a tetrahedron")];
@@ -32,15 +42,9 @@ fn main() {
         })
         .collect();
     for (name, builder) in [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)] {
-        let mut ms: Vec<f64> = (0..repeats)
-            .map(|_| {
-                let t = Instant::now();
-                let tlas = Tlas::build_with(&instances, &blases, builder);
-                std::hint::black_box(&tlas);
-                t.elapsed().as_secs_f64() * 1e3
-            })
-            .collect();
-        ms.sort_by(f64::total_cmp);
-        println!("{name:>10}: {n} instances, median {:.3} ms, min {:.3} ms", ms[ms.len() / 2], ms[0]);
+        let mut ms: Vec<f64> =
+            (0..repeats.max(1)).map(|_| time_ms(|| Tlas::build_with(&instances, &blases, builder)).0).collect();
+        let mid = median(&mut ms);
+        println!("{name:>10}: {n} instances, median {mid:.3} ms, min {:.3} ms", ms[0]);
     }
 }

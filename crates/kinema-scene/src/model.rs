@@ -5,6 +5,7 @@
 //! metres, radians, seconds, and linear RGB for colours.
 
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
+use std::sync::Arc;
 
 /// A whole scene: what one glTF file's default scene (or a procedural
 /// generator) describes.
@@ -540,8 +541,9 @@ pub struct Texture {
     pub width: u32,
     /// Rows.
     pub height: u32,
-    /// `width * height * 4` bytes.
-    pub rgba8: Vec<u8>,
+    /// `width * height * 4` bytes, shared: cloning a texture (as `World::new` does with the
+    /// scene's textures) copies a pointer, not the texels.
+    pub rgba8: Arc<[u8]>,
     /// Wrap along U (glTF `wrapS`).
     pub wrap_s: Wrap,
     /// Wrap along V (glTF `wrapT`).

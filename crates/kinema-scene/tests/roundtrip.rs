@@ -129,7 +129,7 @@ fn kitchen_sink() -> Scene {
         name: Some("checker".into()),
         width: 2,
         height: 2,
-        rgba8: vec![255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 128],
+        rgba8: vec![255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 128].into(),
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::MirroredRepeat,
     });

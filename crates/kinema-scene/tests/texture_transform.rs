@@ -28,7 +28,7 @@ fn glb_with(edit: impl FnOnce(&mut Value)) -> Vec<u8> {
         name: None,
         width: 1,
         height: 1,
-        rgba8: vec![255; 4],
+        rgba8: vec![255; 4].into(),
         wrap_s: Wrap::Repeat,
         wrap_t: Wrap::Repeat,
     });

@@ -19,16 +19,10 @@
 use crate::render::RenderStats;
 use crate::world::{UpdatePolicy, UpdateStats, World, WorldConfig};
 use crate::TraceError;
+pub use kinema_anim::ms_since;
 use kinema_anim::{deform, evaluate, AnimationSet, Animator, ClipSelection, Deformed, MotionPlan, Pose, PoseTimes};
 use kinema_scene::Scene;
 use std::fmt;
-use std::time::Instant;
-
-/// Milliseconds of wall time since `start`: the one timing helper every stage uses.
-#[must_use]
-pub fn ms_since(start: Instant) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3
-}
 
 /// Everything one frame measured, returned by value. Times are wall-clock milliseconds.
 ///

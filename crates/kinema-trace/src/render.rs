@@ -254,7 +254,7 @@ pub fn render_interruptible(
     film.add_tiles(&layout, scratch);
     stats.merge(&traced);
     film.add_samples(spp);
-    stats.ms = start.elapsed().as_secs_f64() * 1e3;
+    stats.ms = kinema_anim::ms_since(start);
     Some(stats)
 }
 

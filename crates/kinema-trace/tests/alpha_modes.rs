@@ -30,7 +30,7 @@ fn half_alpha() -> Texture {
         name: None,
         width: 2,
         height: 1,
-        rgba8: vec![255, 255, 255, 0, 255, 255, 255, 255],
+        rgba8: vec![255, 255, 255, 0, 255, 255, 255, 255].into(),
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::ClampToEdge,
     }

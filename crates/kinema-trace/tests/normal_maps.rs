@@ -19,7 +19,7 @@ fn normal_texture(n: Vec3) -> Texture {
         name: None,
         width: 2,
         height: 1,
-        rgba8: vec![b(n.x), b(n.y), b(n.z), 255, 128, 128, 255, 255],
+        rgba8: vec![b(n.x), b(n.y), b(n.z), 255, 128, 128, 255, 255].into(),
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::ClampToEdge,
     }

@@ -57,7 +57,7 @@ fn textures_on_set_one_read_texcoord_1() {
         name: None,
         width: 2,
         height: 1,
-        rgba8: vec![0, 0, 0, 255, 255, 255, 255, 255],
+        rgba8: vec![0, 0, 0, 255, 255, 255, 255, 255].into(),
         wrap_s: Wrap::ClampToEdge,
         wrap_t: Wrap::ClampToEdge,
     };

@@ -87,7 +87,7 @@ pub(crate) fn render_frames(
                 shard,
                 shard_order: args.shard_order,
                 record: FrameRow::from(&stats),
-                wall_ms: wall0.elapsed().as_secs_f64() * 1e3,
+                wall_ms: kinema_trace::ms_since(wall0),
                 cpu_ms: output::process_cpu_ms().zip(cpu0).map(|(b, a)| b - a),
                 threads: rayon::current_num_threads(),
                 host: output::host_name(),
@@ -124,7 +124,7 @@ fn write_frame(r: &Renderer, film: &Film, png: &Path) -> anyhow::Result<(u64, u3
     let t0 = Instant::now();
     let bytes = output::encode_png(film.width(), film.height(), film.to_rgba8(&r.display))?;
     output::write_atomic(png, &bytes)?;
-    Ok((bytes.len() as u64, crc32fast::hash(&bytes), t0.elapsed().as_secs_f64() * 1e3))
+    Ok((bytes.len() as u64, crc32fast::hash(&bytes), kinema_trace::ms_since(t0)))
 }
 
 /// Renders every frame of `range` into one animated file.

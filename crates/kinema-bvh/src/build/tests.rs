@@ -53,11 +53,18 @@ fn degenerate_inputs_build_valid_trees() {
     }
 }
 
+/// PCG's output hash of a counter (the benchmark rays use the same one), for scattered points.
+fn pcg_hash(x: u32) -> u32 {
+    let state = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
+    (word >> 22) ^ word
+}
+
 #[test]
 fn parallel_and_serial_binned_agree() {
     let pts: Vec<Vec3> = (0..20_000u32)
         .map(|i| {
-            let h = crate::standard_rays::pcg_hash(i);
+            let h = pcg_hash(i);
             Vec3::new((h & 1023) as f32, ((h >> 10) & 1023) as f32, (h >> 20) as f32)
         })
         .collect();

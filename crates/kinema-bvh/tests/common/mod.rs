@@ -4,13 +4,20 @@
 use glam::Vec3;
 use kinema_bvh::{intersect_triangle, BuildConfig, Builder, Hit, Ray, TriangleTest};
 
+/// PCG's output hash (the benchmark rays use the same one).
+fn pcg_hash(x: u32) -> u32 {
+    let state = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
+    (word >> 22) ^ word
+}
+
 /// A small deterministic RNG (PCG hash of a counter).
 pub struct Prng(pub u32);
 
 impl Prng {
     pub fn u32(&mut self) -> u32 {
         self.0 = self.0.wrapping_add(1);
-        kinema_bvh::standard_rays::pcg_hash(self.0 ^ 0x9e37_79b9)
+        pcg_hash(self.0 ^ 0x9e37_79b9)
     }
     /// Uniform in [0, 1).
     pub fn f(&mut self) -> f32 {

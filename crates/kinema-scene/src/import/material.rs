@@ -6,6 +6,7 @@ use crate::error::{Problem, Res};
 use crate::model::{AlphaMode, Material, Texture, TextureRef, UvTransform, Wrap};
 use glam::{Vec2, Vec3, Vec4};
 use serde_json::Value;
+use std::sync::Arc;
 
 const TEXTURE_TRANSFORM: &str = "KHR_texture_transform";
 
@@ -128,7 +129,7 @@ fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
 /// `EXT_texture_webp`), refusing images
 /// over the texel cap before decoding.
 pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
-    let mut decoded: Vec<Option<(u32, u32, Vec<u8>)>> = vec![None; ctx.doc.images().len()];
+    let mut decoded: Vec<Option<(u32, u32, Arc<[u8]>)>> = vec![None; ctx.doc.images().len()];
     ctx.doc
         .textures()
         .map(|t| {
@@ -157,7 +158,7 @@ pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
         .collect()
 }
 
-fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Vec<u8>)> {
+fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Arc<[u8]>)> {
     let element = format!("images[{}]", image.index());
     let bytes: Vec<u8> = match image.source() {
         gltf::image::Source::View { view, .. } => {
@@ -180,5 +181,5 @@ fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<(u32, u32, Vec<u8>)> {
     limits.max_alloc = Some(ctx.options.max_texels.saturating_mul(8));
     reader.limits(limits);
     let img = reader.decode().map_err(bad)?.to_rgba8();
-    Ok((img.width(), img.height(), img.into_raw()))
+    Ok((img.width(), img.height(), img.into_raw().into()))
 }

@@ -94,7 +94,7 @@ fn texture(b: &mut SceneBuilder, texel: fn(f32, f32) -> Vec4) -> usize {
         name: None,
         width: TEX,
         height: TEX,
-        rgba8,
+        rgba8: rgba8.into(),
         wrap_s: Wrap::Repeat,
         wrap_t: Wrap::Repeat,
     });

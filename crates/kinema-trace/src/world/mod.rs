@@ -205,7 +205,7 @@ impl World {
         let policy = PolicyState {
             sah: blas.sah_cost(),
             sah_at_rebuild: blas.sah_cost(),
-            rebuild_ms: start.elapsed().as_secs_f64() * 1e3,
+            rebuild_ms: kinema_anim::ms_since(start),
             fresh: deform.is_some(),
             ..Default::default()
         };

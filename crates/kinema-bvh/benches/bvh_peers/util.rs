@@ -1,12 +1,11 @@
 //! Mesh loading, timing and table printing for the BVH peer benchmark.
 
 use glam::Vec3;
-use kinema_bvh::standard_rays::{self as sr, Checksum, StandardView};
+use kinema_bench_support::standard_rays::{self as sr, Checksum, StandardView};
 use kinema_bvh::Ray;
-use std::time::Instant;
 
 /// The repository's test-data helpers (the sphere flake generator).
-#[path = "../../tests/support/data.rs"]
+#[path = "../../../../tests/support/data.rs"]
 mod data;
 
 /// Command-line options (`cargo bench` adds `--bench`).
@@ -62,7 +61,7 @@ fn bench_dir() -> std::path::PathBuf {
     if let Ok(d) = std::env::var("KINEMA_BENCH_DIR") {
         return d.into();
     }
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench")
+    data::shared_root().join("bench")
 }
 
 impl Mesh {
@@ -112,19 +111,7 @@ impl Mesh {
     }
 }
 
-/// Milliseconds taken by `f` and its result.
-pub fn time_ms<R>(f: impl FnOnce() -> R) -> (f64, R) {
-    let t = Instant::now();
-    let r = std::hint::black_box(f());
-    (t.elapsed().as_secs_f64() * 1e3, r)
-}
-
-/// Median of `runs` samples of `f`.
-pub fn median(runs: usize, mut f: impl FnMut() -> f64) -> f64 {
-    let mut v: Vec<f64> = (0..runs.max(1)).map(|_| f()).collect();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+pub use kinema_bench_support::{median, median_of, time_ms};
 
 /// A library's traced structure: closest hit `(t, geometric normal)` and occlusion.
 pub trait Tracer {
@@ -201,13 +188,9 @@ pub fn trace_interleaved(entries: &mut [(Row, Box<dyn Tracer + '_>)], mesh: &Mes
         }
     }
     for (i, (row, _)) in entries.iter_mut().enumerate() {
-        let med = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
-        row.primary = Some((med(&mut times[i][0]), sums[i][0]));
-        row.shadow = Some((med(&mut times[i][1]), sums[i][1]));
-        row.diffuse = Some((med(&mut times[i][2]), sums[i][2]));
+        row.primary = Some((median(&mut times[i][0]), sums[i][0]));
+        row.shadow = Some((median(&mut times[i][1]), sums[i][1]));
+        row.diffuse = Some((median(&mut times[i][2]), sums[i][2]));
     }
 }
 

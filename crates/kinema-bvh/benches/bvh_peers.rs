@@ -2,7 +2,7 @@
 //! shared benchmark meshes and the standard rays of `shared/bench/MANIFEST.md`.
 //!
 //! ```text
-//! cargo bench --bench bvh_peers [--features embree] -- [--runs N] [--threads N] [--all] [MESH...]
+//! cargo bench -p kinema-bvh --bench bvh_peers [--features embree] -- [--runs N] [--threads N] [--all] [MESH...]
 //! ```
 //! Traversal is single-threaded. `--threads` sets the build threads of every library (default
 //! 1). Trace timings interleave the libraries round by round (so load on a shared machine hits
@@ -18,9 +18,9 @@ mod obvhs_peer;
 mod util;
 
 use glam::{Affine3A, Vec3};
-use kinema_bvh::standard_rays::{self as sr, StandardView};
+use kinema_bench_support::standard_rays::{self as sr, StandardView};
 use kinema_bvh::{Blas, BuildConfig, Builder, Hit, Instance, Ray, Tlas, TraversalStats, TriangleTest};
-use util::{median, time_ms, Mesh, Row, Tracer};
+use util::{median, median_of, time_ms, Mesh, Row, Tracer};
 
 struct Kinema<'a> {
     blas: Blas,
@@ -67,9 +67,9 @@ fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + '
     ] {
         let cfg = util::env_overrides(cfg);
         let build =
-            median(opts.runs, || time_ms(|| Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build")).0);
+            median_of(opts.runs, || time_ms(|| Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build")).0);
         let mut blas = Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build");
-        let refit = median(opts.runs, || time_ms(|| blas.refit(&mesh.positions).expect("refit")).0);
+        let refit = median_of(opts.runs, || time_ms(|| blas.refit(&mesh.positions).expect("refit")).0);
         let mut row = Row::new(label, build);
         row.sah = Some(blas.sah_cost());
         row.nodes = Some(blas.node_count());
@@ -104,9 +104,9 @@ fn tlas_bench(opts: &util::Opts) {
         for builder in [Builder::BinnedSah { bins: 16 }, Builder::Lbvh] {
             let mut samples: Vec<f64> =
                 (0..opts.runs.max(9)).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
-            samples.sort_by(f64::total_cmp);
+            let mid = median(&mut samples);
             let nodes = Tlas::build_with(&insts, &blases, builder).node_count();
-            cells.push(format!("{:.3} | {:.3} | {nodes}", samples[samples.len() / 2], samples[0]));
+            cells.push(format!("{mid:.3} | {:.3} | {nodes}", samples[0]));
         }
         println!("| {n} | {} |", cells.join(" | "));
     }

@@ -1,7 +1,7 @@
 //! Embree 3 (Debian's libembree-dev through the `embree3` crate): MEDIUM and HIGH scene
 //! builds, single rays (`rtcIntersect1` / `rtcOccluded1`), refit via `RTC_BUILD_QUALITY_REFIT`.
 
-use crate::util::{median, time_ms, Mesh, Opts, Row, Tracer};
+use crate::util::{median_of, time_ms, Mesh, Opts, Row, Tracer};
 use embree3::{BufferUsage, BuildQuality, Config, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene};
 use glam::Vec3;
 
@@ -54,7 +54,7 @@ impl Tracer for Embree {
 fn refit_ms(device: &Device, mesh: &Mesh, runs: usize) -> f64 {
     let mut rs = scene(device, mesh, BuildQuality::MEDIUM, true);
     let pos: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
-    median(runs, || {
+    median_of(runs, || {
         time_ms(|| {
             rs.with_geometry_buffer_mut::<[f32; 3], _>(0, BufferUsage::VERTEX, 0, |v| v.copy_from_slice(&pos))
                 .expect("map");
@@ -70,7 +70,7 @@ pub fn build(mesh: &Mesh, opts: &Opts) -> Vec<(Row, Box<dyn Tracer + 'static>)> 
     let device = Device::with_config(Config { threads: opts.threads as u32, ..Config::default() }).expect("device");
     let mut out: Vec<(Row, Box<dyn Tracer>)> = Vec::new();
     for (label, q) in [("embree3 MEDIUM", BuildQuality::MEDIUM), ("embree3 HIGH", BuildQuality::HIGH)] {
-        let build = median(opts.runs, || time_ms(|| scene(&device, mesh, q, false)).0);
+        let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, q, false)).0);
         let mut row = Row::new(label, build);
         if q == BuildQuality::MEDIUM {
             row.refit_ms = Some(refit_ms(&device, mesh, opts.runs));

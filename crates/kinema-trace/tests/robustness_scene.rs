@@ -3,10 +3,10 @@
 //! render, at ordinary and hostile clip times. Each test builds one oddity, either in memory
 //! (`SceneBuilder`) or as glTF JSON edited from the one-triangle file of `tests/support`.
 
-#[path = "support/frames.rs"]
 mod frames;
 use frames::Frames;
 
+#[path = "../../../tests/support/gltf_doc.rs"]
 mod support;
 
 use glam::{Mat4, Quat, Vec3};
@@ -154,7 +154,7 @@ fn tiny_huge_aspect_and_empty_textures_render() {
         name: None,
         width,
         height,
-        rgba8: vec![200; width as usize * height as usize * 4],
+        rgba8: vec![200; width as usize * height as usize * 4].into(),
         wrap_s: wrap,
         wrap_t: wrap,
     };
@@ -165,7 +165,7 @@ fn tiny_huge_aspect_and_empty_textures_render() {
     }
     run_scene(textured_box(tex(0, 0, Wrap::Repeat)));
     // Texels shorter than width x height claim: reads as white, never out of bounds.
-    run_scene(textured_box(Texture { rgba8: vec![1, 2, 3], ..tex(4, 4, Wrap::Repeat) }));
+    run_scene(textured_box(Texture { rgba8: vec![1, 2, 3].into(), ..tex(4, 4, Wrap::Repeat) }));
 }
 
 #[test]

@@ -1,28 +1,28 @@
-//! Bad input yields one clear error naming the file, the element and the
-//! problem: checked through the library and through `kinema info`.
-//! Every bad file is made here, from a valid one-triangle glTF.
+//! Bad input yields one clear error naming the file, the element and the problem, on one
+//! line. Every bad file is made here, from a valid one-triangle glTF. (That `kinema` prints
+//! these errors as one line in every subcommand is the root's `tests/robustness_cli.rs`.)
 
+#[path = "../../../tests/support/data.rs"]
+mod data;
+#[path = "../../../tests/support/gltf_doc.rs"]
 mod support;
 
+use data::gltf_sample;
 use kinema_scene::{import_file, ImportOptions, Problem};
 use serde_json::{json, Value};
 use std::path::Path;
 use support::*;
 
-/// Imports `path` expecting an error at `element` whose problem satisfies
-/// `check`, then runs `kinema info` on it expecting a one-line error.
+/// Imports `path` expecting an error at `element` whose problem satisfies `check`, and whose
+/// message is one line naming the file and the element.
 fn expect_error(path: &Path, element: &str, check: impl Fn(&Problem) -> bool) {
     let err = import_file(path, &ImportOptions::default()).expect_err("import must fail");
     assert_eq!(err.element, element, "wrong element in: {err}");
     assert!(check(&err.problem), "wrong problem in: {err}");
-    assert!(err.to_string().contains(&path.display().to_string()), "error must name the file: {err}");
-    let out = kinema(&["info", "--json", path.to_str().expect("utf-8")]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "kinema info must fail on {}", path.display());
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "one line expected: {stderr}");
-    assert!(stderr.contains(element) && stderr.contains(&path.display().to_string()), "{stderr}");
-    assert!(out.stdout.is_empty(), "nothing on stdout on error");
+    let text = err.to_string();
+    assert!(text.contains(&path.display().to_string()), "error must name the file: {text}");
+    assert!(text.contains(element), "error must name the element: {text}");
+    assert_eq!(text.lines().count(), 1, "one line expected: {text}");
 }
 
 fn broken(name: &str, edit: impl FnOnce(&mut Value)) -> std::path::PathBuf {
@@ -253,8 +253,6 @@ fn fixable_oddities_become_warnings() {
     let kinema_scene::LocalTransform::Trs(trs) = scene.nodes[1].local else { panic!("TRS expected") };
     assert!((trs.rotation.length() - 1.0).abs() < 1e-6);
     assert!(prim.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-5));
-    let json = info_json(&path);
-    assert_eq!(json["warnings"].as_array().map(Vec::len), Some(scene.warnings.len()));
 }
 
 #[test]

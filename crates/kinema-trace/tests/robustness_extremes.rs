@@ -4,7 +4,6 @@
 //! rays must hit it about as often as they do for the same scene at the origin and unit scale
 //! (hit counts are invariant under translating or scaling scene and camera together).
 
-#[path = "support/frames.rs"]
 mod frames;
 use frames::Frames;
 

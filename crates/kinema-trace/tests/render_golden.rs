@@ -1,11 +1,10 @@
 //! Low-resolution reference images (tests/golden/*.png) of the default scene and the
 //! animated samples of tests/data/gltf, compared with a tolerance. Regenerate after an intended change with
-//! `KINEMA_BLESS=1 cargo test --test render_golden` and look at the images before committing.
+//! `KINEMA_BLESS=1 cargo test -p kinema-trace --test render_golden` and look at the images before committing.
 
-#[path = "support/frames.rs"]
 mod frames;
 use frames::Frames;
-#[path = "support/data.rs"]
+#[path = "../../../tests/support/data.rs"]
 mod data;
 
 use kinema_scene::{import_file, ImportOptions, Scene};

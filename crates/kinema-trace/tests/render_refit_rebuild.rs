@@ -1,10 +1,9 @@
 //! Refitted and rebuilt BLASes give bit-identical renders over a whole clip, for every
 //! skinned (and morphed) sample of tests/data/gltf and for the embedded default scene.
 
-#[path = "support/data.rs"]
+#[path = "../../../tests/support/data.rs"]
 mod data;
 
-#[path = "support/frames.rs"]
 mod frames;
 use frames::Frames;
 

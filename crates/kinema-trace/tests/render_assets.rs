@@ -1,15 +1,13 @@
 //! Every animated sample (tests/data/gltf), and the project's material showcase, renders in every mode: finite,
 //! not black, on a few frames of its clip.
 
-#[path = "support/frames.rs"]
 mod frames;
 use frames::Frames;
-#[path = "support/data.rs"]
+#[path = "../../../tests/support/data.rs"]
 mod data;
 
 use kinema_scene::{import_file, ImportOptions};
 use kinema_trace::{ClipSelection, Film, RenderMode, RenderSettings, UpdatePolicy, WorldConfig};
-use std::path::Path;
 
 const ASSETS: [&str; 11] = [
     "AnimatedMorphCube/AnimatedMorphCube.gltf",
@@ -29,7 +27,7 @@ const ASSETS: [&str; 11] = [
 fn every_shared_asset_renders_in_every_mode() {
     let shared = ASSETS.map(data::gltf_sample);
     // Normal maps, texture transforms, alpha MASK and BLEND, tangents.
-    let showcase = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/materials.glb");
+    let showcase = data::repo_root().join("assets/materials.glb");
     for path in shared.iter().chain([&showcase]) {
         let rel = path.display();
         let scene = import_file(path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{rel}: {e}"));

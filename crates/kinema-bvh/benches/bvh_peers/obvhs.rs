@@ -1,6 +1,6 @@
 //! obvhs 0.4: CWBVH (its medium build preset), its Möller–Trumbore triangles in BVH order.
 
-use crate::util::{median, time_ms, Mesh, Opts, Row, Tracer};
+use crate::util::{median_of, time_ms, Mesh, Opts, Row, Tracer};
 use glam::{Vec3, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::cwbvh::CwBvh;
@@ -43,7 +43,7 @@ pub fn build<'a>(mesh: &'a Mesh, opts: &Opts) -> (Row, Box<dyn Tracer + 'a>) {
         })
         .collect();
     let params = BvhBuildParams::medium_build();
-    let build = median(opts.runs, || time_ms(|| build_cwbvh_from_tris(&tris, params, &mut Duration::default())).0);
+    let build = median_of(opts.runs, || time_ms(|| build_cwbvh_from_tris(&tris, params, &mut Duration::default())).0);
     let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
     let sorted = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
     let mut row = Row::new("obvhs 0.4 cwbvh (medium)", build);
