@@ -143,6 +143,13 @@ impl Animator {
     }
 }
 
+/// Milliseconds of wall time since `start`: the one timing helper every stage of the frame uses
+/// (re-exported as `kinema_trace::ms_since`).
+#[must_use]
+pub fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -160,11 +167,4 @@ mod tests {
         assert_eq!(a.deformed(), &first, "the same time gives the same vertices");
         assert_eq!(a.time(), 0.4 * a.duration());
     }
-}
-
-/// Milliseconds of wall time since `start`: the one timing helper every stage of the frame uses
-/// (re-exported as `kinema_trace::ms_since`).
-#[must_use]
-pub fn ms_since(start: Instant) -> f64 {
-    start.elapsed().as_secs_f64() * 1e3
 }
