@@ -130,7 +130,16 @@ fn farm_report_names_missing_and_incomplete_frames() {
     ok(&o);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("3 to render, 5 already complete"), "{err}");
-    ok(&run(&["farm-report", dir.to_str().expect("utf-8")]));
+    let o = run(&["farm-report", dir.to_str().expect("utf-8"), "--plot", plot.to_str().expect("utf-8")]);
+    ok(&o);
+    let img = image::open(&plot).expect("plot decodes").to_rgb8();
+    assert!(!img.pixels().any(|p| p.0 == [214, 39, 40]), "a whole job has no red in its plot");
+    // An incomplete frame alone (its sidecar kept) is marked too.
+    std::fs::write(dir.join("f_0006.png"), b"truncated").expect("corrupt");
+    let o = run(&["farm-report", dir.to_str().expect("utf-8"), "--plot", plot.to_str().expect("utf-8")]);
+    assert_eq!(o.status.code(), Some(1), "an incomplete frame fails the report");
+    let img = image::open(&plot).expect("plot decodes").to_rgb8();
+    assert!(img.pixels().any(|p| p.0 == [214, 39, 40]), "incomplete frames are marked in the plot");
 }
 
 /// Waits until `path` exists (a frame landed under its final name), or panics after a minute.

@@ -72,9 +72,11 @@ fn panel(area: &Area, r: &JobReport) -> anyhow::Result<()> {
         .y_labels(6)
         .draw()
         .map_err(plot_error)?;
-    for m in &r.missing {
+    let missing = r.missing.iter().filter_map(|m| {
         let (a, b) = m.split_once('-').unwrap_or((m, m));
-        let (Ok(a), Ok(b)) = (a.parse::<u32>(), b.parse::<u32>()) else { continue };
+        Some((a.parse::<u32>().ok()?, b.parse::<u32>().ok()?))
+    });
+    for (a, b) in missing.chain(r.incomplete.iter().map(|&f| (f, f))) {
         let (a, b) = (f64::from(a), f64::from(b) + 1.0);
         chart.draw_series([Rectangle::new([(a, 0.0), (b, max)], MISSING_SHADE.filled())]).map_err(plot_error)?;
         chart.draw_series([Rectangle::new([(a, 0.0), (b, max * 0.03)], MISSING.filled())]).map_err(plot_error)?;
@@ -89,8 +91,8 @@ fn panel(area: &Area, r: &JobReport) -> anyhow::Result<()> {
         .map_err(plot_error)?;
 
     let mut entries: Vec<(String, RGBColor)> = groups.iter().map(|g| (g.clone(), colour(g))).collect();
-    if !r.missing.is_empty() {
-        entries.push(("missing".to_owned(), MISSING));
+    if !r.missing.is_empty() || !r.incomplete.is_empty() {
+        entries.push(("missing or incomplete".to_owned(), MISSING));
     }
     let style = (FONT, 16).into_font().color(&INK);
     let mut x = 80;
