@@ -85,7 +85,8 @@ fn refit_accumulates_and_rebuild_resets_quality_records() {
     }
     let rec = &last.update.blas[0];
     assert_eq!(rec.refits_since, 5);
-    assert!(rec.sah_ratio() >= 0.999 && rec.ms >= 0.0);
+    assert!(rec.sah_ratio() >= 0.999, "SAH ratio after 5 refits on this clip: {}", rec.sah_ratio());
+    assert!(rec.ms > 0.0 && rec.ms.is_finite(), "the refit was timed: {} ms", rec.ms);
     let again = p.update(1.2, &UpdatePolicy::RefitRebuildEvery(1));
     assert_eq!(again.rebuilds(), 1);
     assert_eq!(again.update.blas[0].refits_since, 0);
