@@ -187,6 +187,10 @@ fn the_window_keeps_drawing_while_a_slow_frame_traces() {
     let args: Vec<&std::ffi::OsStr> = ["--mode", "path", "--spp", "64"].iter().map(|s| s.as_ref()).collect();
     let Some((stdout, _)) = view_and_check("slow_frame", None, &args) else { return };
     let (display, while_tracing, traced, slowest_display, slowest_trace) = responsiveness(&stdout);
+    eprintln!(
+        "slow_frame: {display} display frames, {while_tracing} while tracing, {traced} traced; slowest display \
+         frame after the first {slowest_display} ms, slowest trace {slowest_trace} ms"
+    );
     assert_eq!(display, FRAMES.parse::<u32>().unwrap(), "{stdout}");
     assert!(traced >= 1, "the screenshot shows a finished frame: {stdout}");
     assert!(while_tracing * 4 >= display * 3, "most display frames drew during a trace: {stdout}");

@@ -1,13 +1,26 @@
 //! Embree 3 (Debian's libembree-dev through the `embree3` crate): MEDIUM and HIGH scene
-//! builds, single rays (`rtcIntersect1` / `rtcOccluded1`), refit via `RTC_BUILD_QUALITY_REFIT`.
+//! builds, single rays (`rtcIntersect1` / `rtcOccluded1`), and the configuration in which
+//! Embree 3 refits: a LOW-quality scene with `RTC_SCENE_FLAG_DYNAMIC` holding a geometry of
+//! `RTC_BUILD_QUALITY_REFIT`. In any other configuration a commit after a vertex update is a
+//! full rebuild, so only that row carries a refit time (and it is checked to be one).
 
 use crate::util::{median_of, time_ms, Mesh, Opts, Row, Tracer};
-use embree3::{BufferUsage, BuildQuality, Config, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene};
+use embree3::{
+    BufferUsage, BuildQuality, Config, Device, Format, GeometryKind, IntersectContext, Ray, RayHit, Scene, SceneFlags,
+};
 use glam::Vec3;
+use kinema_bench_support::standard_rays::StandardView;
 
+/// A one-geometry scene of `mesh`. `refit`: the dynamic configuration (LOW scene quality,
+/// `DYNAMIC` flag, geometry quality `REFIT`); `quality` is then ignored.
 fn scene(device: &Device, mesh: &Mesh, quality: BuildQuality, refit: bool) -> Scene<'static> {
     let mut scene = device.create_scene().expect("scene");
-    scene.set_build_quality(quality);
+    if refit {
+        scene.set_flags(SceneFlags::DYNAMIC);
+        scene.set_build_quality(BuildQuality::LOW);
+    } else {
+        scene.set_build_quality(quality);
+    }
     let mut g = device.create_geometry(GeometryKind::TRIANGLE).expect("geometry");
     let nv = mesh.positions.len();
     g.set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, nv)
@@ -50,20 +63,50 @@ impl Tracer for Embree {
     }
 }
 
-/// Median ms of a refit: write the (same) vertices, mark the buffer updated, commit.
-fn refit_ms(device: &Device, mesh: &Mesh, runs: usize) -> f64 {
-    let mut rs = scene(device, mesh, BuildQuality::MEDIUM, true);
+/// Writes `pos` into the scene's vertex buffer, marks it updated and commits: a refit in the
+/// dynamic configuration.
+fn update(scene: &mut Scene<'static>, pos: &[[f32; 3]]) {
+    scene.with_geometry_buffer_mut::<[f32; 3], _>(0, BufferUsage::VERTEX, 0, |v| v.copy_from_slice(pos)).expect("map");
+    scene.update_geometry_buffer(0, BufferUsage::VERTEX, 0);
+    scene.commit_geometry(0);
+    scene.commit();
+}
+
+/// Median ms of a refit of the dynamic scene `rs` to the mesh's own vertices (Kinema's refit
+/// is timed the same way), taken after one refit to a different pose so that every timed
+/// commit starts from moved boxes.
+fn refit_ms(rs: &mut Scene<'static>, mesh: &Mesh, runs: usize) -> f64 {
     let pos: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+    let moved: Vec<[f32; 3]> = mesh.positions.iter().map(|p| (*p * 1.01 + Vec3::splat(0.01)).to_array()).collect();
     median_of(runs, || {
-        time_ms(|| {
-            rs.with_geometry_buffer_mut::<[f32; 3], _>(0, BufferUsage::VERTEX, 0, |v| v.copy_from_slice(&pos))
-                .expect("map");
-            rs.update_geometry_buffer(0, BufferUsage::VERTEX, 0);
-            rs.commit_geometry(0);
-            rs.commit();
-        })
-        .0
+        update(rs, &moved);
+        time_ms(|| update(rs, &pos)).0
     })
+}
+
+/// Checks that the dynamic configuration refits rather than rebuilds: a refit keeps the tree's
+/// topology, so after a refit to a pose whose triangles are shuffled across the mesh the tree
+/// traces much slower than a fresh build of that pose, while a rebuild would trace alike.
+/// Returns (refitted, rebuilt) ms for the primary rays of `probe`.
+fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64, f64) {
+    // Shuffle whole triangles: triangle i takes the vertices of triangle (i * 7919) mod n.
+    let n = mesh.indices.len();
+    let mut shuffled = mesh.positions.clone();
+    for (i, tri) in mesh.indices.iter().enumerate() {
+        let src = mesh.indices[(i * 7919) % n];
+        for k in 0..3 {
+            shuffled[tri[k] as usize] = mesh.positions[src[k] as usize];
+        }
+    }
+    let shuffled_mesh = Mesh { positions: shuffled.clone(), indices: mesh.indices.clone() };
+    let mut rs = scene(device, mesh, BuildQuality::LOW, true);
+    update(&mut rs, &shuffled.iter().map(|p| p.to_array()).collect::<Vec<_>>());
+    let fresh = scene(device, &shuffled_mesh, BuildQuality::LOW, true);
+    let trace = |scene: Scene<'static>| {
+        let e = Embree { scene };
+        median_of(3, || time_ms(|| probe.iter().filter(|r| e.closest(r).is_some()).count()).0)
+    };
+    (trace(rs), trace(fresh))
 }
 
 pub fn build(mesh: &Mesh, opts: &Opts) -> Vec<(Row, Box<dyn Tracer + 'static>)> {
@@ -71,11 +114,22 @@ pub fn build(mesh: &Mesh, opts: &Opts) -> Vec<(Row, Box<dyn Tracer + 'static>)> 
     let mut out: Vec<(Row, Box<dyn Tracer>)> = Vec::new();
     for (label, q) in [("embree3 MEDIUM", BuildQuality::MEDIUM), ("embree3 HIGH", BuildQuality::HIGH)] {
         let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, q, false)).0);
-        let mut row = Row::new(label, build);
-        if q == BuildQuality::MEDIUM {
-            row.refit_ms = Some(refit_ms(&device, mesh, opts.runs));
-        }
-        out.push((row, Box::new(Embree { scene: scene(&device, mesh, q, false) })));
+        out.push((Row::new(label, build), Box::new(Embree { scene: scene(&device, mesh, q, false) })));
     }
+    let label = "embree3 LOW dynamic (refit)";
+    let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, BuildQuality::LOW, true)).0);
+    let mut rs = scene(&device, mesh, BuildQuality::LOW, true);
+    let mut row = Row::new(label, build);
+    row.refit_ms = Some(refit_ms(&mut rs, mesh, opts.runs));
+    let probe = StandardView::of_points(&mesh.positions).small_batch();
+    let (refitted, rebuilt) = refit_probe(&device, mesh, &probe);
+    println!(
+        "{label}: refit {:.3} ms vs its build {build:.2} ms; after a refit to shuffled triangles the tree traces \
+         {:.1}x slower than a fresh build of them ({refitted:.1} vs {rebuilt:.1} ms): {}\n",
+        row.refit_ms.unwrap_or(f64::NAN),
+        refitted / rebuilt,
+        if refitted > 2.0 * rebuilt { "a refit (topology kept)" } else { "NOT a refit: check the configuration" }
+    );
+    out.push((row, Box::new(Embree { scene: rs })));
     out
 }

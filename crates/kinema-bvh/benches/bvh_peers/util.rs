@@ -226,15 +226,19 @@ pub fn print_rows(rows: &[Row]) {
             sums(r.diffuse, false),
         );
     }
-    // Ratios of the balanced Kinema tree against every peer.
+    // Ratios of the balanced Kinema tree against every peer (above 1: Kinema is faster).
     let Some(k) = rows.iter().find(|r| r.label.contains("balanced")) else { return };
     for p in rows.iter().filter(|r| !r.label.starts_with("kinema")) {
         let ratio = |a: Option<(f64, Checksum)>, b: Option<(f64, Checksum)>| match (a, b) {
             (Some(a), Some(b)) => format!("{:.2}x", b.0 / a.0),
             _ => "-".into(),
         };
+        let refit = match (k.refit_ms, p.refit_ms) {
+            (Some(k), Some(p)) => format!(", refit {:.2}x", p / k),
+            _ => String::new(),
+        };
         println!(
-            "\nkinema balanced vs {}: primary {}, shadow {}, diffuse {}, build {:.2}x",
+            "\nkinema balanced vs {}: primary {}, shadow {}, diffuse {}, build {:.2}x{refit}",
             p.label,
             ratio(k.primary, p.primary),
             ratio(k.shadow, p.shadow),
