@@ -87,7 +87,8 @@ fn refit_ms(rs: &mut Scene<'static>, mesh: &Mesh, runs: usize) -> f64 {
 /// Checks that the dynamic configuration refits rather than rebuilds: a refit keeps the tree's
 /// topology, so after a refit to a pose whose triangles are shuffled across the mesh the tree
 /// traces much slower than a fresh build of that pose, while a rebuild would trace alike.
-/// Returns (refitted, rebuilt) ms for the primary rays of `probe`.
+/// Returns (refitted, rebuilt) ms for the rays of `probe` (a few hundred: the refitted tree
+/// can be a thousand times slower).
 fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64, f64) {
     // Shuffle whole triangles: triangle i takes the vertices of triangle (i * 7919) mod n.
     let n = mesh.indices.len();
@@ -104,7 +105,7 @@ fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64,
     let fresh = scene(device, &shuffled_mesh, BuildQuality::LOW, true);
     let trace = |scene: Scene<'static>| {
         let e = Embree { scene };
-        median_of(3, || time_ms(|| probe.iter().filter(|r| e.closest(r).is_some()).count()).0)
+        time_ms(|| probe.iter().filter(|r| e.closest(r).is_some()).count()).0
     };
     (trace(rs), trace(fresh))
 }
@@ -121,7 +122,8 @@ pub fn build(mesh: &Mesh, opts: &Opts) -> Vec<(Row, Box<dyn Tracer + 'static>)> 
     let mut rs = scene(&device, mesh, BuildQuality::LOW, true);
     let mut row = Row::new(label, build);
     row.refit_ms = Some(refit_ms(&mut rs, mesh, opts.runs));
-    let probe = StandardView::of_points(&mesh.positions).small_batch();
+    let all = StandardView::of_points(&mesh.positions).small_batch();
+    let probe: Vec<kinema_bvh::Ray> = all.iter().step_by((all.len() / 512).max(1)).copied().collect();
     let (refitted, rebuilt) = refit_probe(&device, mesh, &probe);
     println!(
         "{label}: refit {:.3} ms vs its build {build:.2} ms; after a refit to shuffled triangles the tree traces \
