@@ -166,6 +166,9 @@ fn test_data_copies_match_shared() {
                 continue;
             }
             let rel = path.strip_prefix(&data).expect("under tests/data").to_string_lossy().replace('\\', "/");
+            if rel.starts_with("optimised/") {
+                continue; // made here from the copies (tests/data/optimised/README.md), not copied
+            }
             let original = match rel.strip_prefix("gltf/") {
                 Some(r) => shared.join(r),
                 None => shared.join("../..").join(&rel),

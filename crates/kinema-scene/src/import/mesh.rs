@@ -53,16 +53,16 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
     let positions = vec3s(ctx, &pos, "POSITION")?;
     let n = positions.len();
     let indices = read_indices(ctx, element, p, n)?;
-    let mut normals = match p.get(&Semantic::Normals) {
-        Some(acc) => vec3s(ctx, &acc, "NORMAL")?,
-        None => Vec::new(),
+    let (mut normals, quantized) = match p.get(&Semantic::Normals) {
+        Some(acc) => (vec3s(ctx, &acc, "NORMAL")?, acc.data_type() != gltf::accessor::DataType::F32),
+        None => (Vec::new(), false),
     };
     check_len(ctx, element, "NORMAL", normals.len(), n)?;
     if normals.is_empty() {
         ctx.warn(element, "no NORMAL attribute; computed area-weighted vertex normals".into());
         normals = compute_normals(&positions, &indices);
     } else {
-        fix_normals(ctx, element, &mut normals);
+        fix_normals(ctx, element, &mut normals, quantized);
     }
     let uvs = read_uvs(ctx, element, p, 0, n)?;
     let uvs1 = read_uvs(ctx, element, p, 1, n)?;
@@ -124,7 +124,7 @@ fn read_colors(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -
     Ok(colors)
 }
 
-/// TANGENT (VEC4 float). Tangents of zero length or without a handedness (`w = 0`) are a
+/// TANGENT (VEC4; float, or normalised integers under KHR_mesh_quantization). Tangents of zero length or without a handedness (`w = 0`) are a
 /// warning and drop the whole attribute (shading then derives its own frame); non-finite
 /// values are refused by the accessor reader, as for every float attribute.
 fn read_tangents(ctx: &Ctx, element: &str, p: &gltf::Primitive, vertices: usize) -> Res<Vec<Vec4>> {
@@ -192,17 +192,26 @@ pub fn compute_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
     acc.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
 }
 
-fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3]) {
+/// Normalises normals off unit length by more than 1e-3 (a zero normal becomes +Y), with a
+/// warning. `quantized` (integer normals, KHR_mesh_quantization): every normal is normalised,
+/// silently, since 8- and 16-bit normals are unit only to their precision; only zero ones warn.
+fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3], quantized: bool) {
     let mut fixed = 0usize;
+    let mut zero = 0usize;
     for n in normals.iter_mut() {
         let len = n.length();
-        if (len - 1.0).abs() > 1e-3 {
-            fixed += 1;
-            *n = n.try_normalize().unwrap_or(Vec3::Y);
+        if quantized || (len - 1.0).abs() > 1e-3 {
+            fixed += usize::from(!quantized);
+            *n = n.try_normalize().unwrap_or_else(|| {
+                zero += 1;
+                Vec3::Y
+            });
         }
     }
     if fixed > 0 {
         ctx.warn(element, format!("{fixed} normals were not unit length; normalised"));
+    } else if zero > 0 {
+        ctx.warn(element, format!("{zero} quantised normals were zero; set to +Y"));
     }
 }
 

@@ -29,6 +29,10 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_texture_transform",
     "EXT_texture_webp",
+    // Integer (normalised or not) positions, normals, tangents, texture coordinates and morph
+    // deltas: the accessor reader decodes every component type, and nothing takes bounds from
+    // the file's `min`/`max` (they are recomputed from the decoded values).
+    "KHR_mesh_quantization",
 ];
 
 /// Limits that protect against hostile files.
