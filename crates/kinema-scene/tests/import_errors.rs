@@ -95,6 +95,28 @@ fn missing_external_buffer() {
     expect_error(&path, "buffers[0]", |p| matches!(p, Problem::Unreadable { what, .. } if what.contains("gone.bin")));
 }
 
+/// A `.gltf` buffer without `uri` is valid when nothing reads it (the spec allows it; it is
+/// how some exporters leave a placeholder): it imports with a warning. Read by a view, it
+/// is an error naming the buffer.
+#[test]
+fn a_buffer_without_uri_is_an_error_only_when_read() {
+    let path = broken("unused-uriless-buffer", |d| {
+        d["buffers"].as_array_mut().expect("buffers").push(json!({"byteLength": 64}));
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("an unused uri-less buffer is fine");
+    assert!(
+        scene.warnings.iter().any(|w| w == "buffers[1]: no uri and no bufferView refers to it; ignored"),
+        "{:?}",
+        scene.warnings
+    );
+    assert_eq!(scene.meshes.len(), 1);
+    let path = broken("used-uriless-buffer", |d| {
+        d["buffers"].as_array_mut().expect("buffers").push(json!({"byteLength": 64}));
+        d["bufferViews"].as_array_mut().expect("views").push(json!({"buffer": 1, "byteLength": 12}));
+    });
+    expect_error(&path, "buffers[1]", |p| matches!(p, Problem::InvalidReference(m) if m.contains("binary chunk")));
+}
+
 #[test]
 fn accessor_out_of_range() {
     let path = broken("accessor-range", |d| d["accessors"][0]["count"] = json!(4));

@@ -64,8 +64,13 @@ pub(crate) fn split_glb<'a>(ctx: &Source, bytes: &'a [u8]) -> Res<GlbParts<'a>> 
     Ok(GlbParts { json, bin })
 }
 
-/// Loads every buffer, checking each is at least its declared byteLength.
-pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]>) -> Res<Vec<Vec<u8>>> {
+/// Loaded buffers (one per glTF buffer, in order) and the warnings loading gave.
+pub(crate) type LoadedBuffers = (Vec<Vec<u8>>, Vec<String>);
+
+/// Loads every buffer, checking each is at least its declared byteLength. A buffer without a
+/// `uri` outside a GLB (or in a GLB without a BIN chunk) that no bufferView refers to is valid
+/// glTF and loads as empty, with a warning; referred to, it is an error.
+pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]>) -> Res<LoadedBuffers> {
     // Saturating: byteLengths near u64::MAX must not overflow the sum (found by the audit).
     let declared: u64 = doc.buffers().fold(0u64, |sum, b| sum.saturating_add(b.length() as u64));
     if declared > ctx.options.max_bytes {
@@ -77,12 +82,19 @@ pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]
             )),
         ));
     }
-    doc.buffers()
+    let referenced: std::collections::HashSet<usize> = doc.views().map(|v| v.buffer().index()).collect();
+    let mut warnings = Vec::new();
+    let buffers = doc
+        .buffers()
         .map(|buffer| {
             let element = format!("buffers[{}]", buffer.index());
             let data = match buffer.source() {
                 gltf::buffer::Source::Bin => match bin {
                     Some(b) => b.to_vec(),
+                    None if !referenced.contains(&buffer.index()) => {
+                        warnings.push(format!("{element}: no uri and no bufferView refers to it; ignored"));
+                        return Ok(Vec::new());
+                    }
                     None => {
                         return Err(ctx.err(
                             &element,
@@ -99,7 +111,8 @@ pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]
             }
             Ok(data)
         })
-        .collect()
+        .collect::<Res<Vec<_>>>()?;
+    Ok((buffers, warnings))
 }
 
 /// Loads a `data:` URI or a file relative to the glTF's folder.

@@ -161,9 +161,9 @@ fn import_slice_unguarded(
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
     let doc = gltf::Document::from_json_without_validation(root);
-    let buffers = buffers::load_buffers(&src, &doc, bin)?;
+    let (buffers, warnings) = buffers::load_buffers(&src, &doc, bin)?;
     buffers::check_views(&src, &doc, &buffers)?;
-    let ctx = Ctx { src: &src, doc: &doc, buffers, options, warnings: RefCell::new(Vec::new()) };
+    let ctx = Ctx { src: &src, doc: &doc, buffers, options, warnings: RefCell::new(warnings) };
     build_scene(&ctx, label)
 }
 
