@@ -117,6 +117,29 @@ fn a_buffer_without_uri_is_an_error_only_when_read() {
     expect_error(&path, "buffers[1]", |p| matches!(p, Problem::InvalidReference(m) if m.contains("binary chunk")));
 }
 
+/// Integers written as `3.0` (JSON does not tell them apart; some exporters write them) are
+/// read, with a warning; the scene is the same as from the file written with integers. A
+/// real fraction in an integer field is still refused.
+#[test]
+fn integers_with_a_zero_fraction_are_read() {
+    let plain = import_file(&broken("integers-plain", |_| {}), &ImportOptions::default()).expect("base file");
+    let path = broken("integers-as-floats", |d| {
+        d["accessors"][0]["count"] = json!(3.0);
+        d["bufferViews"][0]["byteLength"] = json!(36.0);
+        d["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(0.0);
+        d["scene"] = json!(0.0);
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("1.0 is an integer");
+    assert_eq!(scene.warnings[0], "JSON: integers written with a zero fraction (like 1.0) accepted");
+    assert_eq!(scene.warnings[1..], plain.warnings[..]);
+    assert_eq!(format!("{:?}", scene.meshes), format!("{:?}", plain.meshes));
+    assert_eq!(scene.nodes.len(), plain.nodes.len());
+    let path = broken("integer-with-fraction", |d| d["accessors"][0]["count"] = json!(3.5));
+    let err = import_file(&path, &ImportOptions::default()).expect_err("3.5 is not an integer");
+    assert!(matches!(err.problem, Problem::NotGltf { .. }), "{err}");
+    assert!(err.to_string().contains("3.5"), "the error shows the value: {err}");
+}
+
 #[test]
 fn accessor_out_of_range() {
     let path = broken("accessor-range", |d| d["accessors"][0]["count"] = json!(4));

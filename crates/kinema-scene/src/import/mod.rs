@@ -156,13 +156,17 @@ fn import_slice_unguarded(
     };
     // A UTF-8 byte-order mark is tolerated (editors write one), in .gltf files and GLB chunks.
     let json_bytes = json_bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(json_bytes);
-    let root = parse_root(json_bytes)
+    let (root, lenient_integers) = parse_root(json_bytes)
         .map_err(|e| src.err("", Problem::NotGltf { what: format!("invalid glTF JSON: {e}"), source: Some(e) }))?;
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
     let doc = gltf::Document::from_json_without_validation(root);
     let (buffers, warnings) = buffers::load_buffers(&src, &doc, bin)?;
     buffers::check_views(&src, &doc, &buffers)?;
+    let mut warnings = warnings;
+    if lenient_integers > 0 {
+        warnings.insert(0, "JSON: integers written with a zero fraction (like 1.0) accepted".to_string());
+    }
     let ctx = Ctx { src: &src, doc: &doc, buffers, options, warnings: RefCell::new(warnings) };
     build_scene(&ctx, label)
 }
@@ -191,10 +195,16 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
 /// The glTF JSON. `scene.nodes` is optional in glTF 2.0 (an empty scene has none) but the
 /// `gltf` crate requires it: a file it refuses for that alone is read again with `"nodes": []`
 /// added to such scenes.
-fn parse_root(json: &[u8]) -> Result<gltf::json::Root, gltf::json::Error> {
+/// Parses the glTF JSON. Two things valid JSON readers accept that `gltf`'s strict model does
+/// not are patched and parsed again: a scene without `nodes` (the spec makes it optional) and
+/// integers written with a zero fraction (`"count": 3.0`, which JSON does not tell apart from
+/// `3`). Returns the root and how many numbers were rewritten as integers (non-zero only
+/// when that was needed; float fields among them read the same); the first error when
+/// patching does not help.
+fn parse_root(json: &[u8]) -> Result<(gltf::json::Root, usize), gltf::json::Error> {
     let err = match gltf::json::deserialize::from_slice(json) {
-        Ok(root) => return Ok(root),
-        Err(e) if e.to_string().contains("missing field `nodes`") => e,
+        Ok(root) => return Ok((root, 0)),
+        Err(e) if e.to_string().contains("missing field `nodes`") || e.to_string().contains("floating point") => e,
         Err(e) => return Err(e),
     };
     let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(err) };
@@ -203,8 +213,33 @@ fn parse_root(json: &[u8]) -> Result<gltf::json::Root, gltf::json::Error> {
             obj.entry("nodes").or_insert_with(|| serde_json::json!([]));
         }
     }
+    let rewritten = integral_floats_to_integers(&mut value);
     let Ok(patched) = serde_json::to_vec(&value) else { return Err(err) };
-    gltf::json::deserialize::from_slice(&patched)
+    gltf::json::deserialize::from_slice(&patched).map(|root| (root, rewritten)).map_err(|_| err)
+}
+
+/// Rewrites every number written with a zero fraction and a magnitude of at most 2^53 (so the
+/// integer is exact) as an integer; returns how many. Float fields read integers as floats,
+/// so only integer fields change meaning: from refused to read.
+fn integral_floats_to_integers(value: &mut serde_json::Value) -> usize {
+    // Iterative: a hostile file can nest arrays deeper than the stack allows recursion.
+    let mut stack = vec![value];
+    let mut rewritten = 0;
+    while let Some(v) = stack.pop() {
+        match v {
+            serde_json::Value::Number(n) if n.is_f64() => {
+                let f = n.as_f64().unwrap_or(f64::NAN);
+                if f.fract() == 0.0 && f.abs() <= 9_007_199_254_740_992.0 {
+                    *v = serde_json::Value::from(f as i64);
+                    rewritten += 1;
+                }
+            }
+            serde_json::Value::Array(a) => stack.extend(a.iter_mut()),
+            serde_json::Value::Object(o) => stack.extend(o.values_mut()),
+            _ => {}
+        }
+    }
+    rewritten
 }
 
 /// Analytic spheres and planes that Kinema's writer stores in the chosen
