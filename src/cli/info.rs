@@ -133,6 +133,25 @@ impl Features {
     }
 }
 
+/// One of the file's `extensionsUsed` and what Kinema does with it.
+#[derive(Serialize)]
+struct ExtensionInfo {
+    name: String,
+    /// `read` or `ignored`.
+    r#use: &'static str,
+    /// For an ignored extension: what is used instead.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    why: Option<&'static str>,
+}
+
+fn extension_info(name: &str) -> ExtensionInfo {
+    let (r#use, why) = match kinema_scene::import::extension_use(name) {
+        kinema_scene::import::ExtensionUse::Read => ("read", None),
+        kinema_scene::import::ExtensionUse::Ignored(why) => ("ignored", Some(why)),
+    };
+    ExtensionInfo { name: name.to_owned(), r#use, why }
+}
+
 /// The JSON document of `kinema info --json`.
 #[derive(Serialize)]
 struct Info {
@@ -152,6 +171,7 @@ struct Info {
     spheres: usize,
     planes: usize,
     features: Features,
+    extensions: Vec<ExtensionInfo>,
     bounds: BoundsInfo,
     motion: MotionInfo,
     instances: Vec<InstanceInfo>,
@@ -202,6 +222,7 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
         spheres: scene.spheres.len(),
         planes: scene.planes.len(),
         features: Features::of(scene),
+        extensions: scene.extensions_used.iter().map(|e| extension_info(e)).collect(),
         bounds: BoundsInfo { min, max },
         motion,
         instances,
@@ -244,6 +265,16 @@ fn print_text(i: &Info) {
     println!("materials  {}   textures {}   lights {}   cameras {}", i.materials, i.textures, i.lights, i.cameras);
     println!("analytic   {} spheres, {} planes", i.spheres, i.planes);
     println!("features   {}", i.features.summary());
+    if i.extensions.is_empty() {
+        println!("extensions none");
+    }
+    for (k, e) in i.extensions.iter().enumerate() {
+        let label = if k == 0 { "extensions" } else { "" };
+        match e.why {
+            Some(why) => println!("{label:<10} {} ignored: {why}", e.name),
+            None => println!("{label:<10} {} read", e.name),
+        }
+    }
     println!(
         "bounds     [{:.3}, {:.3}, {:.3}] .. [{:.3}, {:.3}, {:.3}]",
         i.bounds.min[0], i.bounds.min[1], i.bounds.min[2], i.bounds.max[0], i.bounds.max[1], i.bounds.max[2]

@@ -38,6 +38,9 @@ pub struct Scene {
     /// Problems that were fixed during import (for example skin weights
     /// renormalised); each names the element it concerns.
     pub warnings: Vec<String>,
+    /// The file's `extensionsUsed`, in file order (empty for scenes not imported); what Kinema
+    /// does with each: [`crate::import::extension_use`].
+    pub extensions_used: Vec<String>,
 }
 
 /// A node's local transform.

@@ -8,6 +8,8 @@
 mod accessor;
 mod anim;
 mod buffers;
+mod extensions;
+pub use extensions::{extension_use, ExtensionUse, SUPPORTED_EXTENSIONS};
 mod material;
 mod mesh;
 pub use mesh::compute_normals;
@@ -19,21 +21,6 @@ use crate::error::{ImportError, Problem, Res};
 use crate::model::Scene;
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-
-/// Extensions Kinema understands; a file that *requires* any other is refused.
-pub const SUPPORTED_EXTENSIONS: &[&str] = &[
-    "KHR_lights_punctual",
-    "KHR_materials_transmission",
-    "KHR_materials_ior",
-    "KHR_materials_volume",
-    "KHR_materials_emissive_strength",
-    "KHR_texture_transform",
-    "EXT_texture_webp",
-    // Integer (normalised or not) positions, normals, tangents, texture coordinates and morph
-    // deltas: the accessor reader decodes every component type, and nothing takes bounds from
-    // the file's `min`/`max` (they are recomputed from the decoded values).
-    "KHR_mesh_quantization",
-];
 
 /// Limits that protect against hostile files.
 #[derive(Clone, Debug)]
@@ -184,6 +171,7 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
         textures: material::read_textures(ctx)?,
         lights: nodes::read_lights(ctx),
         cameras: nodes::read_cameras(ctx),
+        extensions_used: ctx.doc.as_json().extensions_used.clone(),
         ..Default::default()
     };
     nodes::check_attachments(ctx, &scene)?;
@@ -202,20 +190,31 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
 /// when that was needed; float fields among them read the same); the first error when
 /// patching does not help.
 fn parse_root(json: &[u8]) -> Result<(gltf::json::Root, usize), gltf::json::Error> {
-    let err = match gltf::json::deserialize::from_slice(json) {
+    let patchable = |e: &gltf::json::Error| {
+        let text = e.to_string();
+        text.contains("missing field `nodes`") || text.contains("floating point")
+    };
+    let first = match gltf::json::deserialize::from_slice(json) {
         Ok(root) => return Ok((root, 0)),
-        Err(e) if e.to_string().contains("missing field `nodes`") || e.to_string().contains("floating point") => e,
+        Err(e) if patchable(&e) => e,
         Err(e) => return Err(e),
     };
-    let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(err) };
+    let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(first) };
     for scene in value.get_mut("scenes").and_then(serde_json::Value::as_array_mut).into_iter().flatten() {
         if let Some(obj) = scene.as_object_mut() {
             obj.entry("nodes").or_insert_with(|| serde_json::json!([]));
         }
     }
-    let rewritten = integral_floats_to_integers(&mut value);
-    let Ok(patched) = serde_json::to_vec(&value) else { return Err(err) };
-    gltf::json::deserialize::from_slice(&patched).map(|root| (root, rewritten)).map_err(|_| err)
+    let reparse = |v: &serde_json::Value| {
+        serde_json::to_vec(v).map_err(gltf::json::Error::from).and_then(|b| gltf::json::deserialize::from_slice(&b))
+    };
+    let mut rewritten = 0;
+    let mut result = reparse(&value);
+    if result.as_ref().is_err_and(|e| e.to_string().contains("floating point")) {
+        rewritten = integral_floats_to_integers(&mut value);
+        result = reparse(&value);
+    }
+    result.map(|root| (root, rewritten)).map_err(|_| first)
 }
 
 /// Rewrites every number written with a zero fraction and a magnitude of at most 2^53 (so the
