@@ -205,9 +205,7 @@ fn parse_root(json: &[u8]) -> Result<(gltf::json::Root, usize), gltf::json::Erro
             obj.entry("nodes").or_insert_with(|| serde_json::json!([]));
         }
     }
-    let reparse = |v: &serde_json::Value| {
-        serde_json::to_vec(v).map_err(gltf::json::Error::from).and_then(|b| gltf::json::deserialize::from_slice(&b))
-    };
+    let reparse = |v: &serde_json::Value| serde_json::to_vec(v).and_then(|b| gltf::json::deserialize::from_slice(&b));
     let mut rewritten = 0;
     let mut result = reparse(&value);
     if result.as_ref().is_err_and(|e| e.to_string().contains("floating point")) {
