@@ -61,7 +61,7 @@ struct Report {
 }
 
 /// All mesh instances' triangles in world space at rest, concatenated
-/// (skinned meshes in their bind space, as `Scene::rest_bounds` does).
+/// (skinned meshes in their bind space: the BLAS a skinned mesh would get before posing).
 fn world_triangles(scene: &Scene) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let world = scene.rest_world_matrices();
     let (mut positions, mut indices) = (Vec::new(), Vec::new());

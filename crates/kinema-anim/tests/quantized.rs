@@ -203,3 +203,25 @@ fn quantised_rigged_figure_poses_like_the_original() {
     let worst = poses_match(&original, &packed, 2e-3, Some(0.2));
     eprintln!("RiggedFigure: worst posed vertex distance {worst:.2e} of the diagonal");
 }
+
+/// `Scene::rest_bounds` skins skinned meshes by their joints at rest, so a gltfpack file
+/// (positions in a 14-bit grid, the dequantisation folded into the inverse bind matrices)
+/// reports the original's bounds in scene units, not the grid's.
+#[test]
+fn rest_bounds_of_a_quantised_skinned_file_are_in_scene_units() {
+    for (sample, packed) in
+        [("CesiumMan/CesiumMan.glb", "CesiumMan.gltfpack.glb"), ("Fox/Fox.glb", "Fox.gltfpack-af0.glb")]
+    {
+        let (a, b) = (load(&data::gltf_sample(sample)).rest_bounds(), load(&optimised(packed)).rest_bounds());
+        let diag = (a.max - a.min).length();
+        let off = (a.min - b.min).abs().max((a.max - b.max).abs()).max_element() / diag;
+        assert!(
+            off < 2e-3,
+            "{sample}: rest bounds {:?}..{:?} vs {:?}..{:?} ({off} of the diagonal)",
+            a.min,
+            a.max,
+            b.min,
+            b.max
+        );
+    }
+}

@@ -133,20 +133,25 @@ impl Scene {
             .collect()
     }
 
-    /// World-space bounds of the rest pose: mesh instances under their node
-    /// transforms (skinned meshes in their bind space, since a skinned mesh
-    /// ignores its node's transform), plus spheres. Planes are infinite and
-    /// not included. Never panics: a node whose mesh index is out of range adds nothing.
+    /// World-space bounds of the rest pose: mesh instances under their node transforms;
+    /// skinned meshes skinned by their joints at rest (joint world matrix times inverse bind
+    /// matrix, so files that fold a dequantisation into the inverse bind matrices, as gltfpack
+    /// does, get bounds in scene units; a vertex without weights, or a skinned primitive without
+    /// joints, stays at its bind position), plus spheres. Planes are infinite and not included.
+    /// Never panics: out-of-range mesh, skin or joint indices add nothing or count as identity.
     #[must_use]
     pub fn rest_bounds(&self) -> Bounds {
         let world = self.rest_world_matrices();
         let mut b = Bounds::EMPTY;
         for inst in self.mesh_instances() {
-            let m = if inst.skin.is_some() { Mat4::IDENTITY } else { world[inst.node] };
             let Some(mesh) = self.meshes.get(inst.mesh) else { continue };
+            let joints = inst.skin.and_then(|s| self.skins.get(s)).map(|s| rest_joint_matrices(s, &world));
             for prim in &mesh.primitives {
-                for &p in &prim.positions {
-                    b.grow(m.transform_point3(p));
+                for (i, &p) in prim.positions.iter().enumerate() {
+                    b.grow(match &joints {
+                        Some(j) => skinned_at_rest(prim, j, i, p),
+                        None => world.get(inst.node).unwrap_or(&Mat4::IDENTITY).transform_point3(p),
+                    });
                 }
             }
         }
@@ -186,4 +191,38 @@ impl Scene {
 
 fn sphere_bounds(s: &Sphere) -> Bounds {
     Bounds { min: s.center - Vec3::splat(s.radius), max: s.center + Vec3::splat(s.radius) }
+}
+
+/// A skin's joint matrices at rest: each joint's rest world matrix times its inverse bind
+/// matrix (identity for a missing one).
+fn rest_joint_matrices(skin: &crate::Skin, world: &[Mat4]) -> Vec<Mat4> {
+    skin.joints
+        .iter()
+        .enumerate()
+        .map(|(k, &node)| {
+            let w = world.get(node).copied().unwrap_or(Mat4::IDENTITY);
+            w * skin.inverse_bind.get(k).copied().unwrap_or(Mat4::IDENTITY)
+        })
+        .collect()
+}
+
+/// Vertex `i` (bind position `p`) of `prim` skinned by `joints` over all its influence sets,
+/// weights normalised by their sum; `p` itself when it has no weight.
+fn skinned_at_rest(prim: &crate::Primitive, joints: &[Mat4], i: usize, p: glam::Vec3) -> glam::Vec3 {
+    let (mut acc, mut total) = (glam::Vec3::ZERO, 0.0f32);
+    for (js, ws) in prim.influence_sets() {
+        let (Some(j), Some(w)) = (js.get(i), ws.get(i)) else { continue };
+        for k in 0..4 {
+            if w[k] > 0.0 {
+                let m = joints.get(usize::from(j[k])).copied().unwrap_or(Mat4::IDENTITY);
+                acc += w[k] * m.transform_point3(p);
+                total += w[k];
+            }
+        }
+    }
+    if total > 0.0 {
+        acc / total
+    } else {
+        p
+    }
 }
