@@ -188,20 +188,17 @@ fn quantised_and_resampled_fox_poses_close_to_the_original() {
     eprintln!("Fox (quantised, resampled): worst posed vertex distance {worst:.2e} of the diagonal");
 }
 
+/// CesiumMan (i8 normals) and RiggedFigure as gltfpack writes them by default: quantised,
+/// clips resampled (their keys are slow enough that it stays within quantisation error).
 #[test]
-fn quantised_cesium_man_poses_like_the_original() {
-    let original = load(&data::gltf_sample("CesiumMan/CesiumMan.glb"));
-    let packed = load(&optimised("CesiumMan.gltfpack.glb"));
-    let worst = poses_match(&original, &packed, 2e-3, Some(0.2));
-    eprintln!("CesiumMan: worst posed vertex distance {worst:.2e} of the diagonal");
-}
-
-#[test]
-fn quantised_rigged_figure_poses_like_the_original() {
-    let original = load(&data::gltf_sample("RiggedFigure/RiggedFigure.glb"));
-    let packed = load(&optimised("RiggedFigure.gltfpack.glb"));
-    let worst = poses_match(&original, &packed, 2e-3, Some(0.2));
-    eprintln!("RiggedFigure: worst posed vertex distance {worst:.2e} of the diagonal");
+fn quantised_cesium_man_and_rigged_figure_pose_like_the_originals() {
+    for (sample, packed) in [
+        ("CesiumMan/CesiumMan.glb", "CesiumMan.gltfpack.glb"),
+        ("RiggedFigure/RiggedFigure.glb", "RiggedFigure.gltfpack.glb"),
+    ] {
+        let worst = poses_match(&load(&data::gltf_sample(sample)), &load(&optimised(packed)), 2e-3, Some(0.2));
+        eprintln!("{sample}: worst posed vertex distance {worst:.2e} of the diagonal");
+    }
 }
 
 /// `Scene::rest_bounds` skins skinned meshes by their joints at rest, so a gltfpack file

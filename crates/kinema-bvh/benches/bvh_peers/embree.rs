@@ -99,9 +99,9 @@ fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64,
             shuffled[tri[k] as usize] = mesh.positions[src[k] as usize];
         }
     }
-    let shuffled_mesh = Mesh { positions: shuffled.clone(), indices: mesh.indices.clone() };
+    let shuffled_mesh = Mesh { positions: shuffled, indices: mesh.indices.clone() };
     let mut rs = scene(device, mesh, BuildQuality::LOW, true);
-    update(&mut rs, &shuffled.iter().map(|p| p.to_array()).collect::<Vec<_>>());
+    update(&mut rs, &shuffled_mesh.positions.iter().map(|p| p.to_array()).collect::<Vec<_>>());
     let fresh = scene(device, &shuffled_mesh, BuildQuality::LOW, true);
     let trace = |scene: Scene<'static>| {
         let e = Embree { scene };

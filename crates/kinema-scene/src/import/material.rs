@@ -126,13 +126,13 @@ fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
 }
 
 /// A decoded image: width, height and its RGBA8 texels (shared by every texture using it).
-type Decoded = (u32, u32, Arc<[u8]>);
+type DecodedImage = (u32, u32, Arc<[u8]>);
 
 /// Decodes every texture's image to RGBA8 (PNG, JPEG and WebP, the last through
 /// `EXT_texture_webp`), refusing images
 /// over the texel cap before decoding.
 pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
-    let mut decoded: Vec<Option<Decoded>> = vec![None; ctx.doc.images().len()];
+    let mut decoded: Vec<Option<DecodedImage>> = vec![None; ctx.doc.images().len()];
     ctx.doc
         .textures()
         .map(|t| {
@@ -161,7 +161,7 @@ pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
         .collect()
 }
 
-fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<Decoded> {
+fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<DecodedImage> {
     let element = format!("images[{}]", image.index());
     let bytes: Vec<u8> = match image.source() {
         gltf::image::Source::View { view, .. } => {

@@ -196,16 +196,19 @@ pub fn compute_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
 /// warning. `quantized` (integer normals, KHR_mesh_quantization): every normal is normalised,
 /// silently, since 8- and 16-bit normals are unit only to their precision; only zero ones warn.
 fn fix_normals(ctx: &Ctx, element: &str, normals: &mut [Vec3], quantized: bool) {
-    let mut fixed = 0usize;
-    let mut zero = 0usize;
+    let (mut fixed, mut zero) = (0usize, 0usize);
     for n in normals.iter_mut() {
-        let len = n.length();
-        if quantized || (len - 1.0).abs() > 1e-3 {
-            fixed += usize::from(!quantized);
-            *n = n.try_normalize().unwrap_or_else(|| {
+        let off_unit = (n.length() - 1.0).abs() > 1e-3;
+        if !quantized && !off_unit {
+            continue;
+        }
+        fixed += usize::from(!quantized);
+        match n.try_normalize() {
+            Some(unit) => *n = unit,
+            None => {
                 zero += 1;
-                Vec3::Y
-            });
+                *n = Vec3::Y;
+            }
         }
     }
     if fixed > 0 {
