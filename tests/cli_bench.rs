@@ -31,7 +31,8 @@ fn schema() -> Vec<(String, String)> {
         .collect()
 }
 
-/// Every value at `path` (`a[].b` visits field `b` of each element of array `a`).
+/// Every value at `path` (`a[].b` visits field `b` of each element of array `a`; fields under
+/// a `null` object, documented as `object|null`, are absent with it).
 fn values<'a>(v: &'a Value, path: &str) -> Vec<&'a Value> {
     let mut here = vec![v];
     for seg in path.split('.') {
@@ -39,6 +40,7 @@ fn values<'a>(v: &'a Value, path: &str) -> Vec<&'a Value> {
             Some(n) => (n, true),
             None => (seg, false),
         };
+        here.retain(|v| !v.is_null());
         let next: Vec<&Value> = here.iter().filter_map(|v| v.get(name)).collect();
         assert_eq!(next.len(), here.len(), "field {path:?} missing somewhere");
         here = if each { next.iter().flat_map(|a| a.as_array().expect("array").iter()).collect() } else { next };
@@ -52,7 +54,10 @@ fn has_type(v: &Value, ty: &str) -> bool {
         "integer" => v.is_u64(),
         "number" => v.as_f64().is_some_and(f64::is_finite),
         "number|null" => v.is_null() || v.as_f64().is_some_and(f64::is_finite),
+        "integer|null" => v.is_null() || v.is_u64(),
+        "object|null" => v.is_null() || v.is_object(),
         "array" => v.is_array(),
+        "boolean" => v.is_boolean(),
         "object" => v.is_object(),
         other => panic!("schema type {other:?} is not one of the documented types"),
     }
@@ -102,6 +107,23 @@ fn json_matches_the_documented_schema() {
     let undocumented: Vec<_> = found.difference(&documented).collect();
     assert!(undocumented.is_empty(), "fields missing from docs/bench-schema.md: {undocumented:?}");
     assert_eq!(report["policies"].as_array().unwrap().len(), 10, "5 policies x 2 builders");
+    assert!(report["crowd"].is_null(), "no crowd asked for");
+    // A crowd: its object is documented field by field too, and says what it shares.
+    let crowd = bench(&dir, &["--policies", "refit", "--crowd", "6", "--crowd-phases", "2"]);
+    let mut found = BTreeSet::new();
+    present(&crowd, "", &mut found);
+    let undocumented: Vec<_> = found.difference(&documented).collect();
+    assert!(undocumented.is_empty(), "crowd fields missing from docs/bench-schema.md: {undocumented:?}");
+    for (path, ty) in &rows {
+        for v in values(&crowd, path) {
+            assert!(has_type(v, ty), "{path} should be {ty}, is {v}");
+        }
+    }
+    let c = &crowd["crowd"];
+    assert_eq!((c["members"].as_u64(), c["phases"].as_u64()), (Some(6), Some(2)));
+    assert!(c["groups"].as_u64().is_some_and(|g| (1..=2).contains(&g)), "{c}");
+    assert_eq!(c["deforming_blases"], c["groups"], "one BLAS per phase group");
+    assert_eq!(c["deforming_instances"].as_u64(), Some(6), "one tentacle per member");
 }
 
 #[test]

@@ -74,3 +74,25 @@ fn bad_arguments_fail_cleanly() {
     let out = kinema(&["verify", "--builders", "quick"]);
     assert!(!out.status.success() && !out.stderr.is_empty());
 }
+
+/// A crowd of 100 (the acceptance case): every member's refitted BLAS returns the
+/// rebuilt one's hits, on the default scene's tentacles and on a Fox crowd sharing 8 phases.
+#[test]
+fn crowds_refit_match_rebuild() {
+    for (file, extra) in [
+        (None, vec!["--crowd", "100"]),
+        (Some(data::gltf_sample("Fox/Fox.glb")), vec!["--crowd", "30", "--crowd-phases", "8", "--seed", "4"]),
+    ] {
+        let mut args = extra.clone();
+        args.extend(["--builders", "fast"]);
+        let (ok, text) = verify(file.as_deref(), &args);
+        let (frames, rays, mismatches) = last_line(&text);
+        assert_eq!((frames, mismatches), (3, 0), "{text}");
+        assert!(ok && rays > 3 * 48 * 27, "{text}");
+    }
+    // A crowd needs something that moves: a clear error, not a panic.
+    let out = kinema(&["verify", "--crowd", "0"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("crowd") && err.contains("not 0") && !err.contains("panicked"), "{err}");
+}

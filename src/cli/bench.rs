@@ -14,7 +14,7 @@ pub mod rays;
 mod report;
 mod trade;
 
-use anyhow::bail;
+use anyhow::{bail, Context};
 use args::{frame_times, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -74,6 +74,11 @@ pub struct BenchArgs {
     /// --frames, --size, --clip and --repeat; the knobs are its own).
     #[arg(long)]
     pub trade: bool,
+    /// Seed of the crowd's phases, clips and turns.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub crowd: crate::cli::crowd::CrowdArgs,
 }
 
 /// Runs `kinema bench`.
@@ -86,13 +91,17 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let (scene, name) = args::load(a.file.as_ref(), a.tube)?;
     let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
+    let crowd = a.crowd.spec(&scene, clip, a.seed)?;
     let scene = Arc::new(scene);
-    let probe = Animator::new(Arc::clone(&scene), clip)?;
-    let triangles = World::new(&scene, probe.plan(), &WorldConfig::default())?.triangle_count() as u64;
+    let probe = Animator::playing(Arc::clone(&scene), clip, crowd)
+        .with_context(|| format!("{name}: cannot prepare the clips"))?;
+    let probe_world = World::new(&scene, probe.plan(), &WorldConfig::default())?;
+    let triangles = probe_world.triangle_count() as u64;
     let times = frame_times(a.frames, probe.duration());
     let settings =
         RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
-    let spec = RunSpec { scene: &scene, clip, times: &times, size: parse_size(&a.size)?, settings, count_stride: 2 };
+    let size = parse_size(&a.size)?;
+    let spec = RunSpec { scene: &scene, clip, crowd, times: &times, size, settings, count_stride: 2 };
     if a.trade {
         return run_trade(&name, &spec, a.repeat);
     }
@@ -106,6 +115,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
         mode: a.mode.to_string(),
         threads: rayon::current_num_threads(),
         repeat: a.repeat,
+        crowd: report::CrowdReport::new(&probe, &probe_world),
         policies: measure_all(a, &spec)?,
     };
     print!("{}", report::table(&report));
@@ -123,7 +133,14 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
 
 /// `--trade`: the knob table as Markdown, with what it was measured against.
 fn run_trade(name: &str, spec: &RunSpec, repeat: u32) -> anyhow::Result<ExitCode> {
-    let t = trade::TradeSpec { scene: spec.scene, clip: spec.clip, times: spec.times, size: spec.size, repeat };
+    let t = trade::TradeSpec {
+        scene: spec.scene,
+        clip: spec.clip,
+        crowd: spec.crowd,
+        times: spec.times,
+        size: spec.size,
+        repeat,
+    };
     let bar = ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let table = trade::trade_table(&t, |what| bar.set_message(what.to_string()))?;

@@ -45,6 +45,12 @@ pub struct FrameRow {
     pub nodes_per_ray: f64,
     /// Primitives tested per counted ray (0 when traversal was not counted).
     pub prims_per_ray: f64,
+    /// The TLAS was rebuilt this frame (false: refitted).
+    #[serde(default)]
+    pub tlas_rebuilt: bool,
+    /// TLAS SAH cost over its cost right after its last build.
+    #[serde(default)]
+    pub tlas_sah_ratio: f32,
 }
 
 impl From<&FrameRecord> for FrameRow {
@@ -68,6 +74,8 @@ impl From<&FrameRecord> for FrameRow {
             mrays_per_s: r.mrays_per_s(),
             nodes_per_ray: r.nodes_per_ray(),
             prims_per_ray: r.prims_per_ray(),
+            tlas_rebuilt: r.update.tlas_rebuilt,
+            tlas_sah_ratio: r.update.tlas_sah_ratio,
         }
     }
 }

@@ -3,8 +3,9 @@
 use super::load_scene;
 use anyhow::Context;
 use clap::Args;
-use kinema_anim::{AnimationSet, MotionPlan};
+use kinema_anim::{AnimationSet, Animator, ClipSelection, MotionPlan};
 use kinema_scene::{Interpolation, Scene};
+use kinema_trace::{World, WorldConfig};
 use serde::Serialize;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -20,6 +21,32 @@ pub struct InfoArgs {
     /// Classify motion for this clip (name or index); all clips when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Seed of the crowd's phases, clips and turns.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub crowd: super::CrowdArgs,
+}
+
+/// How the world's BLASes would be used: shared by several instances or one instance's own.
+#[derive(Serialize)]
+struct BlasInfo {
+    instances: usize,
+    blases: usize,
+    shared: usize,
+    own: usize,
+    deforming: usize,
+    deforming_instances: usize,
+    bytes_per_deforming_triangle: f64,
+}
+
+/// The crowd played with `--crowd`.
+#[derive(Serialize)]
+struct CrowdInfo {
+    members: usize,
+    groups: usize,
+    copied_instances: usize,
+    spacing: f32,
 }
 
 /// Mesh-instance counts per motion class (an instance in two classes counts in both).
@@ -175,6 +202,9 @@ struct Info {
     bounds: BoundsInfo,
     motion: MotionInfo,
     instances: Vec<InstanceInfo>,
+    /// `null` when the scene cannot be built into BVHs (the error is in `warnings`).
+    blas: Option<BlasInfo>,
+    crowd: Option<CrowdInfo>,
     warnings: Vec<String>,
 }
 
@@ -226,8 +256,31 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
         bounds: BoundsInfo { min, max },
         motion,
         instances,
+        blas: None,
+        crowd: plan.crowd.as_ref().map(|c| CrowdInfo {
+            members: c.members.len(),
+            groups: c.groups.len(),
+            copied_instances: c.copied.iter().filter(|&&x| x).count(),
+            spacing: c.spacing,
+        }),
         warnings: scene.warnings.clone(),
     }
+}
+
+/// The BLAS use of the world `animator`'s plan makes, or why it cannot be built.
+fn blas_info(animator: &Animator) -> Result<BlasInfo, String> {
+    let world = World::new(animator.scene(), animator.plan(), &WorldConfig::default())
+        .map_err(|e| format!("cannot build the BVHs: {}", super::error_chain(&anyhow::Error::new(e))))?;
+    let s = world.blas_sharing();
+    Ok(BlasInfo {
+        instances: s.instances,
+        blases: s.blases,
+        shared: s.shared,
+        own: s.own,
+        deforming: s.deforming,
+        deforming_instances: s.deforming_instances,
+        bytes_per_deforming_triangle: s.bytes_per_deforming_triangle(),
+    })
 }
 
 /// Runs `kinema info`.
@@ -236,10 +289,16 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
 /// When the scene cannot be loaded.
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let scene = load_scene(args.file.as_deref())?;
-    let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
-    let clip = super::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::All)?;
-    let plan = MotionPlan::new(&scene, &anims, clip);
-    let info = describe(&scene, &plan);
+    AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
+    // Motion is classified over all clips unless one is named; a crowd plays the first.
+    let fallback = if args.crowd.crowd.is_some() { ClipSelection::One(0) } else { ClipSelection::All };
+    let clip = super::select_clip(&scene, args.clip.as_deref(), fallback)?;
+    let animator = args.crowd.animator(scene, clip, args.seed)?;
+    let mut info = describe(animator.scene(), animator.plan());
+    match blas_info(&animator) {
+        Ok(b) => info.blas = Some(b),
+        Err(e) => info.warnings.push(e),
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
     } else {
@@ -293,6 +352,18 @@ fn print_text(i: &Info) {
     println!("motion     {} static, {} rigid, {} skinned, {} morphed", m.r#static, m.rigid, m.skinned, m.morphed);
     for inst in &i.instances {
         println!("  nodes[{}] {:<20} mesh {:<3} {:<16} {}", inst.node, inst.name, inst.mesh, inst.motion, inst.reason);
+    }
+    if let Some(b) = &i.blas {
+        println!(
+            "BLASes     {} for {} instances: {} shared, {} own; {} deforming ({} instances, {:.0} bytes per triangle)",
+            b.blases, b.instances, b.shared, b.own, b.deforming, b.deforming_instances, b.bytes_per_deforming_triangle
+        );
+    }
+    if let Some(c) = &i.crowd {
+        println!(
+            "crowd      {} members in {} phase groups, {} instances copied each, {:.3} m apart",
+            c.members, c.groups, c.copied_instances, c.spacing
+        );
     }
     println!("warnings   {}", i.warnings.len());
     for w in &i.warnings {

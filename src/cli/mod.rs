@@ -3,6 +3,7 @@
 mod bake;
 mod bench;
 mod chart;
+mod crowd;
 mod farm;
 mod frame_row;
 mod info;
@@ -15,6 +16,7 @@ mod view;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub use crowd::CrowdArgs;
 pub use load::{load_scene, parse_size, select_clip};
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.

@@ -16,7 +16,6 @@ use kinema_trace::{Animator, Camera, Preset, UpdatePolicy, World, WorldConfig};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 
 /// `kinema verify` arguments.
 #[derive(Args, Debug)]
@@ -38,6 +37,11 @@ pub struct VerifyArgs {
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
     pub builders: Vec<Preset>,
+    /// Seed of the crowd's phases, clips and turns.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub crowd: super::crowd::CrowdArgs,
 }
 
 /// The first ray whose hits differ.
@@ -72,7 +76,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let (scene, name) = load(args.file.as_ref(), args.tube)?;
     let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let bar = progress(args.builders.len() as u64 * u64::from(args.frames));
-    let mut animator = Animator::new(Arc::new(scene), clip).context("cannot prepare the clips")?;
+    let mut animator = args.crowd.animator(scene, clip, args.seed)?;
     let mut total = Tally::default();
     for &preset in &args.builders {
         let tally = verify_preset(&mut animator, preset, args.frames, (w, h), &bar)?;
@@ -120,12 +124,12 @@ fn verify_preset(
     let mut tally = Tally { worst_sah_ratio: 1.0, ..Default::default() };
     for (frame, t) in frame_times(frames, animator.duration()).into_iter().enumerate() {
         animator.pose_at(t);
-        let (deformed, pose) = (animator.deformed(), animator.pose());
-        let stats = refit.update(deformed, pose, &UpdatePolicy::Refit, None);
-        rebuild.update(deformed, pose, &UpdatePolicy::Rebuild, None);
+        let (deformed, poses) = (animator.deformed_groups(), animator.poses());
+        let stats = refit.update(deformed, poses, &UpdatePolicy::Refit, None);
+        rebuild.update(deformed, poses, &UpdatePolicy::Rebuild, None);
         tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.worst_sah_ratio());
         tally.invalid_trees += count_invalid(&refit);
-        let camera = Camera::first_or_framing(animator.scene(), &pose.world, rebuild.bounds(), w as f32 / h as f32);
+        let camera = Camera::for_animator(animator, rebuild.bounds(), w as f32 / h as f32);
         let rays = ray_set(&rebuild, &camera, w, h);
         let (n, first) = compare(&refit, &rebuild, &rays);
         tally.rays += rays.len() as u64;

@@ -31,6 +31,11 @@ pub struct ViewArgs {
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
+    /// Seed of the crowd's phases, clips and turns.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub crowd: crate::cli::crowd::CrowdArgs,
 }
 
 /// Runs the viewer.
@@ -48,6 +53,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         drop: args.drop.clone(),
         mode: args.mode,
         spp: args.spp,
+        crowd: (args.crowd.clone(), args.seed),
     };
     crate::view::run(opts)?;
     Ok(ExitCode::SUCCESS)

@@ -309,7 +309,7 @@ impl App {
     fn open(&mut self, file: Option<&Path>) {
         let result = match file {
             Some(path) if !is_gltf(path) => Err(anyhow::anyhow!("{}: not a .gltf or .glb file", path.display())),
-            _ => Session::open(file),
+            _ => Session::open(file, &self.opts.crowd),
         };
         match result {
             Ok(mut session) => {

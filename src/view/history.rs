@@ -40,6 +40,8 @@ impl History {
             tlas_ms: u.tlas_ms,
             refits: u.refits,
             rebuilds: u.rebuilds,
+            tlas_rebuilt: u.tlas_rebuilt,
+            tlas_sah_ratio: u.tlas_sah_ratio,
         };
         let sah_ratio = record.worst_sah_ratio();
         let record = FrameRecord { update, present_ms, ..record.clone() };

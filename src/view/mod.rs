@@ -42,6 +42,8 @@ pub struct ViewOptions {
     pub mode: Option<kinema_trace::RenderMode>,
     /// Initial samples per pixel per traced frame (default: 1).
     pub spp: Option<u32>,
+    /// The crowd flags and seed, applied to every scene opened (dropped files too).
+    pub crowd: (crate::cli::CrowdArgs, u64),
 }
 
 impl ViewOptions {
@@ -61,7 +63,7 @@ impl ViewOptions {
 /// screenshot that cannot be written.
 pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     check_display()?;
-    let session = session::Session::open(opts.file.as_deref())?;
+    let session = session::Session::open(opts.file.as_deref(), &opts.crowd)?;
     let event_loop = winit::event_loop::EventLoop::new().context(NO_DISPLAY)?;
     let mut app = app::App::new(opts, session);
     app.set_proxy(event_loop.create_proxy());

@@ -6,10 +6,11 @@ use super::camera::OrbitCamera;
 use super::history::History;
 use super::settings::{BvhControls, RenderControls};
 use super::tracer::{Finished, FrameRequest, Tracer, TracerCounts, View};
+use crate::cli::CrowdArgs;
 use anyhow::Context as _;
 use kinema_anim::Player;
 use kinema_scene::Scene;
-use kinema_trace::{Animator, ClipSelection, FrameRecord, UpdateStats, World};
+use kinema_trace::{Animator, BlasSharing, ClipSelection, FrameRecord, UpdateStats, World};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
@@ -54,6 +55,10 @@ pub struct Session {
     framing: bool,
     tracer: Tracer,
     shown: Shown,
+    /// Shared and own BLASes of the world as opened.
+    pub sharing: BlasSharing,
+    /// `(members, groups)` when a crowd plays.
+    pub crowd: Option<(usize, usize)>,
 }
 
 impl Session {
@@ -62,19 +67,24 @@ impl Session {
     ///
     /// # Errors
     /// The import, animation or BVH error, naming the file.
-    pub fn open(file: Option<&Path>) -> anyhow::Result<Session> {
-        let scene = Arc::new(crate::cli::load_scene(file)?);
+    pub fn open(file: Option<&Path>, (crowd, seed): &(CrowdArgs, u64)) -> anyhow::Result<Session> {
+        let loaded = crate::cli::load_scene(file)?;
         let name = file.map_or_else(|| "the default scene".to_owned(), |f| f.display().to_string());
         let render = RenderControls::default();
         let bvh = BvhControls::default();
+        let spec = crowd.spec(&loaded, ClipSelection::One(0), *seed)?;
+        let scene = Arc::new(loaded);
         let prepare = || -> anyhow::Result<(Animator, World)> {
-            let animator = Animator::new(Arc::clone(&scene), ClipSelection::One(0))?;
+            let animator = Animator::playing(Arc::clone(&scene), ClipSelection::One(0), spec)?;
             let world = World::new(&scene, animator.plan(), &bvh.config(render.triangle_test))?;
             Ok((animator, world))
         };
         let (animator, world) = prepare().with_context(|| format!("cannot prepare {name} for tracing"))?;
         let clips = animator.anims().clips.iter().map(|c| (c.name.clone(), c.duration)).collect();
-        let gltf_camera = (!scene.cameras.is_empty()).then_some(0);
+        // A crowd opens on the overview (F frames it); a lone scene on its first glTF camera.
+        let gltf_camera = (spec.is_none() && !scene.cameras.is_empty()).then_some(0);
+        let sharing = world.blas_sharing();
+        let crowd = animator.plan().crowd.as_ref().map(|c| (c.members.len(), c.groups.len()));
         let tracer = Tracer::start(animator, world, (bvh.preset, render.triangle_test));
         Ok(Session {
             scene,
@@ -92,6 +102,8 @@ impl Session {
             framing: gltf_camera.is_none(),
             tracer,
             shown: Shown::default(),
+            sharing,
+            crowd,
         })
     }
 
@@ -280,7 +292,7 @@ mod tests {
     const WAIT: Duration = Duration::from_secs(60);
 
     fn small_session() -> Session {
-        let mut s = Session::open(None).expect("the default scene opens");
+        let mut s = Session::open(None, &Default::default()).expect("the default scene opens");
         s.render.mode = RenderMode::Normals;
         s
     }
@@ -292,11 +304,12 @@ mod tests {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions/import_gltf");
         for name in ["issue19-image-mime-only.gltf", "issue19-view-no-mime.gltf", "issue19-webp-source-range.gltf"] {
             let path = dir.join(name);
-            let err = Session::open(Some(&path)).err().unwrap_or_else(|| panic!("{name} must not open"));
+            let err =
+                Session::open(Some(&path), &Default::default()).err().unwrap_or_else(|| panic!("{name} must not open"));
             let text = crate::cli::error_chain(&err);
             assert!(text.contains(name) && !text.contains("internal error"), "{text}");
         }
-        assert!(Session::open(None).is_ok(), "and the default scene still opens");
+        assert!(Session::open(None, &Default::default()).is_ok(), "and the default scene still opens");
     }
 
     #[test]
@@ -377,7 +390,7 @@ mod tests {
 
     #[test]
     fn a_missing_file_names_the_file() {
-        let err = Session::open(Some(Path::new("/no/such/scene.glb"))).err().expect("fails");
+        let err = Session::open(Some(Path::new("/no/such/scene.glb")), &Default::default()).err().expect("fails");
         assert!(crate::cli::error_chain(&err).contains("scene.glb"));
     }
 }

@@ -6,8 +6,10 @@
 //! [`Animator::deformed`] to as many worlds as they trace. It stores nothing for anyone
 //! else: its outputs are read through `&self` after [`Animator::pose_at`].
 
-use crate::{deform, evaluate, AnimError, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
+use crate::{deform, evaluate, AnimError, AnimationSet, ClipSelection, Crowd, CrowdClip, CrowdSpec, Deformed};
+use crate::{MotionPlan, Pose};
 use kinema_scene::Scene;
+use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -22,7 +24,8 @@ pub struct PoseTimes {
 }
 
 /// A scene playing a clip: clips as typed curves, what moves and how, and the current pose
-/// with its deformed vertices.
+/// with its deformed vertices; for a crowd ([`Animator::with_crowd`]) one pose and one
+/// deformation per [`crate::CrowdGroup`].
 ///
 /// The scene is shared ([`Arc`]), never copied; the pose and deformation buffers are
 /// allocated when the clip is chosen and reused by every frame.
@@ -31,10 +34,42 @@ pub struct Animator {
     scene: Arc<Scene>,
     anims: AnimationSet,
     clip: ClipSelection,
+    crowd: Option<CrowdSpec>,
     plan: MotionPlan,
-    pose: Pose,
-    deformed: Deformed,
+    /// One per group (one for a lone scene).
+    poses: Vec<Pose>,
+    /// One per group, like `poses`.
+    deformed: Vec<Deformed>,
     time: f32,
+}
+
+/// The plan, crowd layout and per-group buffers for one clip choice.
+type Prepared = (MotionPlan, Vec<Pose>, Vec<Deformed>);
+
+fn prepare(
+    scene: &Scene,
+    anims: &AnimationSet,
+    clip: ClipSelection,
+    crowd: Option<CrowdSpec>,
+) -> Result<Prepared, AnimError> {
+    kinema_scene::guard::catch_panic(|| {
+        let mut plan = MotionPlan::new(scene, anims, clip);
+        if let Some(spec) = crowd {
+            plan.crowd = Some(Crowd::new(scene, anims, &plan, spec)?);
+        }
+        let groups = plan.crowd.as_ref().map_or(1, |c| c.groups.len());
+        let deformed = vec![Deformed::new(scene, &plan); groups];
+        Ok((plan, vec![Pose::rest(scene); groups], deformed))
+    })
+    .map_err(AnimError::Internal)?
+}
+
+/// The clip selection a crowd's plan is made for: the one clip, or all for [`CrowdClip::Each`].
+fn crowd_selection(spec: &CrowdSpec) -> ClipSelection {
+    match spec.clip {
+        CrowdClip::One(c) => ClipSelection::One(c),
+        CrowdClip::Each => ClipSelection::All,
+    }
 }
 
 impl Animator {
@@ -46,44 +81,76 @@ impl Animator {
     /// returned as [`AnimError::Internal`].
     pub fn new(scene: Arc<Scene>, clip: ClipSelection) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
-        let (plan, deformed) = kinema_scene::guard::catch_panic(|| {
-            let plan = MotionPlan::new(&scene, &anims, clip);
-            let deformed = Deformed::new(&scene, &plan);
-            (plan, deformed)
-        })
-        .map_err(AnimError::Internal)?;
-        let pose = Pose::rest(&scene);
-        Ok(Animator { scene, anims, clip, plan, pose, deformed, time: 0.0 })
+        let (plan, poses, deformed) = prepare(&scene, &anims, clip, None)?;
+        Ok(Animator { scene, anims, clip, crowd: None, plan, poses, deformed, time: 0.0 })
+    }
+
+    /// Prepares `scene` to play as the crowd `spec` (see [`Crowd::new`]): the plan carries the
+    /// layout (`plan().crowd`), and every frame poses and deforms each group once.
+    ///
+    /// # Errors
+    /// [`AnimError::Crowd`] when the crowd cannot be made, else as [`Animator::new`].
+    pub fn with_crowd(scene: Arc<Scene>, spec: CrowdSpec) -> Result<Self, AnimError> {
+        let anims = AnimationSet::new(&scene)?;
+        let clip = crowd_selection(&spec);
+        let (plan, poses, deformed) = prepare(&scene, &anims, clip, Some(spec))?;
+        Ok(Animator { scene, anims, clip, crowd: Some(spec), plan, poses, deformed, time: 0.0 })
+    }
+
+    /// [`Animator::with_crowd`] when `crowd` is given, else [`Animator::new`] for `clip`.
+    ///
+    /// # Errors
+    /// As those two.
+    pub fn playing(scene: Arc<Scene>, clip: ClipSelection, crowd: Option<CrowdSpec>) -> Result<Self, AnimError> {
+        match crowd {
+            Some(spec) => Self::with_crowd(scene, spec),
+            None => Self::new(scene, clip),
+        }
     }
 
     /// Switches to another clip: a new motion plan and new deformation buffers, posed at the
     /// rest pose until the next [`Animator::pose_at`]. Worlds made for the old plan must be
-    /// made again ([`Animator::plan`] changed).
+    /// made again ([`Animator::plan`] changed). A crowd keeps its count, phases and seed and
+    /// plays `clip` (`All`: each member one clip).
     ///
     /// # Errors
     /// [`AnimError::Internal`] for a panic below (a bug); then nothing changes.
     pub fn set_clip(&mut self, clip: ClipSelection) -> Result<(), AnimError> {
-        let scene = &self.scene;
-        let anims = &self.anims;
-        let (plan, deformed) = kinema_scene::guard::catch_panic(|| {
-            let plan = MotionPlan::new(scene, anims, clip);
-            let deformed = Deformed::new(scene, &plan);
-            (plan, deformed)
-        })
-        .map_err(AnimError::Internal)?;
-        (self.clip, self.plan, self.deformed) = (clip, plan, deformed);
-        self.pose = Pose::rest(&self.scene);
+        let crowd = self.crowd.map(|spec| CrowdSpec {
+            clip: match clip {
+                ClipSelection::One(c) => CrowdClip::One(c),
+                ClipSelection::All => CrowdClip::Each,
+            },
+            ..spec
+        });
+        let (plan, poses, deformed) = prepare(&self.scene, &self.anims, clip, crowd)?;
+        (self.clip, self.crowd, self.plan, self.poses, self.deformed) = (clip, crowd, plan, poses, deformed);
         self.time = 0.0;
         Ok(())
     }
 
     /// Poses the scene at clip time `t` (seconds; each clip clamps it to its own range) and
-    /// deforms every mesh that moves, reusing the buffers (no allocation).
+    /// deforms every mesh that moves, reusing the buffers (no allocation). A crowd poses each
+    /// group at its own time ([`crate::CrowdGroup::time`]), groups in parallel.
     pub fn pose_at(&mut self, t: f32) -> PoseTimes {
         let t0 = Instant::now();
-        evaluate(&self.scene, &self.anims, self.clip, t, &mut self.pose);
+        let (scene, anims, plan) = (&*self.scene, &self.anims, &self.plan);
+        match plan.crowd.as_ref() {
+            None => {
+                evaluate(scene, anims, self.clip, t, &mut self.poses[0]);
+            }
+            Some(crowd) => {
+                self.poses.par_iter_mut().zip(&crowd.groups).for_each(|(pose, g)| {
+                    evaluate(scene, anims, ClipSelection::One(g.clip), g.time(anims, t), pose);
+                });
+            }
+        }
         let t1 = Instant::now();
-        deform(&self.scene, &self.pose, &self.plan, &mut self.deformed);
+        if self.deformed.len() == 1 {
+            deform(scene, &self.poses[0], plan, &mut self.deformed[0]);
+        } else {
+            self.deformed.par_iter_mut().zip(&self.poses).for_each(|(d, pose)| deform(scene, pose, plan, d));
+        }
         self.time = t;
         PoseTimes { animate_ms: (t1 - t0).as_secs_f64() * 1e3, deform_ms: ms_since(t1) }
     }
@@ -112,21 +179,41 @@ impl Animator {
         self.clip
     }
 
+    /// The crowd asked for, if any (its layout is `plan().crowd`).
+    #[must_use]
+    pub fn crowd_spec(&self) -> Option<CrowdSpec> {
+        self.crowd
+    }
+
     /// What moves and how, for [`Animator::clip`].
     #[must_use]
     pub fn plan(&self) -> &MotionPlan {
         &self.plan
     }
 
-    /// The pose at the last [`Animator::pose_at`] (the rest pose before the first).
+    /// The pose at the last [`Animator::pose_at`] (the rest pose before the first); for a
+    /// crowd, group 0's (member 0, in place).
     #[must_use]
     pub fn pose(&self) -> &Pose {
-        &self.pose
+        &self.poses[0]
     }
 
-    /// The deformed vertices at the last [`Animator::pose_at`] (bind positions before).
+    /// Every group's pose ([`Animator::pose`] alone for a lone scene).
+    #[must_use]
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    /// The deformed vertices at the last [`Animator::pose_at`] (bind positions before); for a
+    /// crowd, group 0's.
     #[must_use]
     pub fn deformed(&self) -> &Deformed {
+        &self.deformed[0]
+    }
+
+    /// Every group's deformed vertices, in the order of [`Animator::poses`].
+    #[must_use]
+    pub fn deformed_groups(&self) -> &[Deformed] {
         &self.deformed
     }
 

@@ -8,6 +8,9 @@ use kinema_scene::{Keyframes, Sampler, Scene};
 /// Why a scene's animations were refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AnimError {
+    /// The crowd asked for cannot be made.
+    #[error("crowd: {0}")]
+    Crowd(#[from] crate::CrowdError),
     /// A channel's sampler does not make a valid curve.
     #[error("clips[{clip}].channels[{channel}]: {source}")]
     Curve {

@@ -246,9 +246,13 @@ fn blend(mats: &[Mat4], j: [u16; 4], w: [f32; 4]) -> [Vec4; 4] {
 #[inline(always)]
 fn blend_into(cols: &mut [Vec4; 4], mats: &[Mat4], j: [u16; 4], w: [f32; 4]) {
     for k in 0..4 {
+        let wk = w[k];
+        // A zero weight adds nothing (for finite matrices; skipping it is what a file means).
+        if wk == 0.0 {
+            continue;
+        }
         // Import refuses out-of-range joints; here they contribute nothing.
         let Some(m) = mats.get(j[k] as usize) else { continue };
-        let wk = w[k];
         cols[0] += m.x_axis * wk;
         cols[1] += m.y_axis * wk;
         cols[2] += m.z_axis * wk;
@@ -260,27 +264,73 @@ fn blend_into(cols: &mut [Vec4; 4], mats: &[Mat4], j: [u16; 4], w: [f32; 4]) {
 /// sign-corrected cofactor (inverse-transpose) rule, renormalised.
 #[inline(always)]
 fn skin_vertex(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let (pos, nn) = skin_unnormalised(cols, p, n);
+    let len2 = nn.length_squared();
+    (pos, finish_normal(nn, len2, len2.sqrt().recip(), n))
+}
+
+/// The skinned point and the skinned normal before renormalisation.
+#[inline(always)]
+fn skin_unnormalised(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3A) {
     let (x, y, z) = (Vec3A::from_vec4(cols[0]), Vec3A::from_vec4(cols[1]), Vec3A::from_vec4(cols[2]));
     let t = Vec3A::from_vec4(cols[3]);
     let pos = x * p.x + y * p.y + z * p.z + t;
     let (yz, zx, xy) = (y.cross(z), z.cross(x), x.cross(y));
     let det = x.dot(yz);
     let nn = (yz * n.x + zx * n.y + xy * n.z) * det.signum();
-    let len2 = nn.length_squared();
-    let normal = if len2 > 1e-30 && len2.is_finite() { nn * len2.sqrt().recip() } else { Vec3A::from(n) };
-    (Vec3::from(pos), Vec3::from(normal))
+    (Vec3::from(pos), nn)
 }
 
-/// Skins from the stored attributes into `pos`/`nrm` (an unweighted vertex is copied).
+/// `nn` scaled by `inv_len` (`1 / sqrt(len2)`), or the unskinned normal `n` when its length
+/// is zero or not finite.
+#[inline(always)]
+fn finish_normal(nn: Vec3A, len2: f32, inv_len: f32, n: Vec3) -> Vec3 {
+    if len2 > 1e-30 && len2.is_finite() {
+        Vec3::from(nn * inv_len)
+    } else {
+        n
+    }
+}
+
+/// Skins from the stored attributes into `pos`/`nrm` (an unweighted vertex is copied). Four
+/// vertices at a time share one vector square root and division for their normals (the same
+/// correctly rounded operations as one at a time, so the same bits), which hides their
+/// latency; the last few go one by one.
 fn skin(mats: &[Mat4], src: (&[Vec3], &[Vec3]), attrs: (&[[u16; 4]], &[[f32; 4]]), pos: &mut [Vec3], nrm: &mut [Vec3]) {
-    let inputs = src.0.iter().zip(src.1).zip(attrs.0).zip(attrs.1);
-    for ((po, no), (((&p, &n), &j), &w)) in pos.iter_mut().zip(nrm.iter_mut()).zip(inputs) {
-        if w == [0.0; 4] {
-            (*po, *no) = (p, n);
-            continue;
+    let n = pos.len().min(src.0.len()).min(src.1.len()).min(attrs.0.len()).min(attrs.1.len());
+    let quads = n / 4 * 4;
+    for q in (0..quads).step_by(4) {
+        let mut nn = [Vec3A::ZERO; 4];
+        let mut len2 = [0.0f32; 4];
+        for k in 0..4 {
+            let v = q + k;
+            let w = attrs.1[v];
+            if w == [0.0; 4] {
+                continue;
+            }
+            let cols = blend(mats, attrs.0[v], w);
+            let (p, m) = skin_unnormalised(&cols, src.0[v], src.1[v]);
+            pos[v] = p;
+            nn[k] = m;
+            len2[k] = m.length_squared();
         }
-        let cols = blend(mats, j, w);
-        (*po, *no) = skin_vertex(&cols, p, n);
+        let inv = (Vec4::ONE / Vec4::from_array(len2).sqrt()).to_array();
+        for k in 0..4 {
+            let v = q + k;
+            if attrs.1[v] == [0.0; 4] {
+                (pos[v], nrm[v]) = (src.0[v], src.1[v]);
+            } else {
+                nrm[v] = finish_normal(nn[k], len2[k], inv[k], src.1[v]);
+            }
+        }
+    }
+    for v in quads..n {
+        let w = attrs.1[v];
+        (pos[v], nrm[v]) = if w == [0.0; 4] {
+            (src.0[v], src.1[v])
+        } else {
+            skin_vertex(&blend(mats, attrs.0[v], w), src.0[v], src.1[v])
+        };
     }
 }
 
@@ -313,5 +363,46 @@ fn skin_sets_in_place(mats: &[Mat4], prim: &Primitive, start: usize, pos: &mut [
         if weighted {
             (*p, *n) = skin_vertex(&cols, *p, *n);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+
+    /// The four-at-a-time hot path gives the bits of one vertex at a time, with unweighted,
+    /// degenerate (zero matrix) and ordinary vertices mixed, and a tail of fewer than four.
+    #[test]
+    fn quads_skin_exactly_as_single_vertices() {
+        let h = |i: u32| ((i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1 << 24) as f32) - 0.5;
+        let mats: Vec<Mat4> = (0..6)
+            .map(|j| {
+                let q = Quat::from_euler(glam::EulerRot::XYZ, h(j * 7), h(j * 7 + 1), h(j * 7 + 2)).normalize();
+                let s = Vec3::new(1.0 + h(j * 7 + 3), 1.0, 1.0 - h(j * 7 + 4));
+                Mat4::from_scale_rotation_translation(s, q, Vec3::splat(h(j * 7 + 5)))
+            })
+            .chain([Mat4::ZERO])
+            .collect();
+        let n = 23u32;
+        let p: Vec<Vec3> = (0..n).map(|i| Vec3::new(h(i * 3), h(i * 3 + 1), h(i * 3 + 2)) * 4.0).collect();
+        let nr: Vec<Vec3> = (0..n).map(|i| Vec3::new(h(i * 5), h(i * 5 + 1), 0.3).normalize()).collect();
+        let j: Vec<[u16; 4]> = (0..n).map(|i| [(i % 7) as u16, ((i + 2) % 6) as u16, 3, (i % 5) as u16]).collect();
+        let w: Vec<[f32; 4]> = (0..n)
+            .map(|i| match i % 5 {
+                0 => [0.0; 4],
+                1 => [1.0, 0.0, 0.0, 0.0],
+                _ => [0.4, 0.3, 0.2 + h(i) * 0.1, 0.1],
+            })
+            .collect();
+        let (mut pos, mut nrm) = (vec![Vec3::ZERO; n as usize], vec![Vec3::ZERO; n as usize]);
+        skin(&mats, (&p, &nr), (&j, &w), &mut pos, &mut nrm);
+        for v in 0..n as usize {
+            let want =
+                if w[v] == [0.0; 4] { (p[v], nr[v]) } else { skin_vertex(&blend(&mats, j[v], w[v]), p[v], nr[v]) };
+            assert_eq!(pos[v].to_array().map(f32::to_bits), want.0.to_array().map(f32::to_bits), "position {v}");
+            assert_eq!(nrm[v].to_array().map(f32::to_bits), want.1.to_array().map(f32::to_bits), "normal {v}");
+        }
+        assert!(j.iter().zip(&w).any(|(j, w)| j[0] == 6 && w[0] == 1.0), "a vertex on the zero matrix");
     }
 }

@@ -29,6 +29,7 @@
 pub mod animator;
 pub mod bake;
 pub mod clips;
+pub mod crowd;
 pub mod curve;
 pub mod deform;
 pub mod motion;
@@ -38,6 +39,7 @@ pub mod pose;
 pub use animator::{ms_since, Animator, PoseTimes};
 pub use bake::bake;
 pub use clips::{AnimError, AnimationSet, ClipCurves, ClipSet, NodeTrack, Track};
+pub use crowd::{Crowd, CrowdClip, CrowdError, CrowdGroup, CrowdMember, CrowdSpec, MAX_CROWD};
 pub use curve::{slerp_shortest, Animatable, Curve, CurveError};
 pub use deform::{deform, deform_primitive, Deformed, DeformedMesh, DeformedPrimitive};
 pub use motion::{InstanceMotion, Motion, MotionCounts, MotionPlan, Space};

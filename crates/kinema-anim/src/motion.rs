@@ -157,6 +157,9 @@ pub struct MotionPlan {
     pub clip: ClipSelection,
     /// Per node: a transform track targets it or an ancestor.
     pub moving_nodes: Vec<bool>,
+    /// Copies of what moves, when the scene plays as a crowd ([`crate::Animator::with_crowd`]);
+    /// `None` for the scene as it is.
+    pub crowd: Option<crate::Crowd>,
 }
 
 /// What the selected clips animate, per node.
@@ -233,7 +236,7 @@ impl MotionPlan {
             .into_iter()
             .map(|inst| classify(scene, &a, inst.node, inst.mesh, inst.skin))
             .collect();
-        MotionPlan { instances, clip, moving_nodes: a.moving }
+        MotionPlan { instances, clip, moving_nodes: a.moving, crowd: None }
     }
 
     /// Instance counts per class (Skinned+Morphed counts in both).

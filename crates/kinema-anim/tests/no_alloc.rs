@@ -70,4 +70,16 @@ fn per_frame_work_does_not_allocate() {
         many.nodes.push(n);
     }
     assert_eq!(frames_allocate(&many, ClipSelection::One(0)), 0, "24 instances");
+    // A crowd: every group posed and deformed, groups in parallel.
+    let spec = kinema_anim::CrowdSpec { count: 64, clip: kinema_anim::CrowdClip::One(0), phases: None, seed: 1 };
+    let mut crowd = kinema_anim::Animator::with_crowd(std::sync::Arc::new(common::load("Fox/Fox.glb")), spec).unwrap();
+    // Warm-up as above, longer: rayon's job deques grow to the crowd's split depth once.
+    for f in 0..40 {
+        crowd.pose_at(0.1 * f as f32);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for f in 0..20 {
+        crowd.pose_at(f as f32 * 0.07);
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "crowd of 64");
 }

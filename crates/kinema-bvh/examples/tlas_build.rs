@@ -17,6 +17,9 @@ struct Args {
     /// Builds timed per builder; the median and minimum are printed.
     #[arg(default_value_t = 50)]
     repeats: usize,
+    /// Time only the builders whose name contains this (`SAH`, `LBVH`).
+    #[arg(long)]
+    only: Option<String>,
 }
 
 fn hash(mut x: u32) -> f32 {
@@ -29,7 +32,7 @@ fn hash(mut x: u32) -> f32 {
 }
 
 fn main() {
-    let Args { n, repeats } = Args::parse();
+    let Args { n, repeats, only } = Args::parse();
     let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let indices = vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
     let blases = vec![Blas::build(&positions, &indices, &BuildConfig::balanced()).expect("a tetrahedron")];
@@ -41,10 +44,12 @@ fn main() {
             Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
         })
         .collect();
-    for (name, builder) in [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)] {
+    let builders = [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)];
+    for (name, builder) in builders.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| n.contains(o))) {
         let mut ms: Vec<f64> =
             (0..repeats.max(1)).map(|_| time_ms(|| Tlas::build_with(&instances, &blases, builder)).0).collect();
         let mid = median(&mut ms);
-        println!("{name:>10}: {n} instances, median {mid:.3} ms, min {:.3} ms", ms[0]);
+        let sah = Tlas::build_with(&instances, &blases, builder).sah_cost();
+        println!("{name:>10}: {n} instances, median {mid:.3} ms, min {:.3} ms, SAH {sah:.2}", ms[0]);
     }
 }

@@ -3,7 +3,7 @@
 use crate::build::Node2;
 use crate::build::{build_binary, PrimRef};
 use crate::refit::refit;
-use crate::tri4::{Tri4, NO_PRIM};
+use crate::tri4::Tri4;
 use crate::wide::{collapse, Wide, MAX_PRIMS};
 use crate::{Aabb, BuildConfig, BvhError};
 use glam::{Vec3, Vec4};
@@ -110,12 +110,14 @@ impl Blas {
         }
         check_finite(positions)?;
         let scatter = |p: &mut Tri4| {
-            for l in 0..4 {
-                let id = p.ids[l];
-                if id != NO_PRIM {
-                    p.set(l, gather(positions, &indices[id as usize]), id);
+            let ids = p.ids;
+            let mut tris = [[Vec3::ZERO; 3]; 4];
+            for (t, &id) in tris.iter_mut().zip(&ids) {
+                if let Some(idx) = indices.get(id as usize) {
+                    *t = gather(positions, idx);
                 }
             }
+            p.set_all(&tris, ids);
         };
         if par {
             packets.par_iter_mut().with_min_len(256).for_each(scatter);
@@ -194,6 +196,18 @@ impl Blas {
     #[must_use]
     pub fn primitive_order(&self) -> &[u32] {
         &self.prim_ids
+    }
+
+    /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
+    /// copy of the index buffer, and the order map (capacity not counted).
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let prims = match &self.prims {
+            Prims::Triangles { packets, indices, .. } => size_of_val(&packets[..]) + size_of_val(&indices[..]),
+            Prims::Spheres(s) => size_of_val(&s[..]),
+        };
+        size_of_val(&self.wide.nodes[..]) + size_of_val(&self.wide.levels[..]) + prims + size_of_val(&self.prim_ids[..])
     }
 
     /// True for a sphere BLAS.

@@ -26,7 +26,18 @@ pub struct Tlas {
     wide: Wide,
     items: Vec<Item>,
     warnings: Vec<String>,
+    /// Instances given to the build (kept or not).
+    source_len: usize,
+    /// Instances the build skipped (bad or empty), by index.
+    skipped: Vec<u32>,
+    /// World box per item, in TLAS order (reused by [`Tlas::refit`]).
+    boxes: Vec<Aabb>,
+    /// [`Tlas::sah_cost`] right after the build.
+    built_sah: f32,
 }
+
+/// Instances from which item boxes are computed on rayon's pool.
+const PAR_INSTANCES: usize = 4096;
 
 /// The TLAS builder settings: `builder`, one instance per leaf.
 fn tlas_config(builder: Builder) -> BuildConfig {
@@ -92,8 +103,13 @@ impl Tlas {
         let mut warnings = Vec::new();
         let mut boxes = Vec::with_capacity(instances.len());
         let mut kept = Vec::with_capacity(instances.len());
+        let mut skipped = Vec::new();
         for (i, inst) in instances.iter().enumerate() {
-            match world_box(inst, blases) {
+            let placed = world_box(inst, blases);
+            if !matches!(placed, Ok(Some(_))) {
+                skipped.push(i as u32);
+            }
+            match placed {
                 Ok(Some(b)) => {
                     boxes.push(b);
                     kept.push(Item {
@@ -107,9 +123,65 @@ impl Tlas {
                 Err(why) => warnings.push(format!("instance {i} skipped: {why}")),
             }
         }
-        let (wide, order) = build_tree(boxes, &tlas_config(builder));
+        let (wide, order) = build_tree(boxes.clone(), &tlas_config(builder));
         let items = order.iter().map(|&k| kept[k as usize]).collect();
-        Tlas { wide, items, warnings }
+        let boxes = order.iter().map(|&k| boxes[k as usize]).collect();
+        let mut t = Tlas { wide, items, warnings, source_len: instances.len(), skipped, boxes, built_sah: 0.0 };
+        t.built_sah = t.sah_cost();
+        t
+    }
+
+    /// Moves the tree to `instances` (the same list the tree was built from, with new
+    /// transforms or BLAS boxes) without rebuilding: every kept instance's world box is
+    /// recomputed and the node boxes refitted bottom-up; the topology stays, so
+    /// [`Tlas::sah_cost`] can grow against [`Tlas::built_sah_cost`]. Never panics.
+    ///
+    /// Returns `false` and leaves the tree unchanged when `instances` no longer fit the build:
+    /// another count, a kept instance that is now singular, non-finite or empty, or one the
+    /// build skipped that is now valid. Rebuild then.
+    pub fn refit(&mut self, instances: &[Instance], blases: &[Blas]) -> bool {
+        if instances.len() != self.source_len {
+            return false;
+        }
+        let still_skipped =
+            |&i: &u32| instances.get(i as usize).is_none_or(|inst| !matches!(world_box(inst, blases), Ok(Some(_))));
+        if !self.skipped.iter().all(still_skipped) {
+            return false;
+        }
+        let place = |it: &Item| -> Option<(Item, Aabb)> {
+            let inst = instances.get(it.inst as usize)?;
+            let b = world_box(inst, blases).ok()??;
+            Some((
+                Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: it.inst },
+                b,
+            ))
+        };
+        let placed: Option<Vec<(Item, Aabb)>> = if self.items.len() >= PAR_INSTANCES {
+            use rayon::prelude::*;
+            self.items.par_iter().map(place).collect()
+        } else {
+            self.items.iter().map(place).collect()
+        };
+        let Some(placed) = placed else { return false };
+        for ((it, b), (new_it, new_b)) in self.items.iter_mut().zip(self.boxes.iter_mut()).zip(placed) {
+            (*it, *b) = (new_it, new_b);
+        }
+        let boxes = &self.boxes;
+        crate::refit::refit(&mut self.wide, |slot| boxes[slot], boxes.len() >= PAR_INSTANCES);
+        true
+    }
+
+    /// [`Tlas::sah_cost`] right after the last build (0 for an empty tree).
+    #[must_use]
+    pub fn built_sah_cost(&self) -> f32 {
+        self.built_sah
+    }
+
+    /// SAH cost of the tree over the instance boxes (traversal and intersection cost 1, one
+    /// instance per leaf), relative to the root's area: the quality measure of a TLAS build.
+    #[must_use]
+    pub fn sah_cost(&self) -> f32 {
+        crate::quality::sah(&self.wide, 1.0, 1.0)
     }
 
     /// Why instances were skipped at build, one line each.

@@ -54,11 +54,42 @@ impl Tri4 {
             | ((self.ids[3] != NO_PRIM) as u32) << 3
     }
 
-    /// Box of the used lanes.
+    /// Box of the used lanes: per axis the lane-wise minimum and maximum over the three
+    /// vertices, padding lanes masked out (exact: the same box as growing by each vertex).
+    #[inline]
     pub fn bounds(&self) -> Aabb {
-        (0..4)
-            .filter(|&l| self.ids[l] != NO_PRIM)
-            .fold(Aabb::EMPTY, |b, l| self.get(l).iter().fold(b, |b, &p| b.grow(p)))
+        let valid = glam::BVec4A::new(
+            self.ids[0] != NO_PRIM,
+            self.ids[1] != NO_PRIM,
+            self.ids[2] != NO_PRIM,
+            self.ids[3] != NO_PRIM,
+        );
+        if !valid.any() {
+            return Aabb::EMPTY;
+        }
+        let (inf, ninf) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
+        let axis = |a: usize| {
+            let (mut lo, mut hi) = (inf, ninf);
+            for k in 0..3 {
+                lo = lo.min(Vec4::select(valid, self.v[k][a], inf));
+                hi = hi.max(Vec4::select(valid, self.v[k][a], ninf));
+            }
+            (lo.min_element(), hi.max_element())
+        };
+        let ((x0, x1), (y0, y1), (z0, z1)) = (axis(0), axis(1), axis(2));
+        Aabb::new(Vec3::new(x0, y0, z0), Vec3::new(x1, y1, z1))
+    }
+
+    /// Stores the triangles `tris` (lane by lane) with their ids; lanes whose id is
+    /// [`NO_PRIM`] get zeros, as [`Tri4::empty`] has them.
+    #[inline]
+    pub fn set_all(&mut self, tris: &[[Vec3; 3]; 4], ids: [u32; 4]) {
+        for (k, vert) in self.v.iter_mut().enumerate() {
+            for (a, lanes) in vert.iter_mut().enumerate() {
+                *lanes = Vec4::new(tris[0][k][a], tris[1][k][a], tris[2][k][a], tris[3][k][a]);
+            }
+        }
+        self.ids = ids;
     }
 }
 

@@ -133,3 +133,55 @@ fn identical_instances_tie_to_the_smaller_index() {
     tlas.intersect(&blases, &Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z), !0, TriangleTest::Watertight, &mut h);
     assert_eq!(h.inst, 0);
 }
+
+/// A refitted TLAS over moved instances is valid and returns what brute force and a fresh
+/// build return; it refuses (and stays as it was) when the instance set no longer fits.
+#[test]
+fn refit_over_moved_instances_matches_a_rebuild() {
+    let mut rng = Prng(77);
+    let meshes: Vec<Mesh> = (0..3)
+        .map(|k| {
+            let (pos, idx) = soup(&mut rng, 40 + 30 * k, 0.3);
+            Mesh { pos, idx }
+        })
+        .collect();
+    let blases: Vec<Blas> =
+        meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    let mut insts = random_instances(&mut rng, 300, 3);
+    insts[7] = Instance::new(0, Affine3A::ZERO); // skipped at build
+    let mut tlas = Tlas::build(&insts, &blases);
+    let built = tlas.sah_cost();
+    assert_eq!(tlas.built_sah_cost(), built);
+    for step in 0..4 {
+        let mut moved = random_instances(&mut rng, 300, 3);
+        for (m, o) in moved.iter_mut().zip(&insts) {
+            m.blas = o.blas;
+        }
+        moved[7] = Instance::new(0, Affine3A::ZERO);
+        assert!(tlas.refit(&moved, &blases), "step {step}");
+        tlas.validate(&blases, &moved).unwrap();
+        assert_eq!(tlas.built_sah_cost(), built, "refit keeps the build's cost");
+        let fresh = Tlas::build(&moved, &blases);
+        for _ in 0..100 {
+            let o = rng.unit() * 8.0;
+            let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
+            let (mut a, mut b) = (Hit::NONE, Hit::NONE);
+            tlas.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut a);
+            fresh.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut b);
+            assert_bits_eq(&a, &b, "refit vs rebuild");
+            assert_bits_eq(&a, &brute(&meshes, &moved, &ray, !0).0, "refit vs brute force");
+        }
+        insts = moved;
+    }
+    // The skipped instance becomes valid, or the count changes: refused, tree untouched.
+    let before = tlas.sah_cost();
+    let mut revived = insts.clone();
+    revived[7] = Instance::new(0, Affine3A::IDENTITY);
+    assert!(!tlas.refit(&revived, &blases));
+    assert!(!tlas.refit(&insts[..299], &blases));
+    let mut broken = insts.clone();
+    broken[3] = Instance::new(0, Affine3A::ZERO);
+    assert!(!tlas.refit(&broken, &blases));
+    assert_eq!(tlas.sah_cost(), before);
+    tlas.validate(&blases, &insts).unwrap();
+}

@@ -130,11 +130,34 @@ impl Camera {
         } else {
             bounds
         };
-        let center = b.center();
         let ext = b.extent();
         let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
         let vfov = if vfov.is_finite() { vfov.clamp(0.05, 3.0) } else { 0.7 };
         let back = if ext.z > ext.x * 1.2 { Vec3::new(1.0, 0.35, 0.0) } else { Vec3::new(0.0, 0.35, 1.0) };
+        Self::frame_along(b, vfov, aspect, back)
+    }
+
+    /// The camera a scene opens with: a crowd ([`kinema_anim::MotionPlan::crowd`]) seen from
+    /// high above its grid (about 40 degrees down) so every member shows; otherwise
+    /// [`Camera::first_or_framing`] at the animator's current pose.
+    #[must_use]
+    pub fn for_animator(animator: &kinema_anim::Animator, bounds: Aabb, aspect: f32) -> Camera {
+        if animator.plan().crowd.is_none() {
+            return Camera::first_or_framing(animator.scene(), &animator.pose().world, bounds, aspect);
+        }
+        let b = if bounds.is_empty() || !bounds.extent().is_finite() {
+            Aabb::new(Vec3::splat(-0.5), Vec3::splat(0.5))
+        } else {
+            bounds
+        };
+        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+        Self::frame_along(b, 40f32.to_radians(), aspect, Vec3::new(0.0, 0.85, 1.0))
+    }
+
+    /// [`Camera::frame`] from the direction `back` (from the centre towards the camera, not
+    /// vertical), for a valid box, FOV and aspect.
+    fn frame_along(b: Aabb, vfov: f32, aspect: f32, back: Vec3) -> Camera {
+        let center = b.center();
         let back = back.normalize();
         let right = Vec3::Y.cross(back).normalize();
         let up = back.cross(right);

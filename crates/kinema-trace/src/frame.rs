@@ -176,7 +176,7 @@ pub fn update_world(
     last_trace_ms: Option<f64>,
 ) -> FrameRecord {
     let pose = animator.pose_at(t);
-    let update = world.update(animator.deformed(), animator.pose(), policy, last_trace_ms);
+    let update = world.update(animator.deformed_groups(), animator.poses(), policy, last_trace_ms);
     FrameRecord::posed(t, pose, update)
 }
 
@@ -195,7 +195,7 @@ impl World {
         let mut deformed = Deformed::new(scene, &plan);
         evaluate(scene, &anims, clip, t, &mut pose);
         deform(scene, &pose, &plan, &mut deformed);
-        world.update(&deformed, &pose, &UpdatePolicy::Rebuild, None);
+        world.update(std::slice::from_ref(&deformed), std::slice::from_ref(&pose), &UpdatePolicy::Rebuild, None);
         Ok(world)
     }
 }
@@ -289,7 +289,8 @@ mod tests {
             refits_since: 1,
             lost_ms: 0.0,
         };
-        let update = UpdateStats { blas: vec![rec], blas_ms: blas, tlas_ms: 0.5, refits: 1, rebuilds: 0 };
+        let update =
+            UpdateStats { blas: vec![rec], blas_ms: blas, tlas_ms: 0.5, refits: 1, rebuilds: 0, ..Default::default() };
         let mut r = FrameRecord::posed(0.5, PoseTimes { animate_ms: 0.25, deform_ms: 1.0 }, update);
         let pass = RenderStats { ms: trace, samples: 1, primary_rays: 1000, ..Default::default() };
         r.add_render(&pass);

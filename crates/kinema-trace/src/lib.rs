@@ -57,9 +57,9 @@ pub use frame::{ms_since, update_world, FrameRecord, FrameTotals};
 pub use lights::{LightSample, PunctualLight};
 pub use render::{render, render_interruptible, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
-    BlasAction, BlasRecord, PolicyParseError, Surface, Target, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit,
-    AUTO_FALLBACK, WORLD_LIMIT,
+    BlasAction, BlasRecord, BlasSharing, PolicyParseError, Surface, Target, UpdatePolicy, UpdateStats, World,
+    WorldConfig, WorldHit, AUTO_FALLBACK, TLAS_REFIT_LIMIT, WORLD_LIMIT,
 };
 
-pub use kinema_anim::{Animator, ClipSelection, PoseTimes};
+pub use kinema_anim::{Animator, ClipSelection, CrowdSpec, PoseTimes};
 pub use kinema_bvh::{Preset, Ray, TraversalStats, TriangleTest};

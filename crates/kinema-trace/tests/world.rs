@@ -28,7 +28,7 @@ fn default_scene_shares_rigid_meshes_and_owns_deforming_ones() {
     assert_eq!(w.blas_count(), 4);
     assert_eq!(w.instance_count(), 7);
     let s = update_world(&mut a, &mut w, 0.3, &UpdatePolicy::Refit, None);
-    let actions: Vec<_> = s.update.blas.iter().map(|b| (b.name.as_str(), b.action, b.deforming)).collect();
+    let actions: Vec<_> = s.update.blas.iter().map(|b| (&*b.name, b.action, b.deforming)).collect();
     assert_eq!(actions[0], ("tentacle #0", BlasAction::Rebuild, true));
     assert!(actions[1..].iter().all(|a| a.1 == BlasAction::Kept && !a.2), "{actions:?}");
     let s = update_world(&mut a, &mut w, 0.4, &UpdatePolicy::Refit, None);

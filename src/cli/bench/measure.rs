@@ -5,8 +5,8 @@ use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use kinema_scene::Scene;
 use kinema_trace::{
-    render, Animator, Camera, ClipSelection, Film, FrameRecord, Preset, RenderSettings, RenderStats, UpdatePolicy,
-    World, WorldConfig,
+    render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, Preset, RenderSettings, RenderStats,
+    UpdatePolicy, World, WorldConfig,
 };
 use std::sync::Arc;
 
@@ -17,6 +17,8 @@ pub struct RunSpec<'a> {
     pub scene: &'a Arc<Scene>,
     /// The clip played.
     pub clip: ClipSelection,
+    /// The crowd played, if any.
+    pub crowd: Option<CrowdSpec>,
     /// Clip time of each frame, seconds.
     pub times: &'a [f32],
     /// Image size.
@@ -50,7 +52,8 @@ pub fn run_interleaved(
     repeat: u32,
     mut tick: impl FnMut(),
 ) -> anyhow::Result<Vec<Vec<FrameRow>>> {
-    let mut animator = Animator::new(Arc::clone(spec.scene), spec.clip).context("cannot prepare the clips")?;
+    let mut animator =
+        Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut runs = Vec::with_capacity(pairs.len());
     for &(b, policy) in pairs {
         let world = World::new(animator.scene(), animator.plan(), &WorldConfig::with_preset(b))
@@ -65,13 +68,8 @@ pub fn run_interleaved(
         let mut frames: Vec<(FrameRecord, Camera, Option<RenderStats>)> = Vec::with_capacity(runs.len());
         for &k in &order {
             let run = &mut runs[k];
-            let update = run.world.update(animator.deformed(), animator.pose(), &run.policy, run.last_trace_ms);
-            let camera = Camera::first_or_framing(
-                animator.scene(),
-                &animator.pose().world,
-                run.world.bounds(),
-                w as f32 / h as f32,
-            );
+            let update = run.world.update(animator.deformed_groups(), animator.poses(), &run.policy, run.last_trace_ms);
+            let camera = Camera::for_animator(&animator, run.world.bounds(), w as f32 / h as f32);
             frames.push((FrameRecord::posed(t, posed, update), camera, None));
         }
         for _ in 0..repeat.max(1) {

@@ -4,14 +4,14 @@
 use super::args::is_fixed;
 use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
-use kinema_trace::{Preset, UpdatePolicy};
+use kinema_trace::{Animator, Preset, UpdatePolicy, World};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// Version of the `kinema bench --json` document (2: per-frame rows are [`FrameRow`]s, the
-/// BLAS time is `blas_ms`, not `update_ms`).
-pub const SCHEMA: u32 = 2;
+/// BLAS time is `blas_ms`, not `update_ms`; 3: `crowd` and `mean_update_ms`).
+pub const SCHEMA: u32 = 3;
 
 /// The whole `kinema bench --json` document (see docs/bench-schema.md).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -34,8 +34,82 @@ pub struct BenchReport {
     pub threads: usize,
     /// Renders per frame and policy; the fastest is reported.
     pub repeat: u32,
+    /// The crowd played (`--crowd`), or `null`.
+    pub crowd: Option<CrowdReport>,
     /// One entry per (builder, policy).
     pub policies: Vec<PolicySummary>,
+}
+
+/// What a crowd is made of, and what its deforming members cost in memory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrowdReport {
+    /// Copies of the animated content.
+    pub members: usize,
+    /// Distinct (clip, phase) groups: poses and deformations per frame.
+    pub groups: usize,
+    /// `--crowd-phases`, if given.
+    pub phases: Option<u32>,
+    /// TLAS instances.
+    pub instances: usize,
+    /// BLASes in the world.
+    pub blases: usize,
+    /// BLASes placed by two or more instances.
+    pub shared_blases: usize,
+    /// BLASes placed by one instance.
+    pub own_blases: usize,
+    /// BLASes refitted or rebuilt each frame.
+    pub deforming_blases: usize,
+    /// TLAS instances whose BLAS deforms.
+    pub deforming_instances: usize,
+    /// Heap bytes per triangle of a deforming BLAS with its shading buffers and its share of
+    /// the animator's deformed vertices.
+    pub bytes_per_deforming_triangle: f64,
+    /// Heap bytes per deforming instance (the same total over the deforming TLAS instances).
+    pub bytes_per_deforming_instance: f64,
+}
+
+impl CrowdReport {
+    /// The report of `animator`'s crowd in `world` (made for its plan), `None` without one.
+    #[must_use]
+    pub fn new(animator: &Animator, world: &World) -> Option<Self> {
+        let crowd = animator.plan().crowd.as_ref()?;
+        let s = world.blas_sharing();
+        let deformed_bytes: usize =
+            animator.deformed_groups().iter().map(|d| d.vertex_count() * 2 * std::mem::size_of::<glam::Vec3>()).sum();
+        let bytes = (s.deforming_blas_bytes + s.deforming_buffer_bytes + deformed_bytes) as f64;
+        Some(CrowdReport {
+            members: crowd.members.len(),
+            groups: crowd.groups.len(),
+            phases: crowd.spec.phases,
+            instances: s.instances,
+            blases: s.blases,
+            shared_blases: s.shared,
+            own_blases: s.own,
+            deforming_blases: s.deforming,
+            deforming_instances: s.deforming_instances,
+            bytes_per_deforming_triangle: bytes / s.deforming_triangles.max(1) as f64,
+            bytes_per_deforming_instance: bytes / s.deforming_instances.max(1) as f64,
+        })
+    }
+
+    /// One line for the table.
+    #[must_use]
+    pub fn line(&self) -> String {
+        format!(
+            "crowd: {} members in {} groups; {} instances, {} BLASes ({} shared, {} own), {} deforming for {} \
+             instances, {:.0} bytes per deforming triangle, {:.0} KiB per deforming instance",
+            self.members,
+            self.groups,
+            self.instances,
+            self.blases,
+            self.shared_blases,
+            self.own_blases,
+            self.deforming_blases,
+            self.deforming_instances,
+            self.bytes_per_deforming_triangle,
+            self.bytes_per_deforming_instance / 1024.0
+        )
+    }
 }
 
 /// One policy with one builder over the clip.
@@ -49,6 +123,8 @@ pub struct PolicySummary {
     pub total_ms: f64,
     /// Mean frame total, ms.
     pub mean_frame_ms: f64,
+    /// Mean per-frame update (animate + deform + BLAS + TLAS), ms.
+    pub mean_update_ms: f64,
     /// BLAS rebuilds over the run (the first frame's initial build included).
     pub rebuilds: u32,
     /// BLAS refits over the run.
@@ -83,6 +159,7 @@ impl PolicySummary {
             builder: builder.to_string(),
             total_ms,
             mean_frame_ms: total_ms / per_frame.len().max(1) as f64,
+            mean_update_ms: mean(&per_frame, |f| f.animate_ms + f.deform_ms + f.blas_ms + f.tlas_ms),
             rebuilds: per_frame.iter().map(|f| f.rebuilds).sum(),
             refits: per_frame.iter().map(|f| f.refits).sum(),
             ratio_to_best_fixed: None,
@@ -121,13 +198,17 @@ pub fn table(r: &BenchReport) -> String {
         "{}: {} triangles, {} frames at {}x{}, {} spp {}, {} threads",
         r.scene, r.triangles, r.frames, r.size[0], r.size[1], r.spp, r.mode, r.threads
     );
+    if let Some(c) = &r.crowd {
+        let _ = writeln!(s, "{}", c.line());
+    }
     let _ = writeln!(
         s,
-        "{:<10} {:<9} {:>10} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7}",
+        "{:<10} {:<9} {:>10} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7}",
         "policy",
         "builder",
         "total ms",
         "frame ms",
+        "update ms",
         "blas ms",
         "trace ms",
         "rebuilds",
@@ -142,11 +223,12 @@ pub fn table(r: &BenchReport) -> String {
         let ratio = p.ratio_to_best_fixed.map_or("-".into(), |x| format!("{x:.3}"));
         let _ = writeln!(
             s,
-            "{:<10} {:<9} {:>10.2} {:>9.3} {:>8.3} {:>8.3} {:>9} {:>8.3} {:>8.3} {:>9.1} {:>9.1} {:>8.1} {:>7}",
+            "{:<10} {:<9} {:>10.2} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>9} {:>8.3} {:>8.3} {:>9.1} {:>9.1} {:>8.1} {:>7}",
             p.policy,
             p.builder,
             p.total_ms,
             p.mean_frame_ms,
+            p.mean_update_ms,
             mean(&p.per_frame, |f| f.blas_ms),
             mean(&p.per_frame, |f| f.trace_ms),
             p.rebuilds,

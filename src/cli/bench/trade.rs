@@ -9,8 +9,8 @@ use anyhow::Context;
 use glam::Vec3;
 use kinema_scene::Scene;
 use kinema_trace::{
-    render, update_world, Animator, Camera, ClipSelection, Display, Film, Preset, RenderMode, RenderSettings,
-    TriangleTest, UpdatePolicy, World, WorldConfig,
+    render, update_world, Animator, Camera, ClipSelection, CrowdSpec, Display, Film, Preset, RenderMode,
+    RenderSettings, TriangleTest, UpdatePolicy, World, WorldConfig,
 };
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -60,6 +60,8 @@ pub struct TradeSpec<'a> {
     pub scene: &'a Arc<Scene>,
     /// The clip played.
     pub clip: ClipSelection,
+    /// The crowd played, if any.
+    pub crowd: Option<CrowdSpec>,
     /// Clip time of each frame, seconds.
     pub times: &'a [f32],
     /// Output size.
@@ -107,7 +109,8 @@ fn render_repeated(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>
 /// The clip under `k`: display values at the output size per frame, and the mean frame ms.
 fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f64)> {
     let config = WorldConfig { triangle_test: k.test, ..WorldConfig::with_preset(k.builder) };
-    let mut animator = Animator::new(Arc::clone(spec.scene), spec.clip).context("cannot prepare the clips")?;
+    let mut animator =
+        Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut world = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
     let (w, h) = spec.size;
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
@@ -116,8 +119,7 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f
     let (mut images, mut ms, mut last_trace_ms) = (Vec::new(), 0.0, None);
     for &t in spec.times {
         let mut frame = update_world(&mut animator, &mut world, t, &k.policy, last_trace_ms);
-        let camera =
-            Camera::first_or_framing(animator.scene(), &animator.pose().world, world.bounds(), w as f32 / h as f32);
+        let camera = Camera::for_animator(&animator, world.bounds(), w as f32 / h as f32);
         let mut film = Film::new(sw, sh);
         frame.add_render(&render(&world, &camera, &settings, &mut film));
         last_trace_ms = Some(frame.trace_ms());
@@ -164,17 +166,16 @@ struct TestDiff {
 
 fn test_diff(spec: &TradeSpec) -> anyhow::Result<TestDiff> {
     let mt = WorldConfig { triangle_test: TriangleTest::MollerTrumbore, ..WorldConfig::default() };
-    let mut animator = Animator::new(Arc::clone(spec.scene), spec.clip)?;
+    let mut animator = Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd)?;
     let mut a = World::new(animator.scene(), animator.plan(), &WorldConfig::default())?;
     let mut b = World::new(animator.scene(), animator.plan(), &mt)?;
     let (w, h) = spec.size;
     let mut d = TestDiff::default();
     for (i, &t) in spec.times.iter().enumerate() {
         animator.pose_at(t);
-        a.update(animator.deformed(), animator.pose(), &UpdatePolicy::Rebuild, None);
-        b.update(animator.deformed(), animator.pose(), &UpdatePolicy::Rebuild, None);
-        let camera =
-            Camera::first_or_framing(animator.scene(), &animator.pose().world, a.bounds(), w as f32 / h as f32);
+        a.update(animator.deformed_groups(), animator.poses(), &UpdatePolicy::Rebuild, None);
+        b.update(animator.deformed_groups(), animator.poses(), &UpdatePolicy::Rebuild, None);
+        let camera = Camera::for_animator(&animator, a.bounds(), w as f32 / h as f32);
         let rays = ray_set(&a, &camera, w, h);
         let (bits, targets) = rays
             .par_iter()

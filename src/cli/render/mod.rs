@@ -21,7 +21,6 @@ use kinema_trace::{
 use shard::{Shard, ShardOrder};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -89,6 +88,8 @@ pub struct RenderArgs {
     /// matching its sidecar); render the rest.
     #[arg(long, requires = "frames")]
     pub resume: bool,
+    #[command(flatten)]
+    pub crowd: crate::cli::crowd::CrowdArgs,
 }
 
 /// Refuses values no render can use: non-finite time or exposure, zero samples, a depth over
@@ -147,7 +148,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
     let prepare = || -> anyhow::Result<(Animator, World)> {
-        let animator = Animator::new(Arc::new(scene), clip)?;
+        let animator = args.crowd.animator(scene, clip, args.seed)?;
         let world = World::new(animator.scene(), animator.plan(), &config)?;
         Ok((animator, world))
     };
@@ -219,6 +220,10 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         range: [range.start, range.end],
         policy: args.policy.to_string(),
         builder: args.builder.to_string(),
+        crowd: args.crowd.crowd.map(|n| {
+            let clip = args.crowd.crowd_clip.as_deref().unwrap_or("-");
+            format!("{n} clip={clip} phases={}", args.crowd.crowd_phases.map_or("-".into(), |k| k.to_string()))
+        }),
     })
 }
 
@@ -275,16 +280,21 @@ impl Renderer {
     /// Fixes the framing camera (used when the scene has no camera and none was chosen) at
     /// clip time `t`, so every frame of a range, whichever shard renders it, sees the same.
     fn frame_camera_at(&mut self, t: f32) {
-        if self.camera.is_none() && self.scene_camera(0).is_none() {
+        if self.camera.is_none() && self.default_camera().is_none() {
             update_world(&mut self.animator, &mut self.world, t, &self.policy, None);
             let (w, h) = self.size;
-            self.framed = Some(Camera::frame(self.world.bounds(), 40f32.to_radians(), w as f32 / h as f32));
+            self.framed = Some(Camera::for_animator(&self.animator, self.world.bounds(), w as f32 / h as f32));
         }
     }
 
     /// glTF camera `index` at the current pose.
     fn scene_camera(&self, index: usize) -> Option<Camera> {
         Camera::from_scene(self.animator.scene(), index, &self.animator.pose().world)
+    }
+
+    /// The scene's first camera, unless a crowd plays (then the overview frames them all).
+    fn default_camera(&self) -> Option<Camera> {
+        self.animator.plan().crowd.is_none().then(|| self.scene_camera(0)).flatten()
     }
 
     /// Poses, updates and traces the frame at clip time `t`.
@@ -297,11 +307,11 @@ impl Renderer {
         let camera = match self.camera {
             Some(i) => self.scene_camera(i).with_context(|| format!("the scene has no camera {i}"))?,
             // A glTF camera follows its node; a framing camera is fixed (see frame_camera_at).
-            None => match self.scene_camera(0) {
+            None => match self.default_camera() {
                 Some(c) => c,
-                None => *self
-                    .framed
-                    .get_or_insert_with(|| Camera::frame(self.world.bounds(), 40f32.to_radians(), w as f32 / h as f32)),
+                None => *self.framed.get_or_insert_with(|| {
+                    Camera::for_animator(&self.animator, self.world.bounds(), w as f32 / h as f32)
+                }),
             },
         };
         let mut film = Film::new(w, h);
@@ -338,6 +348,9 @@ fn progress(len: u64) -> ProgressBar {
     bar
 }
 
+/// BLASes listed one per line in the report; the rest are summed on one line.
+const BLAS_LINES: usize = 16;
+
 fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, frames: usize) {
     println!("{} frame(s), {} {}, policy {}, builder {}", frames, args.size, args.mode, args.policy, args.builder);
     if frames == 1 {
@@ -345,7 +358,7 @@ fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, fr
     }
     println!("{summary}");
     println!("BLAS (last frame): name, primitives, action, ms, SAH now / after rebuild, refits since");
-    for b in &last.update.blas {
+    for b in last.update.blas.iter().take(BLAS_LINES) {
         println!(
             "  {:<24} {:>8} {:<8} {:>8.3} {:>8.2} / {:<8.2} ({:.3}x) {:>4}",
             b.name,
@@ -357,6 +370,11 @@ fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, fr
             b.sah_ratio(),
             b.refits_since
         );
+    }
+    if let Some(rest) = last.update.blas.get(BLAS_LINES..).filter(|r| !r.is_empty()) {
+        let ms: f64 = rest.iter().map(|b| b.ms).sum();
+        let worst = rest.iter().map(kinema_trace::BlasRecord::sah_ratio).fold(1.0, f32::max);
+        println!("  ... and {} more BLASes: {ms:.3} ms in all, worst SAH ratio {worst:.3}", rest.len());
     }
     if args.stats {
         println!(

@@ -44,6 +44,10 @@ pub struct Job {
     pub policy: String,
     /// BLAS builder preset.
     pub builder: String,
+    /// The crowd, `N clip=C phases=K` (absent without `--crowd`, so a lone scene's job id is
+    /// what it was before crowds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crowd: Option<String>,
 }
 
 impl Job {

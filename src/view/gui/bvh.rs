@@ -47,6 +47,14 @@ fn table(ui: &mut egui::Ui, session: &Session) {
     }
     let (refits, rebuilds) = (session.last_update.refits, session.last_update.rebuilds);
     ui.label(format!("{} BLAS · last update: {refits} refits, {rebuilds} rebuilds", rows.len()));
+    let s = &session.sharing;
+    ui.label(format!("{} instances · {} shared BLAS, {} own, {} deforming", s.instances, s.shared, s.own, s.deforming));
+    if let Some((members, groups)) = session.crowd {
+        ui.label(format!(
+            "crowd: {members} members in {groups} phase groups · {:.0} B per deforming triangle",
+            s.bytes_per_deforming_triangle()
+        ));
+    }
     let grid = egui::Grid::new("blas_table").striped(true).num_columns(7).spacing([6.0, 2.0]);
     egui::ScrollArea::horizontal().id_salt("blas_scroll").show(ui, |ui| {
         grid.show(ui, |ui| {
@@ -55,7 +63,7 @@ fn table(ui: &mut egui::Ui, session: &Session) {
             }
             ui.end_row();
             for r in rows.iter().take(MAX_ROWS) {
-                ui.label(&r.name);
+                ui.label(&*r.name);
                 ui.label(r.primitives.to_string());
                 ui.label(r.action.name());
                 ui.label(format!("{:.2}", r.ms));

@@ -6,12 +6,14 @@ mod alpha;
 mod geometry;
 mod policy;
 mod query;
+mod sharing;
 mod surface;
 mod update;
 
 pub(crate) use geometry::{MeshGeom, DEFAULT_MATERIAL};
 pub use policy::{BlasAction, PolicyParseError, UpdatePolicy, AUTO_FALLBACK};
 pub use query::{Target, WorldHit};
+pub use sharing::BlasSharing;
 pub use surface::Surface;
 pub use update::{BlasRecord, UpdateStats};
 
@@ -28,6 +30,10 @@ use std::time::Instant;
 /// world box at the current pose) and spheres are left out of the TLAS: boxes near `f32::MAX`
 /// overflow the BVH's extent and area arithmetic. 1e12 m is far past any real scene.
 pub const WORLD_LIMIT: f32 = 1e12;
+
+/// The TLAS is refitted each frame until its SAH cost passes this multiple of its cost right
+/// after the last build, then rebuilt (see `kinema bench --crowd` in docs/benchmarks.md).
+pub const TLAS_REFIT_LIMIT: f32 = 1.2;
 
 /// True when `b` is empty or lies within [`WORLD_LIMIT`] of the origin (false for NaN).
 fn within_limit(b: &Aabb) -> bool {
@@ -69,10 +75,11 @@ impl WorldConfig {
 /// What a BLAS holds.
 #[derive(Clone, Debug)]
 pub(crate) enum BlasKind {
-    /// Triangles of mesh `mesh`, shaded from `geoms[geom]`; `deform` is the motion-plan
+    /// Triangles of a mesh, shaded from `geoms[b]` for BLAS `b`; `deform` is the motion-plan
     /// instance whose deformed vertices it follows (None: static or rigid, shared).
     /// `animated` is false for geometry posed once at load (static skin or morph weights).
-    Mesh { geom: usize, deform: Option<usize>, animated: bool },
+    /// `group` is the crowd group whose deformation it follows (0 without a crowd).
+    Mesh { deform: Option<usize>, animated: bool, group: usize },
     /// All of the scene's analytic spheres.
     Spheres,
 }
@@ -80,7 +87,7 @@ pub(crate) enum BlasKind {
 /// Bookkeeping for one BLAS.
 #[derive(Clone, Debug)]
 pub(crate) struct BlasMeta {
-    pub name: String,
+    pub name: std::sync::Arc<str>,
     pub kind: BlasKind,
     pub policy: PolicyState,
 }
@@ -92,8 +99,13 @@ pub(crate) struct Slot {
     pub node: Option<usize>,
     /// Geometry index (None for the sphere instance).
     pub geom: Option<usize>,
-    /// Vertices are already in world space (skinned): the transform stays identity.
+    /// Vertices are already in world space (skinned): the transform is the placement alone.
     pub world_space: bool,
+    /// The crowd member it belongs to (an index into `World::placements`), None for content
+    /// that is there once.
+    pub member: Option<u32>,
+    /// The crowd group whose pose places it (0 without a crowd).
+    pub group: u32,
 }
 
 /// The traced scene at one moment: BLASes, TLAS, planes, posed lights, materials, textures.
@@ -103,10 +115,14 @@ pub(crate) struct Slot {
 /// [`World::occluded`]) take `&self` and may run on many threads at once.
 #[derive(Clone, Debug)]
 pub struct World {
+    /// Mesh BLAS `b` shades from `geoms[b]` (every mesh BLAS pushes its geometry with it);
+    /// the spheres' BLAS, if any, is last and has no geometry.
     pub(crate) blases: Vec<Blas>,
     pub(crate) meta: Vec<BlasMeta>,
     pub(crate) geoms: Vec<MeshGeom>,
     pub(crate) slots: Vec<Slot>,
+    /// world_from_copy per crowd member (empty without a crowd).
+    pub(crate) placements: Vec<Affine3A>,
     pub(crate) instances: Vec<Instance>,
     pub(crate) tlas: Tlas,
     pub(crate) spheres: Vec<Sphere>,
@@ -148,6 +164,7 @@ impl World {
             meta: Vec::new(),
             geoms: Vec::new(),
             slots: Vec::new(),
+            placements: Vec::new(),
             instances: Vec::new(),
             tlas: Tlas::default(),
             spheres: scene.spheres.iter().filter(|s| sphere_in_limit(s)).copied().collect(),
@@ -162,22 +179,51 @@ impl World {
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
         };
         let rest = scene.rest_world_matrices();
+        let crowd = plan.crowd.as_ref();
+        w.placements = crowd.map_or_else(Vec::new, |c| c.members.iter().map(|m| affine(&m.placement)).collect());
+        if let Some(c) = crowd {
+            if w.planes.is_empty() {
+                w.planes.push(Plane { normal: glam::Vec3::Y, offset: c.floor_y, material: None });
+            }
+        }
         let mut shared: Vec<Option<(usize, usize)>> = vec![None; scene.meshes.len()];
         for (i, inst) in plan.instances.iter().enumerate() {
-            let own = inst.has_posed_geometry();
-            let (blas, geom) = match (own, shared[inst.mesh]) {
-                (false, Some(bg)) => bg,
-                _ => {
-                    let bg = w.add_mesh_blas(scene, inst.mesh, own.then_some((i, inst.motion.is_deforming())))?;
-                    if !own {
-                        shared[inst.mesh] = Some(bg);
-                    }
-                    bg
-                }
+            let copies: Vec<(Option<u32>, usize)> = match crowd.filter(|c| c.copied.get(i) == Some(&true)) {
+                Some(c) => c.members.iter().enumerate().map(|(m, cm)| (Some(m as u32), cm.group)).collect(),
+                None => vec![(None, 0)],
             };
-            w.slots.push(Slot { node: Some(inst.node), geom: Some(geom), world_space: inst.skinned });
-            let m = if inst.skinned { Affine3A::IDENTITY } else { affine(&rest[inst.node]) };
-            w.instances.push(Instance::new(blas as u32, m));
+            let deforming = inst.motion.is_deforming();
+            // Posed geometry of its own: one BLAS per group that poses it differently.
+            let mut own: std::collections::HashMap<usize, (usize, usize)> = std::collections::HashMap::new();
+            for (member, group) in copies {
+                let (blas, geom) = if inst.has_posed_geometry() {
+                    let key = if deforming { group } else { 0 };
+                    match own.get(&key) {
+                        Some(&bg) => bg,
+                        None => {
+                            let bg = w.add_mesh_blas(scene, inst.mesh, Some((i, deforming, key)), crowd.is_some())?;
+                            own.insert(key, bg);
+                            bg
+                        }
+                    }
+                } else if let Some(bg) = shared[inst.mesh] {
+                    bg
+                } else {
+                    let bg = w.add_mesh_blas(scene, inst.mesh, None, false)?;
+                    shared[inst.mesh] = Some(bg);
+                    bg
+                };
+                w.slots.push(Slot {
+                    node: Some(inst.node),
+                    geom: Some(geom),
+                    world_space: inst.skinned,
+                    member,
+                    group: group as u32,
+                });
+                let placed = if inst.skinned { Affine3A::IDENTITY } else { affine(&rest[inst.node]) };
+                let placement = member.map_or(Affine3A::IDENTITY, |m| w.placements[m as usize]);
+                w.instances.push(Instance::new(blas as u32, placement * placed));
+            }
         }
         w.add_spheres()?;
         w.rebuild_tlas();
@@ -186,12 +232,14 @@ impl World {
     }
 
     /// Adds a BLAS over `mesh`'s rest positions and returns `(blas, geometry)` indices;
-    /// `deform` is `(plan instance, animated)` for an instance with posed geometry of its own.
+    /// `deform` is `(plan instance, animated, crowd group)` for an instance with posed geometry
+    /// of its own; `crowd` adds the group to the name.
     fn add_mesh_blas(
         &mut self,
         scene: &Scene,
         mesh: usize,
-        deform: Option<(usize, bool)>,
+        deform: Option<(usize, bool, usize)>,
+        crowd: bool,
     ) -> Result<(usize, usize), TraceError> {
         let m = &scene.meshes[mesh];
         let mut geom = MeshGeom::from_mesh(m, scene.materials.len());
@@ -210,16 +258,17 @@ impl World {
             ..Default::default()
         };
         let name = match deform {
-            Some((i, _)) => format!("{name} #{i}"),
+            Some((i, _, g)) if crowd => format!("{name} #{i} g{g}"),
+            Some((i, _, _)) => format!("{name} #{i}"),
             None => name,
         };
         self.geoms.push(geom);
         let kind = BlasKind::Mesh {
-            geom: self.geoms.len() - 1,
             deform: deform.map(|d| d.0),
             animated: deform.is_some_and(|d| d.1),
+            group: deform.map_or(0, |d| d.2),
         };
-        self.meta.push(BlasMeta { name, kind, policy });
+        self.meta.push(BlasMeta { name: name.into(), kind, policy });
         self.blases.push(blas);
         Ok((self.blases.len() - 1, self.geoms.len() - 1))
     }
@@ -235,7 +284,7 @@ impl World {
         let policy = PolicyState { sah, sah_at_rebuild: sah, ..Default::default() };
         self.meta.push(BlasMeta { name: "spheres".into(), kind: BlasKind::Spheres, policy });
         self.blases.push(blas);
-        self.slots.push(Slot { node: None, geom: None, world_space: true });
+        self.slots.push(Slot { node: None, geom: None, world_space: true, member: None, group: 0 });
         self.instances.push(Instance::new(self.blases.len() as u32 - 1, Affine3A::IDENTITY));
         Ok(())
     }
@@ -248,9 +297,29 @@ impl World {
     }
 
     /// Rebuilds the TLAS over the current instances and refreshes the world bounds.
+    pub(crate) fn rebuild_tlas(&mut self) {
+        self.limit_instances();
+        self.tlas = Tlas::build(&self.instances, &self.blases);
+        self.bounds = self.tlas.bounds();
+    }
+
+    /// Moves the TLAS to the current instances: a refit while that is possible and its SAH
+    /// cost stays within [`TLAS_REFIT_LIMIT`] of the last build's, else a rebuild. Returns
+    /// true when it rebuilt. The hits are the same either way (ties resolve by index).
+    pub(crate) fn update_tlas(&mut self) -> bool {
+        self.limit_instances();
+        let refitted = self.tlas.refit(&self.instances, &self.blases)
+            && self.tlas.sah_cost() <= self.tlas.built_sah_cost() * TLAS_REFIT_LIMIT;
+        if !refitted {
+            self.tlas = Tlas::build(&self.instances, &self.blases);
+        }
+        self.bounds = self.tlas.bounds();
+        !refitted
+    }
+
     /// Instances reaching past [`WORLD_LIMIT`] get a zero transform, which the TLAS skips (the
     /// next update places them anew).
-    pub(crate) fn rebuild_tlas(&mut self) {
+    fn limit_instances(&mut self) {
         for inst in &mut self.instances {
             let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
             let b = blas.bounds();
@@ -260,8 +329,6 @@ impl World {
                 *inst = Instance::new(inst.blas, Affine3A::ZERO);
             }
         }
-        self.tlas = Tlas::build(&self.instances, &self.blases);
-        self.bounds = self.tlas.bounds();
     }
 
     /// The configuration the world was made with.

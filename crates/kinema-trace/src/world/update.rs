@@ -1,19 +1,22 @@
 //! Moving the world to a new pose: deforming BLASes refit or rebuilt, instances placed, TLAS
 //! rebuilt, lights posed.
 
-use super::{affine, BlasKind, PolicyState, World};
+use super::{affine, BlasKind, BlasMeta, MeshGeom, PolicyState, World};
 use super::{BlasAction, UpdatePolicy};
 use crate::frame::ms_since;
 use glam::Affine3A;
 use kinema_anim::{Deformed, Pose};
-use kinema_bvh::Aabb;
+use kinema_bvh::{Aabb, Blas, BuildConfig};
+use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What one update did to one BLAS, with its quality.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlasRecord {
-    /// Mesh name (with `#i`, the motion-plan instance, for a deforming instance's own BLAS).
-    pub name: String,
+    /// Mesh name (with `#i`, the motion-plan instance, for a deforming instance's own BLAS,
+    /// and `gK`, the crowd group, in a crowd). Shared, so a record costs no allocation.
+    pub name: Arc<str>,
     /// Triangles (or spheres).
     pub primitives: usize,
     /// True for a BLAS that follows deformed vertices.
@@ -57,6 +60,11 @@ pub struct UpdateStats {
     pub refits: u32,
     /// BLASes rebuilt.
     pub rebuilds: u32,
+    /// The TLAS was rebuilt (false: refitted, see [`crate::TLAS_REFIT_LIMIT`]).
+    pub tlas_rebuilt: bool,
+    /// TLAS SAH cost now over its cost right after its last build (1 after a rebuild; 0 for
+    /// an empty TLAS).
+    pub tlas_sah_ratio: f32,
 }
 
 impl UpdateStats {
@@ -68,28 +76,33 @@ impl UpdateStats {
 }
 
 impl World {
-    /// Moves the world to `pose`: each deforming BLAS takes its vertices from `deformed` and
-    /// is refitted or rebuilt as `policy` says (static and rigid BLASes are untouched; the
-    /// first update after [`World::new`] always rebuilds deforming ones), then instances are
-    /// placed by `pose.world`, the TLAS rebuilt and the lights posed.
+    /// Moves the world to a new pose: each deforming BLAS takes its vertices from its crowd
+    /// group's entry of `deformed` (entry 0 without a crowd) and is refitted or rebuilt as
+    /// `policy` says (static and rigid BLASes are untouched; the first update after
+    /// [`World::new`] always rebuilds deforming ones), then instances are placed by their
+    /// group's `poses` entry (and their crowd placement), the TLAS rebuilt and the lights
+    /// posed by `poses[0]`. BLASes update in parallel on rayon's pool.
     ///
-    /// `deformed` and `pose` must come from the scene and plan the world was made with; a
-    /// deformed mesh whose sizes do not match is skipped (its record says so), never a panic.
+    /// `deformed` and `poses` must come from the scene and plan the world was made with
+    /// ([`kinema_anim::Animator::deformed_groups`] and [`kinema_anim::Animator::poses`]); a
+    /// deformed mesh whose sizes do not match, or a group past the slices, is skipped (its
+    /// record says so), never a panic.
     ///
     /// **The `Auto` cost model.** `last_trace_ms` is the trace time `T` of the frame traced
     /// since the previous update (all its passes), measured by the caller; `None` when
-    /// nothing was traced (negative or non-finite values count as `None`). The share of `T` spent in BLAS `i` is estimated as
-    /// `A_i * S_i / sum_j(A_j * S_j)` over all instances, where `A` is the half area of the
-    /// instance's world box (how likely a ray enters it) and `S` its BLAS's SAH cost (what a
-    /// ray costs once inside). A degraded tree costs `S / S_rebuilt` times a fresh one, so the
-    /// time lost this frame is `T * share_i * (1 - S_rebuilt / S)`. Lost time accumulates
-    /// since the last rebuild; BLAS `i` is rebuilt once it exceeds the measured cost of its
-    /// last rebuild minus that of its last refit. Until an update is given a trace time
-    /// `Auto` acts as `SahThreshold(AUTO_FALLBACK)`.
+    /// nothing was traced (negative or non-finite values count as `None`). The share of `T`
+    /// spent in BLAS `i` is estimated as `A_i * S_i / sum_j(A_j * S_j)` over all instances,
+    /// where `A` is the half area of the instance's world box (how likely a ray enters it) and
+    /// `S` its BLAS's SAH cost (what a ray costs once inside). A degraded tree costs
+    /// `S / S_rebuilt` times a fresh one, so the time lost this frame is
+    /// `T * share_i * (1 - S_rebuilt / S)`. Lost time accumulates since the last rebuild;
+    /// BLAS `i` is rebuilt once it exceeds the measured cost of its last rebuild minus that of
+    /// its last refit. Until an update is given a trace time `Auto` acts as
+    /// `SahThreshold(AUTO_FALLBACK)`.
     pub fn update(
         &mut self,
-        deformed: &Deformed,
-        pose: &Pose,
+        deformed: &[Deformed],
+        poses: &[Pose],
         policy: &UpdatePolicy,
         last_trace_ms: Option<f64>,
     ) -> UpdateStats {
@@ -98,88 +111,45 @@ impl World {
             self.calibrated = true;
             self.account_lost_time(ms);
         }
-        let mut stats = UpdateStats::default();
-        for b in 0..self.blases.len() {
-            let rec = self.update_blas(b, deformed, policy);
+        let job = BlasJob { deformed, policy, calibrated: self.calibrated, build: &self.config.build };
+        let meshes = self.geoms.len();
+        let (mesh_blases, rest) = self.blases.split_at_mut(meshes);
+        let (mesh_meta, rest_meta) = self.meta.split_at_mut(meshes);
+        let work = mesh_blases.par_iter_mut().zip(mesh_meta.par_iter_mut()).zip(self.geoms.par_iter_mut());
+        let mut blas: Vec<BlasRecord> = work.map(|((b, m), g)| job.run(b, m, g)).collect();
+        blas.extend(rest.iter().zip(rest_meta.iter()).map(|(b, m)| record(b, m, BlasAction::Kept, 0.0)));
+        let mut stats = UpdateStats { blas, ..Default::default() };
+        for rec in &stats.blas {
             stats.refits += u32::from(rec.action == BlasAction::Refit);
             stats.rebuilds += u32::from(rec.action == BlasAction::Rebuild);
-            stats.blas.push(rec);
         }
         stats.blas_ms = ms_since(t0);
         let t1 = Instant::now();
-        self.place_instances(pose);
-        self.rebuild_tlas();
+        self.place_instances(poses);
+        stats.tlas_rebuilt = self.update_tlas();
+        stats.tlas_sah_ratio = self.tlas.sah_cost() / self.tlas.built_sah_cost().max(f32::MIN_POSITIVE);
         stats.tlas_ms = ms_since(t1);
-        self.pose_lights(&pose.world);
+        if let Some(pose) = poses.first() {
+            self.pose_lights(&pose.world);
+        }
         stats
     }
 
-    fn update_blas(&mut self, b: usize, deformed: &Deformed, policy: &UpdatePolicy) -> BlasRecord {
-        let (geom, deform, animated) = match self.meta[b].kind {
-            BlasKind::Mesh { geom, deform: Some(d), animated } => (geom, d, animated),
-            _ => return self.record(b, BlasAction::Kept, 0.0),
-        };
-        if !animated && !self.meta[b].policy.fresh {
-            return self.record(b, BlasAction::Kept, 0.0);
-        }
-        let Some(dm) = deformed.meshes.get(deform).and_then(Option::as_ref) else {
-            return self.record(b, BlasAction::Skipped, 0.0);
-        };
-        if !self.geoms[geom].set_deformed(dm) {
-            return self.record(b, BlasAction::Skipped, 0.0);
-        }
-        let rebuild = self.meta[b].policy.wants_rebuild(policy, self.calibrated);
-        let positions = &self.geoms[geom].positions;
-        let start = Instant::now();
-        let ok = if rebuild {
-            self.blases[b].rebuild(positions, &self.config.build).is_ok()
-        } else {
-            self.blases[b].refit(positions).is_ok()
-        };
-        let ms = ms_since(start);
-        if !ok {
-            return self.record(b, BlasAction::Skipped, ms);
-        }
-        let sah = self.blases[b].sah_cost();
-        let p = &mut self.meta[b].policy;
-        p.sah = sah;
-        if rebuild {
-            *p = PolicyState { sah, sah_at_rebuild: sah, rebuild_ms: ms, refit_ms: p.refit_ms, ..Default::default() };
-        } else {
-            p.refits_since += 1;
-            p.refit_ms = ms;
-        }
-        self.record(b, if rebuild { BlasAction::Rebuild } else { BlasAction::Refit }, ms)
-    }
-
-    fn record(&self, b: usize, action: BlasAction, ms: f64) -> BlasRecord {
-        let m = &self.meta[b];
-        BlasRecord {
-            name: m.name.clone(),
-            primitives: self.blases[b].prim_count(),
-            deforming: matches!(m.kind, BlasKind::Mesh { deform: Some(_), animated: true, .. }),
-            action,
-            ms,
-            sah: m.policy.sah,
-            sah_at_rebuild: m.policy.sah_at_rebuild,
-            refits_since: m.policy.refits_since,
-            lost_ms: m.policy.lost_ms,
-        }
-    }
-
-    /// Places every node-driven instance by `pose.world` (skinned ones stay at identity).
-    fn place_instances(&mut self, pose: &Pose) {
+    /// Places every node-driven instance by its group's `world` matrices, after its crowd
+    /// placement (skinned ones by the placement alone).
+    fn place_instances(&mut self, poses: &[Pose]) {
         for (slot, inst) in self.slots.iter().zip(&mut self.instances) {
             // World-space geometry (skinned meshes, spheres) is re-placed at the identity, undoing
             // a zero transform given by the world limit.
             let m = match slot.node.filter(|_| !slot.world_space) {
                 None => Affine3A::IDENTITY,
-                Some(node) => match pose.world.get(node) {
+                Some(node) => match poses.get(slot.group as usize).and_then(|p| p.world.get(node)) {
                     Some(m) => affine(m),
                     None => continue,
                 },
             };
-            *inst = kinema_bvh::Instance::new(inst.blas, m);
+            let placement = slot.member.and_then(|m| self.placements.get(m as usize)).copied();
+            *inst = kinema_bvh::Instance::new(inst.blas, placement.map_or(m, |p| p * m));
         }
     }
 
@@ -207,5 +177,66 @@ impl World {
                 m.policy.lost_ms += trace_ms * (w / total) * (1.0 - 1.0 / ratio);
             }
         }
+    }
+}
+
+/// What every BLAS's update this frame shares.
+struct BlasJob<'a> {
+    deformed: &'a [Deformed],
+    policy: &'a UpdatePolicy,
+    calibrated: bool,
+    build: &'a BuildConfig,
+}
+
+impl BlasJob<'_> {
+    /// Updates one mesh BLAS from its group's deformed vertices, as the policy says.
+    fn run(&self, blas: &mut Blas, meta: &mut BlasMeta, geom: &mut MeshGeom) -> BlasRecord {
+        let (deform, animated, group) = match meta.kind {
+            BlasKind::Mesh { deform: Some(d), animated, group, .. } => (d, animated, group),
+            _ => return record(blas, meta, BlasAction::Kept, 0.0),
+        };
+        if !animated && !meta.policy.fresh {
+            return record(blas, meta, BlasAction::Kept, 0.0);
+        }
+        let dm = self.deformed.get(group).and_then(|d| d.meshes.get(deform)).and_then(Option::as_ref);
+        if !dm.is_some_and(|dm| geom.set_deformed(dm)) {
+            return record(blas, meta, BlasAction::Skipped, 0.0);
+        }
+        let rebuild = meta.policy.wants_rebuild(self.policy, self.calibrated);
+        let start = Instant::now();
+        let ok = if rebuild {
+            blas.rebuild(&geom.positions, self.build).is_ok()
+        } else {
+            blas.refit(&geom.positions).is_ok()
+        };
+        let ms = ms_since(start);
+        if !ok {
+            return record(blas, meta, BlasAction::Skipped, ms);
+        }
+        let sah = blas.sah_cost();
+        let p = &mut meta.policy;
+        p.sah = sah;
+        if rebuild {
+            *p = PolicyState { sah, sah_at_rebuild: sah, rebuild_ms: ms, refit_ms: p.refit_ms, ..Default::default() };
+        } else {
+            p.refits_since += 1;
+            p.refit_ms = ms;
+        }
+        record(blas, meta, if rebuild { BlasAction::Rebuild } else { BlasAction::Refit }, ms)
+    }
+}
+
+/// The record of one BLAS after `action` took `ms`.
+fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord {
+    BlasRecord {
+        name: Arc::clone(&m.name),
+        primitives: blas.prim_count(),
+        deforming: matches!(m.kind, BlasKind::Mesh { deform: Some(_), animated: true, .. }),
+        action,
+        ms,
+        sah: m.policy.sah,
+        sah_at_rebuild: m.policy.sah_at_rebuild,
+        refits_since: m.policy.refits_since,
+        lost_ms: m.policy.lost_ms,
     }
 }
