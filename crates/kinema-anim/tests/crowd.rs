@@ -111,3 +111,46 @@ fn a_group_time_wraps_into_its_clip() {
     assert!((g.time(&anims, 0.5 * d) - 0.25 * d).abs() < 1e-5);
     assert_eq!(kinema_anim::CrowdGroup { clip: 0, phase: 0.0 }.time(&anims, d), d, "phase 0 is the lone scene");
 }
+
+/// assets/crowd.glb is what `gen_crowd` makes today, byte for byte, and plays each member as
+/// `--crowd 16 --seed 1` does (within the resampling of shifted phases at 30 keys a second).
+#[test]
+fn the_crowd_asset_is_current_and_plays_as_the_crowd() {
+    let default = kinema_scene::procedural::default_scene();
+    let made = kinema_anim::crowd_asset(&default, 16, 1).unwrap();
+    let bytes = kinema_scene::export::write_glb(&made);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/crowd.glb");
+    let committed = std::fs::read(&path).expect("assets/crowd.glb");
+    assert!(bytes == committed, "assets/crowd.glb is stale: cargo run -p kinema-anim --example gen_crowd");
+    let asset = kinema_scene::import_file(&path, &kinema_scene::ImportOptions::default()).unwrap();
+    let mut played = Animator::new(Arc::new(asset), ClipSelection::One(0)).unwrap();
+    let spec = CrowdSpec { count: 16, clip: CrowdClip::One(0), phases: None, seed: 1 };
+    let mut crowd = Animator::with_crowd(Arc::new(default), spec).unwrap();
+    let layout = crowd.plan().crowd.clone().unwrap();
+    let skinned = crowd.plan().instances.iter().position(|i| i.skinned).expect("the tentacle");
+    for t in [0.3, 1.7, 3.1] {
+        played.pose_at(t);
+        crowd.pose_at(t);
+        // The asset's skinned instances, in node order, are the members in order.
+        let mut members: Vec<(usize, Vec<Vec3>)> = played
+            .plan()
+            .instances
+            .iter()
+            .zip(&played.deformed().meshes)
+            .filter(|(i, _)| i.skinned)
+            .map(|(i, d)| (i.node, d.as_ref().unwrap().primitives.iter().flat_map(|p| p.positions.clone()).collect()))
+            .collect();
+        members.sort_by_key(|m| m.0);
+        assert_eq!(members.len(), 16);
+        for (m, (member, (_, got))) in layout.members.iter().zip(&members).enumerate() {
+            let want = crowd.deformed_groups()[member.group].meshes[skinned].as_ref().unwrap();
+            let want: Vec<Vec3> =
+                want.primitives.iter().flat_map(|p| &p.positions).map(|&p| member.placement.transform_point3(p)).collect();
+            let (lo, hi) = want.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+            let size = (hi - lo).max_element();
+            let err = got.iter().zip(&want).map(|(a, b)| a.distance(*b)).fold(0.0, f32::max);
+            let tol = if layout.groups[member.group].phase == 0.0 { 1e-4 } else { 0.02 };
+            assert!(err <= tol * size, "member {m} at {t}: off by {err} of {size}");
+        }
+    }
+}

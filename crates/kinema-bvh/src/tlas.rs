@@ -34,6 +34,9 @@ pub struct Tlas {
     boxes: Vec<Aabb>,
     /// [`Tlas::sah_cost`] right after the build.
     built_sah: f32,
+    /// Buffers a refit fills before it commits (kept between refits: no allocation).
+    spare_items: Vec<Item>,
+    spare_boxes: Vec<Aabb>,
 }
 
 /// Instances from which item boxes are computed on rayon's pool.
@@ -126,7 +129,17 @@ impl Tlas {
         let (wide, order) = build_tree(boxes.clone(), &tlas_config(builder));
         let items = order.iter().map(|&k| kept[k as usize]).collect();
         let boxes = order.iter().map(|&k| boxes[k as usize]).collect();
-        let mut t = Tlas { wide, items, warnings, source_len: instances.len(), skipped, boxes, built_sah: 0.0 };
+        let mut t = Tlas {
+            wide,
+            items,
+            warnings,
+            source_len: instances.len(),
+            skipped,
+            boxes,
+            built_sah: 0.0,
+            spare_items: Vec::new(),
+            spare_boxes: Vec::new(),
+        };
         t.built_sah = t.sah_cost();
         t
     }
@@ -148,24 +161,30 @@ impl Tlas {
         if !self.skipped.iter().all(still_skipped) {
             return false;
         }
-        let place = |it: &Item| -> Option<(Item, Aabb)> {
-            let inst = instances.get(it.inst as usize)?;
-            let b = world_box(inst, blases).ok()??;
-            Some((
-                Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: it.inst },
-                b,
-            ))
+        // Into the spare buffers first, so a refused refit leaves the tree as it was.
+        let (mut items, mut boxes) = (std::mem::take(&mut self.spare_items), std::mem::take(&mut self.spare_boxes));
+        items.clone_from(&self.items);
+        boxes.resize(self.items.len(), Aabb::EMPTY);
+        let place = |(it, b): (&mut Item, &mut Aabb)| -> bool {
+            let Some(inst) = instances.get(it.inst as usize) else { return false };
+            let Ok(Some(wb)) = world_box(inst, blases) else { return false };
+            *it = Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: it.inst };
+            *b = wb;
+            true
         };
-        let placed: Option<Vec<(Item, Aabb)>> = if self.items.len() >= PAR_INSTANCES {
+        let ok = if items.len() >= PAR_INSTANCES {
             use rayon::prelude::*;
-            self.items.par_iter().map(place).collect()
+            items.par_iter_mut().zip(boxes.par_iter_mut()).with_min_len(1024).map(place).all(|ok| ok)
         } else {
-            self.items.iter().map(place).collect()
+            items.iter_mut().zip(boxes.iter_mut()).all(place)
         };
-        let Some(placed) = placed else { return false };
-        for ((it, b), (new_it, new_b)) in self.items.iter_mut().zip(self.boxes.iter_mut()).zip(placed) {
-            (*it, *b) = (new_it, new_b);
+        if !ok {
+            (self.spare_items, self.spare_boxes) = (items, boxes);
+            return false;
         }
+        std::mem::swap(&mut self.items, &mut items);
+        std::mem::swap(&mut self.boxes, &mut boxes);
+        (self.spare_items, self.spare_boxes) = (items, boxes);
         let boxes = &self.boxes;
         crate::refit::refit(&mut self.wide, |slot| boxes[slot], boxes.len() >= PAR_INSTANCES);
         true
