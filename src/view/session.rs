@@ -298,6 +298,20 @@ mod tests {
     }
 
     #[test]
+    fn a_crowd_opens_on_its_overview_and_reports_what_it_shares() {
+        let crowd = CrowdArgs { crowd: Some(20), crowd_clip: None, crowd_phases: Some(4) };
+        let s = Session::open(None, &(crowd, 7)).expect("a crowd of the default scene");
+        let (members, groups) = s.crowd.expect("a crowd");
+        assert_eq!(members, 20);
+        assert!((1..=4).contains(&groups));
+        assert_eq!((s.sharing.deforming, s.sharing.deforming_instances), (groups, 20));
+        assert_eq!(s.gltf_camera, None, "the overview, not the file's camera");
+        let bad = CrowdArgs { crowd: Some(0), ..CrowdArgs::default() };
+        let e = Session::open(None, &(bad, 0)).err().expect("refused");
+        assert!(crate::cli::error_chain(&e).contains("1 to 65536 members"), "{e:#}");
+    }
+
+    #[test]
     fn files_that_once_panicked_the_importer_are_errors_naming_the_file() {
         // What dropping them onto the window does: `App::open` shows this error and keeps the
         // current session (issue #19's file and its siblings).

@@ -72,7 +72,9 @@ pub fn crowd_scene(scene: &Scene, anims: &AnimationSet, crowd: &Crowd) -> Scene 
         let group = crowd.groups[member.group];
         if let (Some(clip), Some(curves)) = (scene.clips.get(group.clip), anims.clips.get(group.clip)) {
             if group.phase == 0.0 {
-                channels.extend(clip.channels.iter().map(|c| Channel { node: c.node + offset, sampler: c.sampler.clone() }));
+                channels.extend(
+                    clip.channels.iter().map(|c| Channel { node: c.node + offset, sampler: c.sampler.clone() }),
+                );
             } else {
                 let d = curves.duration;
                 for t in &curves.tracks {

@@ -144,8 +144,12 @@ fn the_crowd_asset_is_current_and_plays_as_the_crowd() {
         assert_eq!(members.len(), 16);
         for (m, (member, (_, got))) in layout.members.iter().zip(&members).enumerate() {
             let want = crowd.deformed_groups()[member.group].meshes[skinned].as_ref().unwrap();
-            let want: Vec<Vec3> =
-                want.primitives.iter().flat_map(|p| &p.positions).map(|&p| member.placement.transform_point3(p)).collect();
+            let want: Vec<Vec3> = want
+                .primitives
+                .iter()
+                .flat_map(|p| &p.positions)
+                .map(|&p| member.placement.transform_point3(p))
+                .collect();
             let (lo, hi) = want.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
             let size = (hi - lo).max_element();
             let err = got.iter().zip(&want).map(|(a, b)| a.distance(*b)).fold(0.0, f32::max);
