@@ -11,7 +11,8 @@ const PAR_LEVEL: usize = 512;
 /// Recomputes every slot box of `w` from the primitive boxes `prim_box(slot)` (slots in BVH
 /// order). With `parallel`, large levels run on the rayon pool.
 pub(crate) fn refit<F: Fn(usize) -> Aabb + Sync>(w: &mut Wide, prim_box: F, parallel: bool) {
-    let levels = w.levels.clone();
+    // Taken out and put back (not cloned): a refit allocates nothing.
+    let levels = std::mem::take(&mut w.levels);
     for d in (0..levels.len().saturating_sub(1)).rev() {
         let (start, end) = (levels[d] as usize, levels[d + 1] as usize);
         let (upper, lower) = w.nodes.split_at_mut(end);
@@ -38,4 +39,5 @@ pub(crate) fn refit<F: Fn(usize) -> Aabb + Sync>(w: &mut Wide, prim_box: F, para
             cur.iter_mut().for_each(fix);
         }
     }
+    w.levels = levels;
 }

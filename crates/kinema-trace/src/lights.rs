@@ -158,7 +158,9 @@ impl Lights {
 
     /// Places the lights by `world_from_node` and the emissive triangles by `world`'s instances.
     pub fn pose(&mut self, world_from_node: &[Mat4], world: &World) {
-        self.punctual = self.sources.iter().map(|(n, l)| place(l, world_from_node.get(*n))).collect();
+        // Refilled in place: posing the lights allocates nothing after the first frame.
+        self.punctual.clear();
+        self.punctual.extend(self.sources.iter().map(|(n, l)| place(l, world_from_node.get(*n))));
         if self.default_sun {
             self.punctual.push(PunctualLight {
                 kind: LightKind::Directional,

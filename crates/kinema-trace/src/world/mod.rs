@@ -137,6 +137,8 @@ pub struct World {
     pub(crate) bounds: Aabb,
     /// Some material is `MASK` or `BLEND`: queries test coverage at each hit.
     pub(crate) alpha_tested: bool,
+    /// Scratch of the `Auto` cost model (per-BLAS weights), kept so an update allocates less.
+    pub(crate) lost_weight: Vec<f64>,
 }
 
 fn affine(m: &Mat4) -> Affine3A {
@@ -177,6 +179,7 @@ impl World {
             calibrated: false,
             bounds: Aabb::EMPTY,
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
+            lost_weight: Vec::new(),
         };
         let rest = scene.rest_world_matrices();
         let crowd = plan.crowd.as_ref();

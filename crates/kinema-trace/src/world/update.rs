@@ -112,11 +112,13 @@ impl World {
             self.account_lost_time(ms);
         }
         let job = BlasJob { deformed, policy, calibrated: self.calibrated, build: &self.config.build };
-        let meshes = self.geoms.len();
+        let (meshes, count) = (self.geoms.len(), self.blases.len());
         let (mesh_blases, rest) = self.blases.split_at_mut(meshes);
         let (mesh_meta, rest_meta) = self.meta.split_at_mut(meshes);
         let work = mesh_blases.par_iter_mut().zip(mesh_meta.par_iter_mut()).zip(self.geoms.par_iter_mut());
-        let mut blas: Vec<BlasRecord> = work.map(|((b, m), g)| job.run(b, m, g)).collect();
+        // Sized once for every record (the one allocation of an update).
+        let mut blas: Vec<BlasRecord> = Vec::with_capacity(count);
+        blas.par_extend(work.map(|((b, m), g)| job.run(b, m, g)));
         blas.extend(rest.iter().zip(rest_meta.iter()).map(|(b, m)| record(b, m, BlasAction::Kept, 0.0)));
         let mut stats = UpdateStats { blas, ..Default::default() };
         for rec in &stats.blas {
@@ -156,7 +158,9 @@ impl World {
     /// Adds the estimated trace time lost to degradation during a trace of `trace_ms` to each
     /// deforming BLAS (the `Auto` model).
     fn account_lost_time(&mut self, trace_ms: f64) {
-        let mut weight = vec![0.0f64; self.blases.len()];
+        let mut weight = std::mem::take(&mut self.lost_weight);
+        weight.clear();
+        weight.resize(self.blases.len(), 0.0);
         for inst in &self.instances {
             let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
             let b = blas.bounds();
@@ -168,15 +172,15 @@ impl World {
             weight[inst.blas as usize] += f64::from(wb.half_area()) * f64::from(sah);
         }
         let total: f64 = weight.iter().sum();
-        if total.is_nan() || total <= 0.0 {
-            return;
-        }
-        for (m, w) in self.meta.iter_mut().zip(&weight) {
-            let ratio = f64::from(m.policy.ratio());
-            if ratio > 1.0 {
-                m.policy.lost_ms += trace_ms * (w / total) * (1.0 - 1.0 / ratio);
+        if total > 0.0 {
+            for (m, w) in self.meta.iter_mut().zip(&weight) {
+                let ratio = f64::from(m.policy.ratio());
+                if ratio > 1.0 {
+                    m.policy.lost_ms += trace_ms * (w / total) * (1.0 - 1.0 / ratio);
+                }
             }
         }
+        self.lost_weight = weight;
     }
 }
 
