@@ -66,6 +66,9 @@ struct InstanceInfo {
     mesh: usize,
     motion: &'static str,
     reason: String,
+    /// EXT_mesh_gpu_instancing transforms (absent when the node draws its mesh once).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gpu_instances: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -231,6 +234,7 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
             mesh: i.mesh,
             motion: i.motion.name(),
             reason: i.reason.clone(),
+            gpu_instances: Some(scene.nodes[i.node].gpu_instances.len()).filter(|&n| n > 0),
         })
         .collect();
     let b = scene.rest_bounds();
@@ -351,7 +355,11 @@ fn print_text(i: &Info) {
     let m = &i.motion;
     println!("motion     {} static, {} rigid, {} skinned, {} morphed", m.r#static, m.rigid, m.skinned, m.morphed);
     for inst in &i.instances {
-        println!("  nodes[{}] {:<20} mesh {:<3} {:<16} {}", inst.node, inst.name, inst.mesh, inst.motion, inst.reason);
+        let gpu = inst.gpu_instances.map_or(String::new(), |n| format!(" ({n} GPU instances)"));
+        println!(
+            "  nodes[{}] {:<20} mesh {:<3} {:<16} {}{gpu}",
+            inst.node, inst.name, inst.mesh, inst.motion, inst.reason
+        );
     }
     if let Some(b) = &i.blas {
         println!(

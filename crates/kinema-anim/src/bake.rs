@@ -44,12 +44,18 @@ pub fn bake(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32) ->
         let joints = if inst.skinned { inst.skin.map(|s| pose.joint_matrices[s].as_slice()) } else { None };
         let weights = &pose.morph_weights[inst.node];
         let world = if inst.skinned { Mat4::IDENTITY } else { pose.world[inst.node] };
-        let primitives = src.primitives.iter().map(|p| posed_primitive(p, weights, joints, world)).collect();
-        let mesh = out.meshes.len();
-        out.meshes.push(Mesh { name: src.name.clone(), primitives, weights: Vec::new() });
-        let mut node = Node::new(scene.nodes[inst.node].name.clone().unwrap_or_else(|| format!("node {}", inst.node)));
-        node.mesh = Some(mesh);
-        push_root(&mut out, node);
+        // EXT_mesh_gpu_instancing: each instance baked as a mesh of its own.
+        let gpu = if inst.skinned { &[][..] } else { &scene.nodes[inst.node].gpu_instances[..] };
+        let places: Vec<Mat4> = if gpu.is_empty() { vec![world] } else { gpu.iter().map(|l| world * *l).collect() };
+        for (k, &place) in places.iter().enumerate() {
+            let primitives = src.primitives.iter().map(|p| posed_primitive(p, weights, joints, place)).collect();
+            let mesh = out.meshes.len();
+            out.meshes.push(Mesh { name: src.name.clone(), primitives, weights: Vec::new() });
+            let name = scene.nodes[inst.node].name.clone().unwrap_or_else(|| format!("node {}", inst.node));
+            let mut node = Node::new(if gpu.is_empty() { name } else { format!("{name} instance {k}") });
+            node.mesh = Some(mesh);
+            push_root(&mut out, node);
+        }
     }
     for (i, n) in scene.nodes.iter().enumerate() {
         if n.camera.is_none() && n.light.is_none() {

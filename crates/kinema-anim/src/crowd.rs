@@ -256,10 +256,15 @@ fn footprint(
                         scene.meshes.get(inst.mesh).into_iter().flat_map(|m| &m.primitives).flat_map(|p| &p.positions),
                     ),
                 };
+                let gpu =
+                    if inst.space() == Space::Object { scene.nodes[inst.node].gpu_instances.as_slice() } else { &[] };
+                let places: Vec<Mat4> = if gpu.is_empty() { vec![m] } else { gpu.iter().map(|l| m * *l).collect() };
                 for p in points {
-                    let q = m.transform_point3(*p);
-                    if q.is_finite() {
-                        (lo, hi) = (lo.min(q), hi.max(q));
+                    for place in &places {
+                        let q = place.transform_point3(*p);
+                        if q.is_finite() {
+                            (lo, hi) = (lo.min(q), hi.max(q));
+                        }
                     }
                 }
             }

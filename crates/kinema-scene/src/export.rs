@@ -39,7 +39,7 @@ pub fn write_glb(scene: &Scene) -> Vec<u8> {
     root.insert("asset".into(), json!({"version": "2.0", "generator": "kinema export"}));
     root.insert("scene".into(), json!(0));
     root.insert("scenes".into(), json!([scene_json(scene)]));
-    put(&mut root, "nodes", scene.nodes.iter().map(node_json).collect());
+    put(&mut root, "nodes", scene.nodes.iter().map(|n| node_json(&mut w, n)).collect());
     put(&mut root, "meshes", scene.meshes.iter().map(|m| mesh_json(&mut w, m)).collect());
     put(&mut root, "skins", scene.skins.iter().map(|s| skin_json(&mut w, s)).collect());
     put(&mut root, "animations", scene.clips.iter().map(|c| clip_json(&mut w, c)).collect());
@@ -202,7 +202,7 @@ fn opt_material(mut v: Value, material: Option<usize>) -> Value {
     v
 }
 
-fn node_json(n: &Node) -> Value {
+fn node_json(w: &mut Writer, n: &Node) -> Value {
     let mut v = json!({});
     name_into(&mut v, &n.name);
     if !n.children.is_empty() {
@@ -231,10 +231,35 @@ fn node_json(n: &Node) -> Value {
     if let Some(l) = n.light {
         v["extensions"] = json!({"KHR_lights_punctual": {"light": l}});
     }
-    if let Some(w) = &n.weights {
-        v["weights"] = json!(w);
+    if let Some(weights) = &n.weights {
+        v["weights"] = json!(weights);
+    }
+    if !n.gpu_instances.is_empty() {
+        gpu_instances_json(w, &mut v, &n.gpu_instances);
     }
     v
+}
+
+/// EXT_mesh_gpu_instancing on node JSON `v`: the instances as float TRANSLATION, ROTATION and
+/// SCALE accessors (each transform decomposed; import composes them back).
+fn gpu_instances_json(w: &mut Writer, v: &mut Value, instances: &[glam::Mat4]) {
+    w.extensions.insert("EXT_mesh_gpu_instancing");
+    let trs: Vec<(Vec3, glam::Quat, Vec3)> = instances.iter().map(|m| m.to_scale_rotation_translation()).collect();
+    let t: Vec<f32> = trs.iter().flat_map(|(_, _, t)| t.to_array()).collect();
+    let r: Vec<f32> = trs.iter().flat_map(|(_, r, _)| r.to_array()).collect();
+    let s: Vec<f32> = trs.iter().flat_map(|(s, _, _)| s.to_array()).collect();
+    let attributes = json!({
+        "TRANSLATION": w.floats(&t, "VEC3", 3, false, None),
+        "ROTATION": w.floats(&r, "VEC4", 4, false, None),
+        "SCALE": w.floats(&s, "VEC3", 3, false, None),
+    });
+    let ext = json!({"attributes": attributes});
+    match v.get_mut("extensions").and_then(Value::as_object_mut) {
+        Some(map) => {
+            map.insert("EXT_mesh_gpu_instancing".into(), ext);
+        }
+        None => v["extensions"] = json!({"EXT_mesh_gpu_instancing": ext}),
+    }
 }
 
 fn mesh_json(w: &mut Writer, m: &Mesh) -> Value {

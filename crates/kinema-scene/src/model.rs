@@ -128,6 +128,10 @@ pub struct Node {
     pub light: Option<usize>,
     /// Morph weights for this node's mesh, overriding the mesh's defaults.
     pub weights: Option<Vec<f32>>,
+    /// EXT_mesh_gpu_instancing: the mesh is drawn once per transform here, each under the
+    /// node's own (`world = node world * instance`); empty for an ordinary node, which draws
+    /// its mesh once.
+    pub gpu_instances: Vec<Mat4>,
 }
 
 impl Node {
@@ -144,6 +148,7 @@ impl Node {
             camera: None,
             light: None,
             weights: None,
+            gpu_instances: Vec::new(),
         }
     }
 }

@@ -146,12 +146,17 @@ impl Scene {
         for inst in self.mesh_instances() {
             let Some(mesh) = self.meshes.get(inst.mesh) else { continue };
             let joints = inst.skin.and_then(|s| self.skins.get(s)).map(|s| rest_joint_matrices(s, &world));
+            let node_world = *world.get(inst.node).unwrap_or(&Mat4::IDENTITY);
+            let gpu = self.nodes.get(inst.node).map_or(&[][..], |n| &n.gpu_instances[..]);
+            // GPU instances (never on skinned nodes: import drops them there), else the node once.
+            let places: Vec<Mat4> =
+                if gpu.is_empty() { vec![node_world] } else { gpu.iter().map(|g| node_world * *g).collect() };
             for prim in &mesh.primitives {
                 for (i, &p) in prim.positions.iter().enumerate() {
-                    b.grow(match &joints {
-                        Some(j) => skinned_at_rest(prim, j, i, p),
-                        None => world.get(inst.node).unwrap_or(&Mat4::IDENTITY).transform_point3(p),
-                    });
+                    match &joints {
+                        Some(j) => b.grow(skinned_at_rest(prim, j, i, p)),
+                        None => places.iter().for_each(|m| b.grow(m.transform_point3(p))),
+                    }
                 }
             }
         }

@@ -14,6 +14,8 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     // deltas: the accessor reader decodes every component type, and nothing takes bounds from
     // the file's `min`/`max` (they are recomputed from the decoded values).
     "KHR_mesh_quantization",
+    // One BLAS per mesh, one TLAS instance per instance transform, moving with its node.
+    "EXT_mesh_gpu_instancing",
 ];
 
 /// What Kinema does with an extension a file uses.
@@ -48,7 +50,6 @@ pub fn extension_use(name: &str) -> ExtensionUse {
             "not decoded; the file's uncompressed fallback data is read"
         }
         "KHR_draco_mesh_compression" => "not decoded; the primitive's uncompressed attributes are read",
-        "EXT_mesh_gpu_instancing" => "not read: each mesh is drawn once at its node, without its instances",
         "KHR_animation_pointer" => "not read: only node TRS and morph-weight channels play",
         "KHR_node_visibility" => "not read: every node is visible",
         "KHR_xmp_json_ld" | "KHR_xmp" => "metadata, not needed to render",
@@ -65,9 +66,10 @@ mod tests {
         for name in SUPPORTED_EXTENSIONS {
             assert_eq!(extension_use(name), ExtensionUse::Read, "{name}");
         }
+        assert_eq!(extension_use("EXT_mesh_gpu_instancing"), ExtensionUse::Read);
         assert_eq!(
-            extension_use("EXT_mesh_gpu_instancing"),
-            ExtensionUse::Ignored("not read: each mesh is drawn once at its node, without its instances")
+            extension_use("KHR_animation_pointer"),
+            ExtensionUse::Ignored("not read: only node TRS and morph-weight channels play")
         );
         assert_eq!(extension_use("VENDOR_made_up"), ExtensionUse::Ignored("unknown to Kinema"));
     }

@@ -9,6 +9,7 @@ mod accessor;
 mod anim;
 mod buffers;
 mod extensions;
+mod instancing;
 pub use extensions::{extension_use, ExtensionUse, SUPPORTED_EXTENSIONS};
 mod material;
 mod mesh;

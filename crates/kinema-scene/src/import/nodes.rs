@@ -67,6 +67,7 @@ fn read_node(ctx: &Ctx, n: &gltf::Node) -> Res<Node> {
         camera: n.camera().map(|c| c.index()),
         light: n.light().map(|l| l.index()),
         weights,
+        gpu_instances: super::instancing::read_instances(ctx, n)?,
     })
 }
 

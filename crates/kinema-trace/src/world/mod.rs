@@ -106,6 +106,9 @@ pub(crate) struct Slot {
     pub member: Option<u32>,
     /// The crowd group whose pose places it (0 without a crowd).
     pub group: u32,
+    /// Its EXT_mesh_gpu_instancing transform (an index into `World::locals`), applied under
+    /// the node's; None for a node's mesh drawn once.
+    pub local: Option<u32>,
 }
 
 /// The traced scene at one moment: BLASes, TLAS, planes, posed lights, materials, textures.
@@ -123,6 +126,8 @@ pub struct World {
     pub(crate) slots: Vec<Slot>,
     /// world_from_copy per crowd member (empty without a crowd).
     pub(crate) placements: Vec<Affine3A>,
+    /// node_from_instance of every EXT_mesh_gpu_instancing instance, for `Slot::local`.
+    pub(crate) locals: Vec<Affine3A>,
     pub(crate) instances: Vec<Instance>,
     pub(crate) tlas: Tlas,
     pub(crate) spheres: Vec<Sphere>,
@@ -167,6 +172,7 @@ impl World {
             geoms: Vec::new(),
             slots: Vec::new(),
             placements: Vec::new(),
+            locals: Vec::new(),
             instances: Vec::new(),
             tlas: Tlas::default(),
             spheres: scene.spheres.iter().filter(|s| sphere_in_limit(s)).copied().collect(),
@@ -216,16 +222,23 @@ impl World {
                     shared[inst.mesh] = Some(bg);
                     bg
                 };
-                w.slots.push(Slot {
-                    node: Some(inst.node),
-                    geom: Some(geom),
-                    world_space: inst.skinned,
-                    member,
-                    group: group as u32,
-                });
                 let placed = if inst.skinned { Affine3A::IDENTITY } else { affine(&rest[inst.node]) };
                 let placement = member.map_or(Affine3A::IDENTITY, |m| w.placements[m as usize]);
-                w.instances.push(Instance::new(blas as u32, placement * placed));
+                // EXT_mesh_gpu_instancing: one TLAS instance per transform, all on this BLAS.
+                let gpu = if inst.skinned { &[][..] } else { &scene.nodes[inst.node].gpu_instances[..] };
+                let locals: Vec<Option<u32>> = if gpu.is_empty() {
+                    vec![None]
+                } else {
+                    let first = w.locals.len() as u32;
+                    w.locals.extend(gpu.iter().map(affine));
+                    (first..w.locals.len() as u32).map(Some).collect()
+                };
+                for local in locals {
+                    let (node, geom, world_space, group) = (Some(inst.node), Some(geom), inst.skinned, group as u32);
+                    w.slots.push(Slot { node, geom, world_space, member, group, local });
+                    let l = local.map_or(Affine3A::IDENTITY, |k| w.locals[k as usize]);
+                    w.instances.push(Instance::new(blas as u32, placement * placed * l));
+                }
             }
         }
         w.add_spheres()?;
@@ -287,7 +300,7 @@ impl World {
         let policy = PolicyState { sah, sah_at_rebuild: sah, ..Default::default() };
         self.meta.push(BlasMeta { name: "spheres".into(), kind: BlasKind::Spheres, policy });
         self.blases.push(blas);
-        self.slots.push(Slot { node: None, geom: None, world_space: true, member: None, group: 0 });
+        self.slots.push(Slot { node: None, geom: None, world_space: true, member: None, group: 0, local: None });
         self.instances.push(Instance::new(self.blases.len() as u32 - 1, Affine3A::IDENTITY));
         Ok(())
     }

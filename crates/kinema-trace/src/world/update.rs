@@ -137,8 +137,9 @@ impl World {
         stats
     }
 
-    /// Places every node-driven instance by its group's `world` matrices, after its crowd
-    /// placement (skinned ones by the placement alone).
+    /// Places every node-driven instance by its group's `world` matrices (then its GPU
+    /// instance transform, if any), after its crowd placement (skinned ones by the placement
+    /// alone).
     fn place_instances(&mut self, poses: &[Pose]) {
         for (slot, inst) in self.slots.iter().zip(&mut self.instances) {
             // World-space geometry (skinned meshes, spheres) is re-placed at the identity, undoing
@@ -149,6 +150,10 @@ impl World {
                     Some(m) => affine(m),
                     None => continue,
                 },
+            };
+            let m = match slot.local.and_then(|k| self.locals.get(k as usize)) {
+                Some(local) => m * *local,
+                None => m,
             };
             let placement = slot.member.and_then(|m| self.placements.get(m as usize)).copied();
             *inst = kinema_bvh::Instance::new(inst.blas, placement.map_or(m, |p| p * m));
