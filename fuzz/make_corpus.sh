@@ -2,12 +2,14 @@
 # Seeds the fuzz corpora in fuzz/corpus/<target>/ (git-ignored). Idempotent:
 # files already there are kept, so a rerun only adds what is missing.
 #
-#   import_gltf:       the animated glTF samples of tests/data/gltf and, when
+#   import_gltf:       the animated glTF samples of tests/data/gltf (and the
+#                      optimiser test files of tests/data/optimised) and, when
 #                      ../shared is there, bench/legocar.glb (self-contained
 #                      copies), the project's assets/*.glb, and
 #                      every one of them run through optimisers: gltfpack
-#                      (default, -noq, -c, -cc, -kn -km) and glTF-Transform
-#                      (quantize, meshopt, draco, weld, dedup, resample, webp),
+#                      (default, -noq, -c, -cc, -kn -km, -mi) and glTF-Transform
+#                      (quantize, meshopt, draco, weld, dedup, resample, webp,
+#                      instance),
 #                      plus a copy of each output without extensionsRequired so
 #                      that mutations get past the required-extension check.
 #                      The hand-written spec-edge files (fuzz/seeds/spec-edge)
@@ -43,7 +45,7 @@ note() { echo "make_corpus: $*" >&2; }
 [ -f "$shared/bench/legocar.glb" ] || note "$shared/bench/legocar.glb absent (optional): corpus made without it"
 inputs=()
 while IFS= read -r f; do inputs+=("$f"); done < <(
-  { find "$repo/tests/data/gltf" -name '*.gltf' -o -name '*.glb' 2>/dev/null
+  { find "$repo/tests/data/gltf" "$repo/tests/data/optimised" -name '*.gltf' -o -name '*.glb' 2>/dev/null
     ls "$shared/bench/legocar.glb" 2>/dev/null
     ls "$repo"/assets/*.glb 2>/dev/null; } | sort)
 [ ${#inputs[@]} -gt 0 ] || note "no input assets found (tests/data/gltf, $shared/bench, assets/)"
@@ -117,7 +119,9 @@ if [ $have_tools = 1 ]; then
     run "$s--gltfpack-c.glb"      "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack-c.glb" -c
     run "$s--gltfpack-cc.glb"     "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack-cc.glb" -cc
     run "$s--gltfpack-kn-km.glb"  "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack-kn-km.glb" -kn -km
-    for op in copy quantize meshopt draco weld dedup resample webp; do
+    # EXT_mesh_gpu_instancing where meshes repeat (tests/data/optimised/boxes.gltf does).
+    run "$s--gltfpack-mi.glb"     "$bin/gltfpack" -i "$f" -o "$out/$s--gltfpack-mi.glb" -mi
+    for op in copy quantize meshopt draco weld dedup resample webp instance; do
       run "$s--gt-$op.glb" "$bin/gltf-transform" "$op" "$f" "$out/$s--gt-$op.glb"
     done
     # One embedded .gltf per input (the JSON form of the same data).
