@@ -31,6 +31,10 @@ pub struct ViewArgs {
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
+    /// Open on the first camera of a bookmarks file (saved by the viewer beside a scene as
+    /// FILE.kinema.json).
+    #[arg(long, value_name = "FILE.kinema.json")]
+    pub camera_from: Option<PathBuf>,
     /// Seed of the crowd's phases, clips and turns.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -54,6 +58,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         mode: args.mode,
         spp: args.spp,
         crowd: (args.crowd.clone(), args.seed),
+        camera_from: args.camera_from.clone(),
     };
     crate::view::run(opts)?;
     Ok(ExitCode::SUCCESS)

@@ -294,6 +294,13 @@ impl App {
             Action::OpenDefault => self.open(None),
             Action::Screenshot => self.save_render(),
             Action::FrameScene => self.session.frame_scene(),
+            Action::SaveView => match self.session.save_view() {
+                Ok(path) => {
+                    let n = self.session.bookmarks.len();
+                    self.gui.notice = Some(format!("saved view {n} to {} (key {n})", path.display()));
+                }
+                Err(e) => self.gui.error = Some(crate::cli::error_chain(&e)),
+            },
             Action::GltfCamera(i) => self.session.use_gltf_camera(i),
             Action::Step(n) => self.session.step(n),
             Action::SetClip(c) => {

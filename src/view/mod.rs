@@ -9,6 +9,7 @@
 
 mod adaptive;
 mod app;
+mod bookmarks;
 mod camera;
 mod capture;
 mod framework;
@@ -44,6 +45,8 @@ pub struct ViewOptions {
     pub spp: Option<u32>,
     /// The crowd flags and seed, applied to every scene opened (dropped files too).
     pub crowd: (crate::cli::CrowdArgs, u64),
+    /// Open on the first camera of this bookmarks file (`--camera-from FILE.kinema.json`).
+    pub camera_from: Option<PathBuf>,
 }
 
 impl ViewOptions {
@@ -63,7 +66,12 @@ impl ViewOptions {
 /// screenshot that cannot be written.
 pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     check_display()?;
-    let session = session::Session::open(opts.file.as_deref(), &opts.crowd)?;
+    let mut session = session::Session::open(opts.file.as_deref(), &opts.crowd)?;
+    if let Some(path) = &opts.camera_from {
+        let b = bookmarks::load(path)?;
+        let first = b.cameras.first().with_context(|| format!("{}: holds no cameras", path.display()))?;
+        session.use_view(first.camera());
+    }
     let event_loop = winit::event_loop::EventLoop::new().context(NO_DISPLAY)?;
     let mut app = app::App::new(opts, session);
     app.set_proxy(event_loop.create_proxy());

@@ -2,6 +2,7 @@
 //! and the frame history. Tracing happens on the render thread ([`Tracer`]); each display
 //! frame the session sends what it wants drawn and picks up the newest finished frame.
 
+use super::bookmarks::{self, Bookmark};
 use super::camera::OrbitCamera;
 use super::history::History;
 use super::settings::{BvhControls, RenderControls};
@@ -55,6 +56,9 @@ pub struct Session {
     framing: bool,
     tracer: Tracer,
     shown: Shown,
+    /// Camera bookmarks from `FILE.kinema.json` beside the file (empty for the default scene
+    /// or when there are none).
+    pub bookmarks: Vec<Bookmark>,
     /// Shared and own BLASes of the world as opened.
     pub sharing: BlasSharing,
     /// `(members, groups)` when a crowd plays.
@@ -84,6 +88,14 @@ impl Session {
         // A crowd opens on the overview (F frames it); a lone scene on its first glTF camera.
         let gltf_camera = (spec.is_none() && !scene.cameras.is_empty()).then_some(0);
         let sharing = world.blas_sharing();
+        // Bookmarks beside the file; a broken file is a warning, the scene still opens.
+        let (bookmarks, warning) = match file.map(bookmarks::path_for).filter(|p| p.exists()) {
+            None => (Vec::new(), None),
+            Some(p) => match bookmarks::load(&p) {
+                Ok(b) => (b.cameras, None),
+                Err(e) => (Vec::new(), Some(crate::cli::error_chain(&e))),
+            },
+        };
         let crowd = animator.plan().crowd.as_ref().map(|c| (c.members.len(), c.groups.len()));
         let tracer = Tracer::start(animator, world, (bvh.preset, render.triangle_test));
         Ok(Session {
@@ -97,11 +109,12 @@ impl Session {
             history: History::default(),
             last_update: UpdateStats::default(),
             gltf_camera,
-            warning: None,
+            warning,
             gltf_lens_from_file: gltf_camera.is_some(),
             framing: gltf_camera.is_none(),
             tracer,
             shown: Shown::default(),
+            bookmarks,
             sharing,
             crowd,
         })
@@ -171,6 +184,50 @@ impl Session {
             self.gltf_lens_from_file = true;
             self.framing = false;
         }
+    }
+
+    /// C: the next glTF camera; after the last (or without any), the free camera, which keeps
+    /// the view it had.
+    pub fn next_camera(&mut self) {
+        let n = self.scene.cameras.len();
+        match self.gltf_camera {
+            None if n > 0 => self.use_gltf_camera(0),
+            Some(i) if i + 1 < n => self.use_gltf_camera(i + 1),
+            _ => self.gltf_camera = None,
+        }
+    }
+
+    /// Enter: the clip after the one playing; after the last, all clips at once (when there
+    /// are several), then the first again.
+    #[must_use]
+    pub fn next_clip(&self) -> ClipSelection {
+        let n = self.clips.len();
+        match self.player.clip {
+            ClipSelection::One(i) if i + 1 < n => ClipSelection::One(i + 1),
+            ClipSelection::One(_) if n > 1 => ClipSelection::All,
+            _ => ClipSelection::One(0),
+        }
+    }
+
+    /// Looks through `camera` (a bookmark): the free camera, not framed again.
+    pub fn use_view(&mut self, camera: super::camera::OrbitCamera) {
+        self.camera = camera;
+        self.gltf_camera = None;
+        self.framing = false;
+    }
+
+    /// Saves the current view as a bookmark beside the scene file and returns the file.
+    ///
+    /// # Errors
+    /// For the embedded default scene (no file to save beside), a bookmarks file that does not
+    /// load, or one that cannot be written.
+    pub fn save_view(&mut self) -> anyhow::Result<std::path::PathBuf> {
+        let Some(file) = &self.source else {
+            anyhow::bail!("the embedded default scene has no file to keep bookmarks beside");
+        };
+        let (path, saved) = bookmarks::save_view(file, &self.camera)?;
+        self.bookmarks = saved.cameras;
+        Ok(path)
     }
 
     /// Calls `wake` from the render thread whenever a frame is ready.
@@ -295,6 +352,45 @@ mod tests {
         let mut s = Session::open(None, &Default::default()).expect("the default scene opens");
         s.render.mode = RenderMode::Normals;
         s
+    }
+
+    #[test]
+    fn keys_cycle_cameras_and_clips_and_views_are_bookmarked_beside_the_file() {
+        let mut s = small_session();
+        assert_eq!(s.gltf_camera, Some(0), "the default scene opens on its camera");
+        s.next_camera();
+        assert_eq!(s.gltf_camera, None, "after the last camera, the free one");
+        s.next_camera();
+        assert_eq!(s.gltf_camera, Some(0));
+        let n = s.clips().len();
+        s.player.clip = ClipSelection::One(n - 1);
+        let after_last = if n > 1 { ClipSelection::All } else { ClipSelection::One(0) };
+        assert_eq!(s.next_clip(), after_last);
+        s.player.clip = ClipSelection::All;
+        assert_eq!(s.next_clip(), ClipSelection::One(0));
+        assert!(s.save_view().is_err(), "no file beside the embedded scene");
+        // A file: save two views, reopen, and the bookmarks are there; a broken file warns.
+        let dir = std::env::temp_dir().join(format!("kinema-session-bookmarks-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let scene = dir.join("default.glb");
+        std::fs::write(&scene, kinema_scene::export::write_glb(&kinema_scene::procedural::default_scene())).unwrap();
+        let mut f = Session::open(Some(&scene), &Default::default()).unwrap();
+        assert!(f.bookmarks.is_empty() && f.warning.is_none());
+        f.camera.distance = 12.5;
+        f.save_view().unwrap();
+        f.camera.distance = 3.0;
+        let path = f.save_view().unwrap();
+        assert_eq!(path, dir.join("default.kinema.json"));
+        let again = Session::open(Some(&scene), &Default::default()).unwrap();
+        assert_eq!(again.bookmarks.len(), 2);
+        let mut again = again;
+        again.use_view(again.bookmarks[0].camera());
+        assert_eq!((again.camera.distance, again.gltf_camera), (12.5, None));
+        std::fs::write(&path, "[1, 2").unwrap();
+        let broken = Session::open(Some(&scene), &Default::default()).unwrap();
+        assert!(broken.bookmarks.is_empty());
+        assert!(broken.warning.as_deref().is_some_and(|w| w.contains("not a bookmarks file")), "{:?}", broken.warning);
     }
 
     #[test]

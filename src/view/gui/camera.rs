@@ -22,8 +22,29 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>)
             actions.push(Action::FrameScene);
         }
     });
+    bookmarks(ui, session, actions);
     lens(ui, &mut session.camera);
     ui.small("Left drag: orbit · Middle/Shift+left: pan · Wheel: dolly · Right drag: look · WASD/QE: fly");
+}
+
+/// The saved views of the scene file (`FILE.kinema.json`) and the button that adds one.
+fn bookmarks(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
+    ui.horizontal_wrapped(|ui| {
+        let save = ui.add_enabled(session.source.is_some(), egui::Button::new("Bookmark view (B)"));
+        if save.on_disabled_hover_text("the embedded default scene has no file to keep bookmarks beside").clicked() {
+            actions.push(Action::SaveView);
+        }
+        let mut chosen = None;
+        for (k, b) in session.bookmarks.iter().enumerate() {
+            let label = if k < 9 { format!("{} ({})", b.name, k + 1) } else { b.name.clone() };
+            if ui.button(label).clicked() {
+                chosen = Some(b.camera());
+            }
+        }
+        if let Some(view) = chosen {
+            session.use_view(view);
+        }
+    });
 }
 
 /// Projection, FOV or view height, aperture and focus.

@@ -34,6 +34,8 @@ pub enum Action {
     /// Step playback by this many frames (negative: backwards).
     Step(f32),
     SetClip(ClipSelection),
+    /// Save the current view as a bookmark beside the scene file.
+    SaveView,
 }
 
 /// What one egui pass produced besides the drawing.
@@ -93,7 +95,10 @@ impl Gui {
         egui::CollapsingHeader::new("Render").default_open(true).show(ui, |ui| render::show(ui, session));
         egui::CollapsingHeader::new("BVH").default_open(true).show(ui, |ui| bvh::show(ui, session));
         ui.separator();
-        ui.small("H: hide panel · Space: play/pause · F: frame · P: screenshot · Left/Right: step");
+        ui.small(
+            "H: hide panel · Space: play/pause · Enter: next clip · C: next camera · F: frame · P: screenshot · \
+             B: bookmark view · 1-9: bookmarks · Left/Right: step",
+        );
     }
 
     /// Keys that work anywhere unless a text field has the keyboard. They
@@ -110,9 +115,35 @@ impl Gui {
             if i.consume_key(none, egui::Key::H) {
                 self.show_panel = !self.show_panel;
             }
+            if i.consume_key(none, egui::Key::C) {
+                session.next_camera();
+            }
+            if i.consume_key(none, egui::Key::Enter) {
+                actions.push(Action::SetClip(session.next_clip()));
+            }
+            // 1-9: the bookmarks in the order saved.
+            let digits = [
+                egui::Key::Num1,
+                egui::Key::Num2,
+                egui::Key::Num3,
+                egui::Key::Num4,
+                egui::Key::Num5,
+                egui::Key::Num6,
+                egui::Key::Num7,
+                egui::Key::Num8,
+                egui::Key::Num9,
+            ];
+            for (k, key) in digits.into_iter().enumerate() {
+                if i.consume_key(none, key) {
+                    if let Some(view) = session.bookmarks.get(k).map(|b| b.camera()) {
+                        session.use_view(view);
+                    }
+                }
+            }
             let keyed = [
                 (egui::Key::F, Action::FrameScene),
                 (egui::Key::P, Action::Screenshot),
+                (egui::Key::B, Action::SaveView),
                 (egui::Key::ArrowRight, Action::Step(1.0)),
                 (egui::Key::ArrowLeft, Action::Step(-1.0)),
             ];
