@@ -36,7 +36,7 @@ pub struct BenchArgs {
     /// Frames spread evenly over the clip, both ends included.
     #[arg(long, default_value_t = 48)]
     pub frames: u32,
-    /// Update policies, comma-separated: refit, rebuild, every:N, sah:R, auto.
+    /// Update policies, comma-separated: refit, rebuild, every:N, sah:R, auto, stale:N (lossy).
     #[arg(long, value_delimiter = ',', default_value = "refit,rebuild,every:8,sah:1.5,auto")]
     pub policies: Vec<UpdatePolicy>,
     /// BLAS builder presets, comma-separated: fast, balanced, high.

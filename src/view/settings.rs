@@ -106,16 +106,18 @@ pub enum PolicyKind {
     SahThreshold,
     #[default]
     Auto,
+    Stale,
 }
 
 impl PolicyKind {
     /// Every policy, in menu order.
-    pub const ALL: [PolicyKind; 5] = [
+    pub const ALL: [PolicyKind; 6] = [
         PolicyKind::Rebuild,
         PolicyKind::Refit,
         PolicyKind::RefitRebuildEvery,
         PolicyKind::SahThreshold,
         PolicyKind::Auto,
+        PolicyKind::Stale,
     ];
 
     /// Menu label.
@@ -127,6 +129,7 @@ impl PolicyKind {
             PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
             PolicyKind::SahThreshold => "SAH threshold",
             PolicyKind::Auto => "Automatic (cost model)",
+            PolicyKind::Stale => "Stale: update every n (lossy)",
         }
     }
 }
@@ -139,13 +142,21 @@ pub struct BvhControls {
     pub rebuild_every: u32,
     /// For [`PolicyKind::SahThreshold`]: SAH ratio that triggers a rebuild.
     pub sah_ratio: f32,
+    /// For [`PolicyKind::Stale`]: updates between refits (the shape is stale in between).
+    pub stale_every: u32,
     /// Builder preset (changing it rebuilds the BVHs).
     pub preset: Preset,
 }
 
 impl Default for BvhControls {
     fn default() -> Self {
-        BvhControls { policy: PolicyKind::Auto, rebuild_every: 10, sah_ratio: 1.5, preset: Preset::default() }
+        BvhControls {
+            policy: PolicyKind::Auto,
+            rebuild_every: 10,
+            sah_ratio: 1.5,
+            stale_every: 2,
+            preset: Preset::default(),
+        }
     }
 }
 
@@ -159,6 +170,7 @@ impl BvhControls {
             PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
             PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
             PolicyKind::Auto => UpdatePolicy::Auto,
+            PolicyKind::Stale => UpdatePolicy::Stale(self.stale_every.max(1)),
         }
     }
 

@@ -114,3 +114,27 @@ fn scene_camera_follows_its_node() {
     assert!(framed.position.is_finite() && !b.is_empty());
     assert!((framed.target - b.center()).length() < 1e-4, "a framing camera looks at the box's centre");
 }
+
+/// `stale:3`: the tentacle's BLAS follows its mesh on every third update only, and between
+/// those it is exactly the BLAS a refitting world had at the last update that took the pose.
+#[test]
+fn stale_policy_keeps_the_old_shape_between_refits() {
+    let (mut sa, mut stale) = start(default_scene());
+    let (mut ra, mut fresh) = start(default_scene());
+    let mut actions = Vec::new();
+    for f in 0..7 {
+        let t = 0.2 + f as f32 * 0.15;
+        let s = update_world(&mut sa, &mut stale, t, &UpdatePolicy::Stale(3), None);
+        actions.push(s.update.blas[0].action);
+        if s.update.blas[0].action != BlasAction::Stale {
+            update_world(&mut ra, &mut fresh, t, &UpdatePolicy::Refit, None);
+        }
+        assert_eq!(stale.blases()[0].bounds(), fresh.blases()[0].bounds(), "frame {f}: the shape of the last refit");
+        stale.blases()[0].validate().unwrap();
+    }
+    use BlasAction::{Rebuild, Refit, Stale};
+    assert_eq!(actions, [Rebuild, Stale, Stale, Refit, Stale, Stale, Refit]);
+    let moved = update_world(&mut ra, &mut fresh, 1.5, &UpdatePolicy::Refit, None);
+    assert_eq!(moved.refits(), 1);
+    assert_ne!(stale.blases()[0].bounds(), fresh.blases()[0].bounds(), "a refitting world has moved on");
+}

@@ -50,10 +50,11 @@ pub fn frame_times(n: u32, duration: f32) -> Vec<f32> {
     }
 }
 
-/// True for the policies that decide nothing at run time (all but `auto`).
+/// True for the exact policies that decide nothing at run time (all but `auto`, and the
+/// lossy `stale:N`, which is no baseline for an exact one).
 #[must_use]
 pub fn is_fixed(p: &UpdatePolicy) -> bool {
-    !matches!(p, UpdatePolicy::Auto)
+    !matches!(p, UpdatePolicy::Auto | UpdatePolicy::Stale(_))
 }
 
 #[cfg(test)]

@@ -24,6 +24,10 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
         PolicyKind::SahThreshold => {
             ui.add(egui::Slider::new(&mut b.sah_ratio, 1.01..=4.0).text("rebuild at SAH ratio"));
         }
+        PolicyKind::Stale => {
+            ui.add(egui::Slider::new(&mut b.stale_every, 1..=30).text("update every n frames"));
+            ui.small("lossy: deforming meshes keep an old shape in between (bench --trade measures the error)");
+        }
         _ => {}
     }
     ui.horizontal(|ui| {

@@ -4,7 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The per-frame update policy for deforming BLASes (static and rigid meshes are never
-/// touched). Parsed from `refit`, `rebuild`, `every:N`, `sah:R`, `auto`.
+/// touched). Parsed from `refit`, `rebuild`, `every:N`, `sah:R`, `auto`, `stale:N`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum UpdatePolicy {
     /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
@@ -23,11 +23,17 @@ pub enum UpdatePolicy {
     /// cost model.
     #[default]
     Auto,
+    /// Lossy: a deforming BLAS (and the geometry shaded with it) follows its mesh only every
+    /// `n`th update, by a refit, and stays at the pose it had in between, so rays see a stale
+    /// shape (`n = 0` or `1`: every frame, as `Refit`). The one policy whose hits differ from a
+    /// rebuild's: `kinema bench --trade` measures its image error; `kinema verify` does not
+    /// check it.
+    Stale(u32),
 }
 
 /// A policy string that does not parse.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown update policy {0:?} (expected refit, rebuild, every:N, sah:R or auto)")]
+#[error("unknown update policy {0:?} (expected refit, rebuild, every:N, sah:R, auto or stale:N)")]
 pub struct PolicyParseError(pub String);
 
 impl FromStr for UpdatePolicy {
@@ -45,6 +51,9 @@ impl FromStr for UpdatePolicy {
         if let Some(n) = t.strip_prefix("every:") {
             return n.trim().parse::<u32>().map(UpdatePolicy::RefitRebuildEvery).map_err(|_| err());
         }
+        if let Some(n) = t.strip_prefix("stale:") {
+            return n.trim().parse::<u32>().map(UpdatePolicy::Stale).map_err(|_| err());
+        }
         if let Some(r) = t.strip_prefix("sah:") {
             let r: f32 = r.trim().parse().map_err(|_| err())?;
             return if r.is_finite() && r > 0.0 { Ok(UpdatePolicy::SahThreshold(r)) } else { Err(err()) };
@@ -61,6 +70,7 @@ impl fmt::Display for UpdatePolicy {
             UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
             UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
             UpdatePolicy::Auto => f.write_str("auto"),
+            UpdatePolicy::Stale(n) => write!(f, "stale:{n}"),
         }
     }
 }
@@ -76,6 +86,8 @@ pub enum BlasAction {
     Rebuild,
     /// The deformed mesh did not match (vertex counts changed): left as it was.
     Skipped,
+    /// Left at an earlier pose on purpose (`stale:N`).
+    Stale,
 }
 
 impl BlasAction {
@@ -87,6 +99,7 @@ impl BlasAction {
             BlasAction::Refit => "refit",
             BlasAction::Rebuild => "rebuild",
             BlasAction::Skipped => "skipped",
+            BlasAction::Stale => "stale",
         }
     }
 }
@@ -108,6 +121,8 @@ pub(crate) struct PolicyState {
     pub lost_ms: f64,
     /// True until the first update has put the posed geometry in (always rebuilds then).
     pub fresh: bool,
+    /// Updates left at the old pose since the last refit or rebuild (`stale:N`).
+    pub stale_for: u32,
 }
 
 impl PolicyState {
@@ -133,6 +148,16 @@ impl PolicyState {
             UpdatePolicy::SahThreshold(r) => self.ratio() > r,
             UpdatePolicy::Auto if !trace_known => self.ratio() > AUTO_FALLBACK,
             UpdatePolicy::Auto => self.lost_ms > (self.rebuild_ms - self.refit_ms).max(0.0),
+            UpdatePolicy::Stale(_) => false,
+        }
+    }
+
+    /// True when `policy` leaves the BLAS at its old pose this update (`stale:N` between its
+    /// refits; never before the first pose is in).
+    pub fn stays_stale(&self, policy: &UpdatePolicy) -> bool {
+        match *policy {
+            UpdatePolicy::Stale(n) => !self.fresh && self.stale_for + 1 < n.max(1),
+            _ => false,
         }
     }
 }
@@ -146,12 +171,12 @@ mod tests {
 
     #[test]
     fn parse_and_print_round_trip() {
-        for s in ["refit", "rebuild", "every:8", "sah:1.5", "auto"] {
+        for s in ["refit", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
             let p: UpdatePolicy = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
         }
         assert_eq!(" Every:3 ".parse::<UpdatePolicy>(), Ok(UpdatePolicy::RefitRebuildEvery(3)));
-        for bad in ["", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast"] {
+        for bad in ["", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast", "stale:", "stale:x"] {
             assert!(bad.parse::<UpdatePolicy>().is_err(), "{bad}");
         }
     }
@@ -173,5 +198,12 @@ mod tests {
         assert!(s.wants_rebuild(&UpdatePolicy::Auto, true));
         s.fresh = true;
         assert!(s.wants_rebuild(&UpdatePolicy::Refit, true));
+        assert!(!s.stays_stale(&UpdatePolicy::Stale(4)), "the first pose always goes in");
+        s.fresh = false;
+        assert!(!s.wants_rebuild(&UpdatePolicy::Stale(4), true), "stale refits");
+        let stale: Vec<bool> =
+            (0..4).map(|k| PolicyState { stale_for: k, ..s.clone() }.stays_stale(&UpdatePolicy::Stale(4))).collect();
+        assert_eq!(stale, [true, true, true, false], "three updates stale, the fourth refits");
+        assert!(!s.stays_stale(&UpdatePolicy::Stale(1)) && !s.stays_stale(&UpdatePolicy::Refit));
     }
 }

@@ -207,6 +207,11 @@ impl BlasJob<'_> {
         if !animated && !meta.policy.fresh {
             return record(blas, meta, BlasAction::Kept, 0.0);
         }
+        if meta.policy.stays_stale(self.policy) {
+            meta.policy.stale_for += 1;
+            return record(blas, meta, BlasAction::Stale, 0.0);
+        }
+        meta.policy.stale_for = 0;
         let dm = self.deformed.get(group).and_then(|d| d.meshes.get(deform)).and_then(Option::as_ref);
         if !dm.is_some_and(|dm| geom.set_deformed(dm)) {
             return record(blas, meta, BlasAction::Skipped, 0.0);
