@@ -21,6 +21,9 @@ pub struct BakeArgs {
     /// Clip name or index, or `all`; the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
 }
 
 /// The first mesh of `posed` with a non-finite position (a pose past f32's range), which no
@@ -35,7 +38,7 @@ fn non_finite_mesh(posed: &kinema_scene::Scene) -> Option<usize> {
 /// When the scene cannot be loaded, the pose overflows f32, or the output cannot be written.
 pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.time.is_finite(), "--time must be a finite number of seconds");
-    let scene = load_scene(args.file.as_deref())?;
+    let scene = load_scene(args.file.as_deref(), args.scene)?;
     let anims = AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
     let clip = select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let posed = bake(&scene, &anims, clip, args.time);

@@ -57,6 +57,9 @@ pub struct BenchArgs {
     /// Clip name or index, or `all`; the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// Renders per frame and policy; the fastest counts (noise on a busy machine only adds).
     /// With --trade: renders of the whole clip per row; the fastest counts.
     #[arg(long, default_value_t = 1)]
@@ -89,7 +92,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     if a.frames == 0 || a.repeat == 0 {
         bail!("--frames and --repeat must be at least 1");
     }
-    let (scene, name) = args::load(a.file.as_ref(), a.tube)?;
+    let (scene, name) = args::load(a.file.as_ref(), a.tube, a.scene)?;
     let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let crowd = a.crowd.spec(&scene, clip, a.seed)?;
     let scene = Arc::new(scene);

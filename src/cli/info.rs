@@ -21,6 +21,9 @@ pub struct InfoArgs {
     /// Classify motion for this clip (name or index); all clips when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// Seed of the crowd's phases, clips and turns.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -186,6 +189,9 @@ fn extension_info(name: &str) -> ExtensionInfo {
 #[derive(Serialize)]
 struct Info {
     scene: String,
+    /// Every scene of the file by name; `scene_index` is the one described.
+    scenes: Vec<String>,
+    scene_index: Option<usize>,
     nodes: usize,
     meshes: usize,
     primitives: usize,
@@ -241,6 +247,8 @@ fn describe(scene: &Scene, plan: &MotionPlan) -> Info {
     let (min, max) = if b.is_empty() { ([0.0; 3], [0.0; 3]) } else { (b.min.to_array(), b.max.to_array()) };
     Info {
         scene: scene.name.clone(),
+        scenes: scene.scene_names.clone(),
+        scene_index: scene.scene_index,
         nodes: scene.nodes.len(),
         meshes: scene.meshes.len(),
         primitives: scene.primitive_count(),
@@ -292,7 +300,7 @@ fn blas_info(animator: &Animator) -> Result<BlasInfo, String> {
 /// # Errors
 /// When the scene cannot be loaded.
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
-    let scene = load_scene(args.file.as_deref())?;
+    let scene = load_scene(args.file.as_deref(), args.scene)?;
     AnimationSet::new(&scene).with_context(|| format!("{}: animations", scene.name))?;
     // Motion is classified over all clips unless one is named; a crowd plays the first.
     let fallback = if args.crowd.crowd.is_some() { ClipSelection::One(0) } else { ClipSelection::All };
@@ -313,6 +321,15 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
 
 fn print_text(i: &Info) {
     println!("scene      {}", i.scene);
+    if i.scenes.len() > 1 {
+        let list: Vec<String> = i.scenes.iter().enumerate().map(|(k, n)| format!("{k}: {n}")).collect();
+        println!(
+            "scenes     {} (reading {}; --scene N for another): {}",
+            i.scenes.len(),
+            i.scene_index.unwrap_or(0),
+            list.join(", ")
+        );
+    }
     println!("nodes      {}", i.nodes);
     println!(
         "meshes     {} ({} primitives, {} triangles, {} vertices)",

@@ -5,14 +5,19 @@ use kinema_anim::ClipSelection;
 use kinema_scene::{import_file, procedural, ImportOptions, Scene};
 use std::path::Path;
 
-/// Loads `file`, or the embedded default scene when `None`.
+/// Loads `file`, or the embedded default scene when `None`; `scene` picks one of the file's
+/// scenes (`--scene N`; default: the file's `scene`, else the first).
 ///
 /// # Errors
-/// The import error, naming the file, the glTF element and the problem.
-pub fn load_scene(file: Option<&Path>) -> anyhow::Result<Scene> {
+/// The import error, naming the file, the glTF element and the problem (`scenes` for an
+/// index the file does not have); a `scene` past 0 for the embedded default.
+pub fn load_scene(file: Option<&Path>, scene: Option<usize>) -> anyhow::Result<Scene> {
     match file {
+        None if scene.is_some_and(|s| s > 0) => {
+            bail!("the embedded default scene has one scene; --scene {} needs a file", scene.unwrap_or(0))
+        }
         None => Ok(procedural::default_scene()),
-        Some(path) => Ok(import_file(path, &ImportOptions::default())?),
+        Some(path) => Ok(import_file(path, &ImportOptions { scene, ..ImportOptions::default() })?),
     }
 }
 

@@ -25,6 +25,9 @@ pub struct RaybenchArgs {
     /// Builder preset: fast, balanced or high.
     #[arg(long, default_value = "balanced")]
     pub builder: Preset,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// Threads for tracing (1: single-threaded, the comparable figure).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
@@ -173,7 +176,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
 /// When the file cannot be loaded, has no triangles, or the BVH build fails.
 pub fn run(args: &RaybenchArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!((1..=MAX_THREADS).contains(&args.threads), "--threads must be between 1 and {MAX_THREADS}");
-    let scene = load_scene(args.file.as_deref())?;
+    let scene = load_scene(args.file.as_deref(), args.scene)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
     let report = pool.install(|| bench(args, &scene))?;
     if args.json {

@@ -34,6 +34,9 @@ pub struct VerifyArgs {
     /// Clip name or index, or `all`; the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
     pub builders: Vec<Preset>,
@@ -73,7 +76,7 @@ struct Tally {
 /// A bad argument, an unreadable scene, or a scene no BVH can hold.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
-    let (scene, name) = load(args.file.as_ref(), args.tube)?;
+    let (scene, name) = load(args.file.as_ref(), args.tube, args.scene)?;
     let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let bar = progress(args.builders.len() as u64 * u64::from(args.frames));
     let mut animator = args.crowd.animator(scene, clip, args.seed)?;

@@ -35,6 +35,10 @@ pub struct ViewArgs {
     /// FILE.kinema.json).
     #[arg(long, value_name = "FILE.kinema.json")]
     pub camera_from: Option<PathBuf>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first; the
+    /// panel switches between them).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// Seed of the crowd's phases, clips and turns.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -57,7 +61,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         drop: args.drop.clone(),
         mode: args.mode,
         spp: args.spp,
-        crowd: (args.crowd.clone(), args.seed),
+        open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };
     crate::view::run(opts)?;

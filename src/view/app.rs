@@ -147,7 +147,7 @@ impl App {
         };
         self.last_frame = Some(now);
         if let Some(path) = self.opts.drop.clone().filter(|_| Some(self.frames) == self.opts.frames.map(|n| n / 2)) {
-            self.open(Some(&path));
+            self.open(Some(&path), None);
         }
         let Some(gfx) = self.gfx.as_mut() else { return };
         let ui_start = Instant::now();
@@ -290,8 +290,12 @@ impl App {
 
     fn apply(&mut self, action: Action) {
         match action {
-            Action::Open(path) => self.open(Some(&path)),
-            Action::OpenDefault => self.open(None),
+            Action::Open(path) => self.open(Some(&path), None),
+            Action::OpenDefault => self.open(None, None),
+            Action::OpenScene(k) => {
+                let file = self.session.source.clone();
+                self.open(file.as_deref(), Some(k));
+            }
             Action::Screenshot => self.save_render(),
             Action::FrameScene => self.session.frame_scene(),
             Action::SaveView => match self.session.save_view() {
@@ -311,12 +315,13 @@ impl App {
         }
     }
 
-    /// Replaces the session with `file`; on failure shows the error and
-    /// keeps the current scene.
-    fn open(&mut self, file: Option<&Path>) {
+    /// Replaces the session with `file` (its scene `scene`: `None` for the file's default);
+    /// on failure shows the error and keeps the current scene.
+    fn open(&mut self, file: Option<&Path>, scene: Option<usize>) {
+        self.opts.open.scene = scene;
         let result = match file {
             Some(path) if !is_gltf(path) => Err(anyhow::anyhow!("{}: not a .gltf or .glb file", path.display())),
-            _ => Session::open(file, &self.opts.crowd),
+            _ => Session::open(file, &self.opts.open),
         };
         match result {
             Ok(mut session) => {
@@ -393,7 +398,7 @@ impl ApplicationHandler for App {
                 gfx.framework.resize(size.width, size.height);
             }
             WindowEvent::ScaleFactorChanged { scale_factor, .. } => gfx.framework.set_scale_factor(scale_factor),
-            WindowEvent::DroppedFile(path) => self.open(Some(&path)),
+            WindowEvent::DroppedFile(path) => self.open(Some(&path), None),
             WindowEvent::HoveredFile(path) => self.gui.notice = Some(format!("drop to open {}", path.display())),
             WindowEvent::HoveredFileCancelled => self.gui.notice = None,
             WindowEvent::RedrawRequested => self.redraw(event_loop),

@@ -19,6 +19,7 @@ mod session;
 mod settings;
 mod tracer;
 
+pub use session::OpenWith;
 pub use settings::MAX_SPP;
 
 use anyhow::{bail, Context as _};
@@ -43,8 +44,9 @@ pub struct ViewOptions {
     pub mode: Option<kinema_trace::RenderMode>,
     /// Initial samples per pixel per traced frame (default: 1).
     pub spp: Option<u32>,
-    /// The crowd flags and seed, applied to every scene opened (dropped files too).
-    pub crowd: (crate::cli::CrowdArgs, u64),
+    /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
+    /// too; a dropped file opens its default scene).
+    pub open: session::OpenWith,
     /// Open on the first camera of this bookmarks file (`--camera-from FILE.kinema.json`).
     pub camera_from: Option<PathBuf>,
 }
@@ -66,7 +68,7 @@ impl ViewOptions {
 /// screenshot that cannot be written.
 pub fn run(opts: ViewOptions) -> anyhow::Result<()> {
     check_display()?;
-    let mut session = session::Session::open(opts.file.as_deref(), &opts.crowd)?;
+    let mut session = session::Session::open(opts.file.as_deref(), &opts.open)?;
     if let Some(path) = &opts.camera_from {
         let b = bookmarks::load(path)?;
         let first = b.cameras.first().with_context(|| format!("{}: holds no cameras", path.display()))?;

@@ -32,6 +32,17 @@ pub struct Shown {
     pub render: Option<RenderControls>,
 }
 
+/// How every scene the viewer opens is read and played: `--scene`, `--crowd ...`, `--seed`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OpenWith {
+    /// The crowd flags.
+    pub crowd: CrowdArgs,
+    /// Seed of the crowd.
+    pub seed: u64,
+    /// Which of a file's scenes (`None`: the file's default).
+    pub scene: Option<usize>,
+}
+
 /// A scene being played and traced.
 pub struct Session {
     scene: Arc<Scene>,
@@ -71,8 +82,9 @@ impl Session {
     ///
     /// # Errors
     /// The import, animation or BVH error, naming the file.
-    pub fn open(file: Option<&Path>, (crowd, seed): &(CrowdArgs, u64)) -> anyhow::Result<Session> {
-        let loaded = crate::cli::load_scene(file)?;
+    pub fn open(file: Option<&Path>, with: &OpenWith) -> anyhow::Result<Session> {
+        let OpenWith { crowd, seed, scene } = with;
+        let loaded = crate::cli::load_scene(file, *scene)?;
         let name = file.map_or_else(|| "the default scene".to_owned(), |f| f.display().to_string());
         let render = RenderControls::default();
         let bvh = BvhControls::default();
@@ -396,14 +408,14 @@ mod tests {
     #[test]
     fn a_crowd_opens_on_its_overview_and_reports_what_it_shares() {
         let crowd = CrowdArgs { crowd: Some(20), crowd_clip: None, crowd_phases: Some(4) };
-        let s = Session::open(None, &(crowd, 7)).expect("a crowd of the default scene");
+        let s = Session::open(None, &OpenWith { crowd, seed: 7, scene: None }).expect("a crowd of the default scene");
         let (members, groups) = s.crowd.expect("a crowd");
         assert_eq!(members, 20);
         assert!((1..=4).contains(&groups));
         assert_eq!((s.sharing.deforming, s.sharing.deforming_instances), (groups, 20));
         assert_eq!(s.gltf_camera, None, "the overview, not the file's camera");
         let bad = CrowdArgs { crowd: Some(0), ..CrowdArgs::default() };
-        let e = Session::open(None, &(bad, 0)).err().expect("refused");
+        let e = Session::open(None, &OpenWith { crowd: bad, ..OpenWith::default() }).err().expect("refused");
         assert!(crate::cli::error_chain(&e).contains("1 to 65536 members"), "{e:#}");
     }
 

@@ -41,6 +41,12 @@ pub struct Scene {
     /// The file's `extensionsUsed`, in file order (empty for scenes not imported); what Kinema
     /// does with each: [`crate::import::extension_use`].
     pub extensions_used: Vec<String>,
+    /// The name of every scene in the file (`scene N` for an unnamed one), in file order;
+    /// empty for a scene not read from a file.
+    pub scene_names: Vec<String>,
+    /// Which of them this is (`--scene N`, else the file's `scene`, else 0); `None` for a file
+    /// without scenes (every root node is read) or a scene not read from a file.
+    pub scene_index: Option<usize>,
 }
 
 /// A node's local transform.

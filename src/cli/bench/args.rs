@@ -9,11 +9,12 @@ use std::path::PathBuf;
 pub use crate::cli::parse_size;
 
 /// The scene to run on and its name for reports: a generated skinned tube of about `tube`
-/// triangles, the file, or the embedded default scene.
+/// triangles, the file (its scene `scene`, see [`crate::cli::load_scene`]), or the embedded
+/// default scene.
 ///
 /// # Errors
 /// The file cannot be imported, or `tube` is below 100 or above 20 million triangles.
-pub fn load(file: Option<&PathBuf>, tube: Option<u32>) -> anyhow::Result<(Scene, String)> {
+pub fn load(file: Option<&PathBuf>, tube: Option<u32>, scene: Option<usize>) -> anyhow::Result<(Scene, String)> {
     match (tube, file) {
         (Some(n), _) => {
             if !(100..=20_000_000).contains(&n) {
@@ -25,8 +26,8 @@ pub fn load(file: Option<&PathBuf>, tube: Option<u32>) -> anyhow::Result<(Scene,
                 "generated skinned tube".into(),
             ))
         }
-        (None, Some(f)) => Ok((super::super::load_scene(Some(f))?, f.display().to_string())),
-        (None, None) => Ok((super::super::load_scene(None)?, "embedded default".into())),
+        (None, Some(f)) => Ok((super::super::load_scene(Some(f), scene)?, f.display().to_string())),
+        (None, None) => Ok((super::super::load_scene(None, scene)?, "embedded default".into())),
     }
 }
 

@@ -61,6 +61,9 @@ pub struct RenderArgs {
     /// Clip name or index, or `all`; the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Which of the file's scenes to read (default: the file's `scene`, else the first).
+    #[arg(long, value_name = "N")]
+    pub scene: Option<usize>,
     /// glTF camera index; the scene's first camera, or a framing camera, when omitted.
     #[arg(long)]
     pub camera: Option<usize>,
@@ -143,7 +146,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         Some(s) => shard::parse(s, args.shard_count, &env)?,
         None => Shard::ALL,
     };
-    let scene = load_scene(args.file.as_deref())?;
+    let scene = load_scene(args.file.as_deref(), args.scene)?;
     let clip = super::select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);

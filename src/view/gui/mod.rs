@@ -36,6 +36,8 @@ pub enum Action {
     SetClip(ClipSelection),
     /// Save the current view as a bookmark beside the scene file.
     SaveView,
+    /// Reopen the current file on another of its scenes.
+    OpenScene(usize),
 }
 
 /// What one egui pass produced besides the drawing.

@@ -16,6 +16,16 @@ pub fn show(ui: &mut egui::Ui, gui: &mut Gui, session: &Session, actions: &mut V
         s.clips.len(),
         s.cameras.len()
     ));
+    if s.scene_names.len() > 1 {
+        let current = s.scene_index.and_then(|i| s.scene_names.get(i)).cloned().unwrap_or_default();
+        egui::ComboBox::from_label("scene").selected_text(current).show_ui(ui, |ui| {
+            for (k, name) in s.scene_names.iter().enumerate() {
+                if ui.selectable_label(s.scene_index == Some(k), format!("{k}: {name}")).clicked() {
+                    actions.push(Action::OpenScene(k));
+                }
+            }
+        });
+    }
     ui.horizontal(|ui| {
         let field = egui::TextEdit::singleline(&mut gui.path_field).hint_text("path/to/scene.glb").desired_width(170.0);
         let response = ui.add(field);

@@ -35,11 +35,20 @@ pub struct ImportOptions {
     pub max_nodes: usize,
     /// The most texels per image. Default 64 Mi.
     pub max_texels: u64,
+    /// Which of the file's scenes to read (`--scene N`); `None`: the file's `scene`, else
+    /// scene 0. An index the file does not have is an error naming `scenes`.
+    pub scene: Option<usize>,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions { max_bytes: 4 << 30, max_keys: 10_000_000, max_nodes: 1_000_000, max_texels: 64 << 20 }
+        ImportOptions {
+            max_bytes: 4 << 30,
+            max_keys: 10_000_000,
+            max_nodes: 1_000_000,
+            max_texels: 64 << 20,
+            scene: None,
+        }
     }
 }
 
@@ -71,6 +80,15 @@ impl Ctx<'_> {
     }
 
     /// Records a fixed oddity, prefixed with its element.
+    /// The scene read: [`ImportOptions::scene`], else the file's `scene`, else scene 0 (`None`
+    /// for a file without scenes, or an index past them, which `read_nodes` refuses).
+    pub(crate) fn chosen_scene(&self) -> Option<gltf::Scene<'_>> {
+        match self.options.scene {
+            Some(i) => self.doc.scenes().nth(i),
+            None => self.doc.default_scene().or_else(|| self.doc.scenes().next()),
+        }
+    }
+
     pub(crate) fn warn(&self, element: &str, message: String) {
         self.warnings.borrow_mut().push(format!("{element}: {message}"));
     }
@@ -173,6 +191,12 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
         lights: nodes::read_lights(ctx),
         cameras: nodes::read_cameras(ctx),
         extensions_used: ctx.doc.as_json().extensions_used.clone(),
+        scene_names: ctx
+            .doc
+            .scenes()
+            .map(|s| s.name().map_or_else(|| format!("scene {}", s.index()), str::to_owned))
+            .collect(),
+        scene_index: ctx.chosen_scene().map(|s| s.index()),
         ..Default::default()
     };
     nodes::check_attachments(ctx, &scene)?;
@@ -244,7 +268,7 @@ fn integral_floats_to_integers(value: &mut serde_json::Value) -> usize {
 /// scene's `extras.kinema` (glTF has no such primitives). Bad entries are
 /// skipped; material indices out of range fall back to the default.
 fn read_analytic(ctx: &Ctx, scene: &mut Scene) {
-    let Some(chosen) = ctx.doc.default_scene().or_else(|| ctx.doc.scenes().next()) else { return };
+    let Some(chosen) = ctx.chosen_scene() else { return };
     let Some(raw) = chosen.extras().as_ref() else { return };
     let Ok(value) = serde_json::from_str::<serde_json::Value>(raw.get()) else { return };
     let (mut spheres, mut planes) = crate::export::read_kinema_extras(&value);

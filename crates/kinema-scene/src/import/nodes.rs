@@ -19,7 +19,11 @@ pub(crate) fn read_nodes(ctx: &Ctx) -> Res<(Vec<Node>, Vec<usize>)> {
         nodes.push(read_node(ctx, &n)?);
     }
     link_parents(ctx, &mut nodes)?;
-    let roots: Vec<usize> = match ctx.doc.default_scene().or_else(|| ctx.doc.scenes().next()) {
+    if let Some(i) = ctx.options.scene.filter(|&i| i >= ctx.doc.scenes().len()) {
+        let n = ctx.doc.scenes().len();
+        return Err(ctx.err("scenes", Problem::Invalid(format!("no scene {i} (the file has {n})"))));
+    }
+    let roots: Vec<usize> = match ctx.chosen_scene() {
         Some(s) => s.nodes().map(|n| n.index()).collect(),
         None => (0..nodes.len()).filter(|&i| nodes[i].parent.is_none()).collect(),
     };
