@@ -169,7 +169,8 @@ fn plot_is_a_png_with_one_colour_per_policy() {
 
 #[test]
 fn trade_table_rows_agree_where_they_must() {
-    let out = kinema(&["bench", "--trade", "--frames", "2", "--size", "32x18"]);
+    // Three frames: the clip loops, so with two (its ends) a stale frame would look fresh.
+    let out = kinema(&["bench", "--trade", "--frames", "3", "--size", "32x18"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     let rows: Vec<Vec<&str>> =
@@ -177,9 +178,13 @@ fn trade_table_rows_agree_where_they_must() {
     let rmse = |knob: &str| -> Vec<&str> { rows.iter().filter(|r| r[1] == knob).map(|r| r[4]).collect() };
     let policies = rmse("policy");
     let builders = rmse("builder");
-    assert_eq!(policies.len(), 5, "{text}");
-    // Policies and builders change the trees, never the hits: the images are identical.
-    assert!(policies.iter().chain(&builders).all(|e| *e == policies[0]), "{text}");
+    assert_eq!(policies.len(), 7, "five exact policies and stale:2, stale:4: {text}");
+    let (exact, stale) = policies.split_at(5);
+    // Exact policies and builders change the trees, never the hits: the images are identical.
+    assert!(exact.iter().chain(&builders).all(|e| *e == policies[0]), "{text}");
+    // The lossy one traces an old shape of the tentacle on the second frame: more error.
+    let num = |e: &str| e.parse::<f64>().expect("an RMSE");
+    assert!(stale.iter().all(|e| num(e) > num(exact[0])), "stale frames cost accuracy: {text}");
     let spp: Vec<f64> = rmse("spp").iter().map(|e| e.parse().unwrap()).collect();
     assert!(spp.windows(2).all(|w| w[1] <= w[0]), "more samples, less error: {spp:?}");
     assert!(text.contains("(watertight: 0)"), "no edge ray slips past the watertight test: {text}");
