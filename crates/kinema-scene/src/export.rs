@@ -176,6 +176,12 @@ fn scene_json(scene: &Scene) -> Value {
     if !scene.roots.is_empty() {
         s["nodes"] = json!(scene.roots);
     }
+    // The name of the scene read (not the `scene N` the importer makes up for an unnamed one).
+    if let Some((k, name)) = scene.scene_index.and_then(|k| scene.scene_names.get(k).map(|n| (k, n))) {
+        if *name != format!("scene {k}") {
+            s["name"] = json!(name);
+        }
+    }
     let spheres: Vec<Value> = scene
         .spheres
         .iter()
