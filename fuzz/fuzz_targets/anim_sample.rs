@@ -60,7 +60,8 @@ fuzz_target!(|data: &[u8]| {
             let _: Vec3 = c.sample(t);
         }
     }
-    let quats: Vec<Quat> = rest.chunks_exact(4).map(|c| Quat::from_xyzw(c[0], c[1], c[2], c[3])).take(keys * per_key).collect();
+    let quats: Vec<Quat> =
+        rest.chunks_exact(4).map(|c| Quat::from_xyzw(c[0], c[1], c[2], c[3])).take(keys * per_key).collect();
     let bounded = moderate(&times) && quats.iter().all(|q| moderate(&q.to_array()));
     if let Ok(c) = Curve::new(interpolation, times, quats, 1) {
         for &t in &probes {

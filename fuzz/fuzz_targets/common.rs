@@ -5,7 +5,7 @@ use kinema_scene::{ImportError, ImportOptions, Problem, Scene};
 
 /// Small caps, so that a hostile size is refused quickly instead of allocated.
 pub fn options() -> ImportOptions {
-    ImportOptions { max_bytes: 64 << 20, max_keys: 1 << 20, max_nodes: 1 << 16, max_texels: 1 << 22 }
+    ImportOptions { max_bytes: 64 << 20, max_keys: 1 << 20, max_nodes: 1 << 16, max_texels: 1 << 22, scene: None }
 }
 
 /// Panics on an internal error; on success runs the scene queries that every importer result must support.
