@@ -3,29 +3,10 @@
 mod common;
 
 use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting;
+use counting::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -42,12 +23,12 @@ fn frames_allocate(scene: &kinema_scene::Scene, clip: ClipSelection) -> usize {
         evaluate(scene, &anims, clip, 0.1 * f as f32, &mut pose);
         deform(scene, &pose, &plan, &mut out);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for f in 0..20 {
         evaluate(scene, &anims, clip, f as f32 * 0.07, &mut pose);
         deform(scene, &pose, &plan, &mut out);
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    allocations() - before
 }
 
 // One test only, so no other test thread allocates while counting.
@@ -77,9 +58,9 @@ fn per_frame_work_does_not_allocate() {
     for f in 0..40 {
         crowd.pose_at(0.1 * f as f32);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for f in 0..20 {
         crowd.pose_at(f as f32 * 0.07);
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "crowd of 64");
+    assert_eq!(allocations() - before, 0, "crowd of 64");
 }

@@ -4,30 +4,11 @@
 
 use kinema_anim::{CrowdClip, CrowdSpec};
 use kinema_trace::{Animator, UpdatePolicy, World, WorldConfig};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting;
+use counting::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -46,9 +27,9 @@ fn a_crowd_update_allocates_only_its_records() {
     let (mut refitted, mut total) = (0, 0);
     for f in 0..20 {
         a.pose_at(2.0 + f as f32 * 0.05);
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let stats = w.update(a.deformed_groups(), a.poses(), &UpdatePolicy::Refit, Some(5.0));
-        let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let n = allocations() - before;
         assert_eq!(stats.refits, 64);
         // A TLAS rebuild (past its SAH limit) builds a new tree; every other frame allocates
         // the records alone.
