@@ -321,16 +321,21 @@ impl World {
 
     /// Moves the TLAS to the current instances: a refit while that is possible and its SAH
     /// cost stays within [`TLAS_REFIT_LIMIT`] of the last build's, else a rebuild. Returns
-    /// true when it rebuilt. The hits are the same either way (ties resolve by index).
-    pub(crate) fn update_tlas(&mut self) -> bool {
+    /// whether it rebuilt and the SAH cost over the built cost (1 after a rebuild; 0 for an
+    /// empty TLAS). The hits are the same either way (ties resolve by index).
+    pub(crate) fn update_tlas(&mut self) -> (bool, f32) {
         self.limit_instances();
-        let refitted = self.tlas.refit(&self.instances, &self.blases)
-            && self.tlas.sah_cost() <= self.tlas.built_sah_cost() * TLAS_REFIT_LIMIT;
-        if !refitted {
-            self.tlas = Tlas::build(&self.instances, &self.blases);
-        }
+        let ratio = |t: &Tlas| t.sah_cost() / t.built_sah_cost().max(f32::MIN_POSITIVE);
+        let refitted = self.tlas.refit(&self.instances, &self.blases).then(|| ratio(&self.tlas));
+        let result = match refitted.filter(|&r| r <= TLAS_REFIT_LIMIT) {
+            Some(r) => (false, r),
+            None => {
+                self.tlas = Tlas::build(&self.instances, &self.blases);
+                (true, ratio(&self.tlas))
+            }
+        };
         self.bounds = self.tlas.bounds();
-        !refitted
+        result
     }
 
     /// Instances reaching past [`WORLD_LIMIT`] get a zero transform, which the TLAS skips (the

@@ -128,8 +128,7 @@ impl World {
         stats.blas_ms = ms_since(t0);
         let t1 = Instant::now();
         self.place_instances(poses);
-        stats.tlas_rebuilt = self.update_tlas();
-        stats.tlas_sah_ratio = self.tlas.sah_cost() / self.tlas.built_sah_cost().max(f32::MIN_POSITIVE);
+        (stats.tlas_rebuilt, stats.tlas_sah_ratio) = self.update_tlas();
         stats.tlas_ms = ms_since(t1);
         if let Some(pose) = poses.first() {
             self.pose_lights(&pose.world);
