@@ -24,7 +24,7 @@ pub(crate) fn watertight1(r: &RayPrep, v: [Vec3; 3], tmax: f32) -> Option<(f32, 
     (h.mask & 1 != 0).then_some((h.t[0], h.u[0], h.v[0]))
 }
 
-/// Möller–Trumbore; `Some((t, u, v))` for `t` in `[tmin, tmax]`.
+/// Möller–Trumbore; `Some((t, u, v))` for a finite `t` in `[tmin, tmax]`.
 #[inline(always)]
 pub(crate) fn moller_trumbore(r: &RayPrep, tri: [Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
     let e1 = tri[1] - tri[0];
@@ -46,7 +46,7 @@ pub(crate) fn moller_trumbore(r: &RayPrep, tri: [Vec3; 3], tmax: f32) -> Option<
         return None;
     }
     let t = e2.dot(q) * inv;
-    if t >= r.tmin && t <= tmax {
+    if t.is_finite() && t >= r.tmin && t <= tmax {
         Some((t, u, v))
     } else {
         None

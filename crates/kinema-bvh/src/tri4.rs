@@ -134,7 +134,7 @@ fn edge_exact(e: Vec4, ax: Vec4, ay: Vec4, bx: Vec4, by: Vec4) -> Vec4 {
 }
 
 /// Watertight test (Woop, Benthin, Wald 2013) of the ray against the packet's used lanes;
-/// hits have `t` in `[r.tmin, tmax]`.
+/// hits have a finite `t` in `[r.tmin, tmax]`.
 #[inline(always)]
 pub(crate) fn watertight4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
     let (ax, ay, az) = shear(r, &p.v[0]);
@@ -159,7 +159,9 @@ pub(crate) fn watertight4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
     let tt = u * az + v * bz + w * cz;
     let rcp = Vec4::ONE / det;
     let t = tt * rcp;
-    mask &= (t.cmpge(Vec4::splat(r.tmin)) & t.cmple(Vec4::splat(tmax))).bitmask();
+    // A finite `t` only: with coordinates near f32::MAX the products overflow, and a ray whose
+    // tmin is -inf would otherwise take a hit at t = -inf (found by the bvh fuzzer).
+    mask &= (t.cmpge(Vec4::splat(r.tmin)) & t.cmple(Vec4::splat(tmax)) & t.is_finite_mask()).bitmask();
     Hit4 { mask, t: t.to_array(), u: (v * rcp).to_array(), v: (w * rcp).to_array() }
 }
 
