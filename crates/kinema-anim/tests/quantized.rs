@@ -195,6 +195,9 @@ fn quantised_cesium_man_and_rigged_figure_pose_like_the_originals() {
     for (sample, packed) in [
         ("CesiumMan/CesiumMan.glb", "CesiumMan.gltfpack.glb"),
         ("RiggedFigure/RiggedFigure.glb", "RiggedFigure.gltfpack.glb"),
+        // Also meshopt-compressed (KHR_meshopt_compression, octahedral normals, quaternion
+        // rotations: `gltfpack -cz`).
+        ("RiggedFigure/RiggedFigure.glb", "RiggedFigure-cz.meshopt.glb"),
     ] {
         let worst = poses_match(&load(&data::gltf_sample(sample)), &load(&optimised(packed)), 2e-3, Some(0.2));
         eprintln!("{sample}: worst posed vertex distance {worst:.2e} of the diagonal");

@@ -116,7 +116,12 @@ impl Layout<'_> {
 }
 
 impl Ctx<'_> {
-    fn view_bytes(&self, view: &gltf::buffer::View) -> &[u8] {
+    /// The bytes of `view` (decoded, for a meshopt-compressed view); `check_views` has checked
+    /// the range.
+    pub(crate) fn view_bytes(&self, view: &gltf::buffer::View) -> &[u8] {
+        if let Some(Some(d)) = self.decoded_views.get(view.index()) {
+            return &d[..view.length()];
+        }
         let buf = &self.buffers[view.buffer().index()];
         &buf[view.offset()..view.offset() + view.length()]
     }

@@ -70,7 +70,15 @@ pub(crate) type LoadedBuffers = (Vec<Vec<u8>>, Vec<String>);
 /// Loads every buffer, checking each is at least its declared byteLength. A buffer without a
 /// `uri` outside a GLB (or in a GLB without a BIN chunk) that no bufferView refers to is valid
 /// glTF and loads as empty, with a warning; referred to, it is an error.
-pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]>) -> Res<LoadedBuffers> {
+///
+/// Buffers flagged in `skipped` (meshopt fallbacks that only compressed views refer to) are not
+/// loaded: they stay empty.
+pub(crate) fn load_buffers(
+    ctx: &Source,
+    doc: &gltf::Document,
+    bin: Option<&[u8]>,
+    skipped: &[bool],
+) -> Res<LoadedBuffers> {
     // Saturating: byteLengths near u64::MAX must not overflow the sum (found by the audit).
     let declared: u64 = doc.buffers().fold(0u64, |sum, b| sum.saturating_add(b.length() as u64));
     if declared > ctx.options.max_bytes {
@@ -88,6 +96,9 @@ pub(crate) fn load_buffers(ctx: &Source, doc: &gltf::Document, bin: Option<&[u8]
         .buffers()
         .map(|buffer| {
             let element = format!("buffers[{}]", buffer.index());
+            if skipped.get(buffer.index()).copied().unwrap_or(false) {
+                return Ok(Vec::new());
+            }
             let data = match buffer.source() {
                 gltf::buffer::Source::Bin => match bin {
                     Some(b) => b.to_vec(),
@@ -163,13 +174,22 @@ fn percent_decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// Checks every buffer view lies inside its buffer.
-pub(crate) fn check_views(ctx: &Source, doc: &gltf::Document, buffers: &[Vec<u8>]) -> Res<()> {
+/// Checks every buffer view lies inside its buffer (a decoded meshopt view: that its decoded
+/// bytes are its `byteLength`, which its extension object was checked to give).
+pub(crate) fn check_views(
+    ctx: &Source,
+    doc: &gltf::Document,
+    buffers: &[Vec<u8>],
+    decoded: &[Option<Vec<u8>>],
+) -> Res<()> {
     for view in doc.views() {
         let element = format!("bufferViews[{}]", view.index());
         let buf = view.buffer().index();
-        let len = buffers.get(buf).map_or(0, Vec::len);
-        let end = view.offset().checked_add(view.length());
+        let decoded = decoded.get(view.index()).and_then(Option::as_ref);
+        let (len, end) = match decoded {
+            Some(d) => (d.len(), Some(view.length())),
+            None => (buffers.get(buf).map_or(0, Vec::len), view.offset().checked_add(view.length())),
+        };
         if end.is_none_or(|e| e > len) {
             return Err(ctx.err(
                 &element,

@@ -16,6 +16,10 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_mesh_quantization",
     // One BLAS per mesh, one TLAS instance per instance transform, moving with its node.
     "EXT_mesh_gpu_instancing",
+    // Compressed buffer views decoded by meshoptimizer (every mode and filter); fallback
+    // buffers are not loaded.
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
 ];
 
 /// What Kinema does with an extension a file uses.
@@ -46,9 +50,6 @@ pub fn extension_use(name: &str) -> ExtensionUse {
         "KHR_materials_variants" => "variants not selectable; the default materials are used",
         "KHR_materials_pbrSpecularGlossiness" => "not read; the metallic-roughness material is used",
         "KHR_texture_basisu" | "EXT_texture_avif" => "image format not decoded; the texture's own source is used",
-        "EXT_meshopt_compression" | "KHR_meshopt_compression" => {
-            "not decoded; the file's uncompressed fallback data is read"
-        }
         "KHR_draco_mesh_compression" => "not decoded; the primitive's uncompressed attributes are read",
         "KHR_animation_pointer" => "not read: only node TRS and morph-weight channels play",
         "KHR_node_visibility" => "not read: every node is visible",

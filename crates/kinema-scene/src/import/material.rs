@@ -164,10 +164,7 @@ pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
 fn decode_image(ctx: &Ctx, image: &gltf::Image) -> Res<DecodedImage> {
     let element = format!("images[{}]", image.index());
     let bytes: Vec<u8> = match image.source() {
-        gltf::image::Source::View { view, .. } => {
-            let buf = &ctx.buffers[view.buffer().index()];
-            buf[view.offset()..view.offset() + view.length()].to_vec()
-        }
+        gltf::image::Source::View { view, .. } => ctx.view_bytes(&view).to_vec(),
         gltf::image::Source::Uri { uri, .. } => super::buffers::load_uri(ctx.src, &element, uri)?,
     };
     let bad = |e: image::ImageError| ctx.err(&element, Problem::Image { source: e });

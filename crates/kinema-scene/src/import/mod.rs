@@ -13,6 +13,8 @@ mod instancing;
 pub use extensions::{extension_use, ExtensionUse, SUPPORTED_EXTENSIONS};
 mod material;
 mod mesh;
+mod meshopt;
+mod meshopt_decode;
 pub use mesh::compute_normals;
 mod nodes;
 mod precheck;
@@ -70,6 +72,8 @@ pub(crate) struct Ctx<'a> {
     pub src: &'a Source<'a>,
     pub doc: &'a gltf::Document,
     pub buffers: Vec<Vec<u8>>,
+    /// The decoded bytes of each meshopt-compressed buffer view (`None` for plain views).
+    pub decoded_views: Vec<Option<Vec<u8>>>,
     pub options: &'a ImportOptions,
     pub warnings: RefCell<Vec<String>>,
 }
@@ -167,13 +171,16 @@ fn import_slice_unguarded(
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
     let doc = gltf::Document::from_json_without_validation(root);
-    let (buffers, warnings) = buffers::load_buffers(&src, &doc, bin)?;
-    buffers::check_views(&src, &doc, &buffers)?;
+    let compressed = meshopt::compressed_views(&src, &doc)?;
+    let skipped = meshopt::fallback_buffers(&src, &doc, &compressed, bin.is_some())?;
+    let (buffers, warnings) = buffers::load_buffers(&src, &doc, bin, &skipped)?;
+    let decoded_views = meshopt::decode_views(&src, &compressed, &buffers, &skipped)?;
+    buffers::check_views(&src, &doc, &buffers, &decoded_views)?;
     let mut warnings = warnings;
     if lenient_integers > 0 {
         warnings.insert(0, "JSON: integers written with a zero fraction (like 1.0) accepted".to_string());
     }
-    let ctx = Ctx { src: &src, doc: &doc, buffers, options, warnings: RefCell::new(warnings) };
+    let ctx = Ctx { src: &src, doc: &doc, buffers, decoded_views, options, warnings: RefCell::new(warnings) };
     build_scene(&ctx, label)
 }
 
