@@ -33,8 +33,8 @@ fuzz=$(pwd)
 repo=$(cd .. && pwd)
 shared=${KINEMA_SHARED:-$repo/../shared}
 
-GLTFPACK_VERSION=1.3.0
-GLTF_TRANSFORM_VERSION=4.5.1
+# The pinned optimiser versions, from the script that installs them (one place to change).
+eval "$(grep -E '^GLTF(PACK|_TRANSFORM)_VERSION=[0-9.]+$' "$repo/tests/tools/install-gltf-tools.sh")"
 
 start=$(date +%s)
 mkdir -p corpus/import_gltf corpus/import_structured corpus/bvh corpus/anim_sample
@@ -68,24 +68,12 @@ bin=$tools/node_modules/.bin
 have_tools=0
 if [ "${FUZZ_NO_NPM:-0}" = 1 ]; then
   note "FUZZ_NO_NPM=1: optimiser outputs skipped"
-elif ! command -v npm >/dev/null 2>&1 || ! command -v node >/dev/null 2>&1; then
-  note "npm/node not found: optimiser outputs skipped"
+elif "$repo/tests/tools/install-gltf-tools.sh"; then
+  have_tools=1
 else
-  want="gltfpack@$GLTFPACK_VERSION @gltf-transform/cli@$GLTF_TRANSFORM_VERSION"
-  if [ "$(cat "$tools/.installed" 2>/dev/null)" != "$want" ]; then
-    t0=$(date +%s)
-    # shellcheck disable=SC2086
-    if npm install --prefix "$tools" --no-audit --no-fund --loglevel=error $want >&2; then
-      echo "$want" > "$tools/.installed"
-      note "installed $want in $(( $(date +%s) - t0 ))s"
-    else
-      note "npm install failed: optimiser outputs skipped"
-    fi
-  fi
-  [ -x "$bin/gltfpack" ] && [ -x "$bin/gltf-transform" ] && have_tools=1
+  note "optimisers not installed: optimiser outputs skipped"
 fi
 
-# run NAME CMD...: makes $out/NAME (skipped when present); a failure is a note.
 run() {
   local name=$1; shift
   [ -s "$out/$name" ] && return 0

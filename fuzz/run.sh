@@ -15,9 +15,13 @@
 # tests/fuzz-regressions/import_gltf/ (which tests/fuzz_regressions.rs replays).
 #
 # Needs cargo-fuzz; stable Rust works with RUSTC_BOOTSTRAP=1, set here.
-# The targets are built without a sanitizer (everything they reach is safe
-# Rust; ASan made them 4x slower) but with debug assertions, so arithmetic
-# overflow panics: FUZZ_SANITIZER=address brings ASan back.
+# The targets are built without a sanitizer (ASan made them 4x slower) but
+# with debug assertions, so arithmetic overflow panics: FUZZ_SANITIZER=address
+# brings ASan back. What they reach is safe Rust except meshoptimizer's C++
+# decoder (the meshopt crate, for EXT_meshopt_compression), which the cc crate
+# builds without ASan instrumentation either way: its memory errors show only
+# as crashes (its asserts are on in this debug build, and the importer checks
+# the layouts they guard first).
 # FUZZ_LOCK=FILE wraps the build in `flock FILE` (a shared machine).
 set -uo pipefail
 cd "$(dirname "$0")"

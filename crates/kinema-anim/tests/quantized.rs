@@ -6,10 +6,13 @@
 
 #[path = "../../../tests/support/data.rs"]
 mod data;
+#[path = "../../../tests/support/poses.rs"]
+mod poses;
 
 use glam::Vec3;
 use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
 use kinema_scene::{import_file, ImportOptions, Scene};
+use poses::{diagonal, directed_hausdorff};
 
 fn load(path: &std::path::Path) -> Scene {
     import_file(path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -38,25 +41,6 @@ fn posed(scene: &Scene, clip: usize, t: f32) -> (Vec<Vec3>, Vec<Vec3>) {
     (p, n)
 }
 
-/// The largest distance from a point of `a` to its nearest point of `b` (brute force), and the
-/// index of that point of `a` and of its nearest point in `b`.
-fn directed_hausdorff(a: &[Vec3], b: &[Vec3]) -> (f32, usize, usize) {
-    let mut worst = (0.0f32, 0, 0);
-    for (i, p) in a.iter().enumerate() {
-        let (d, j) = b.iter().enumerate().map(|(j, q)| (p.distance_squared(*q), j)).fold((f32::MAX, 0), |m, x| {
-            if x.0 < m.0 {
-                x
-            } else {
-                m
-            }
-        });
-        if d > worst.0 {
-            worst = (d, i, j);
-        }
-    }
-    (worst.0.sqrt(), worst.1, worst.2)
-}
-
 /// For each vertex of `a`, the smallest angle between its normal and the normal of a vertex of
 /// `b` within `radius` (seams hold several vertices at one position with different normals);
 /// returns the largest such angle (radians).
@@ -72,11 +56,6 @@ fn worst_normal_angle(pa: &[Vec3], na: &[Vec3], pb: &[Vec3], nb: &[Vec3], radius
                 .fold(std::f32::consts::PI, f32::min)
         })
         .fold(0.0, f32::max)
-}
-
-fn diagonal(points: &[Vec3]) -> f32 {
-    let (lo, hi) = points.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
-    (hi - lo).length()
 }
 
 /// Poses both files over each clip (matched by name, else by index) at `times` (fractions of
@@ -174,6 +153,18 @@ fn quantised_fox_poses_like_the_original() {
     let packed = load(&optimised("Fox.gltfpack-af0.glb"));
     let worst = poses_match(&original, &packed, 2e-3, None);
     eprintln!("Fox (quantised only): worst posed vertex distance {worst:.2e} of the diagonal");
+}
+
+/// Draco-compressed (`gltf-transform draco`: positions quantised to 14 bits inside the
+/// stream, the clips untouched): poses like the original to within that quantisation.
+#[test]
+fn draco_compressed_files_pose_like_the_originals() {
+    for (sample, packed) in
+        [("Fox/Fox.glb", "Fox.draco.glb"), ("RiggedFigure/RiggedFigure.glb", "RiggedFigure-seq.draco.glb")]
+    {
+        let worst = poses_match(&load(&data::gltf_sample(sample)), &load(&optimised(packed)), 2e-3, None);
+        eprintln!("{packed}: worst posed vertex distance {worst:.2e} of the diagonal");
+    }
 }
 
 /// Fox as gltfpack writes it by default: its clips are also resampled at 30 Hz, which moves

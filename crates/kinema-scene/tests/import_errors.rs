@@ -187,14 +187,14 @@ fn infinite_transform() {
 
 #[test]
 fn unsupported_required_extension() {
-    let path = broken("draco", |d| {
-        d["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
-        d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    let path = broken("basisu", |d| {
+        d["extensionsUsed"] = json!(["KHR_texture_basisu"]);
+        d["extensionsRequired"] = json!(["KHR_texture_basisu"]);
     });
     expect_error(
         &path,
         "extensionsRequired[0]",
-        |p| matches!(p, Problem::UnsupportedExtension(e) if e == "KHR_draco_mesh_compression"),
+        |p| matches!(p, Problem::UnsupportedExtension(e) if e == "KHR_texture_basisu"),
     );
 }
 

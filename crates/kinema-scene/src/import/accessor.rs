@@ -133,6 +133,9 @@ impl Ctx<'_> {
         let Some(acc) = self.doc.accessors().nth(index) else {
             return Err(self.err(&element, Problem::InvalidReference("no such accessor".into())));
         };
+        if let Some(decoded) = self.draco.get(&index) {
+            return Ok(Decoded { dims: decoded.dims, data: decoded.data.clone() });
+        }
         let dims = dims_of(acc.dimensions());
         let count = acc.count();
         let total = count.checked_mul(dims).filter(|&n| (n as u64).saturating_mul(8) <= self.options.max_bytes);

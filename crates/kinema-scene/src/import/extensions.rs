@@ -20,6 +20,8 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     // buffers are not loaded.
     "EXT_meshopt_compression",
     "KHR_meshopt_compression",
+    // Draco-compressed primitives decoded by draco-core.
+    "KHR_draco_mesh_compression",
 ];
 
 /// What Kinema does with an extension a file uses.
@@ -50,7 +52,6 @@ pub fn extension_use(name: &str) -> ExtensionUse {
         "KHR_materials_variants" => "variants not selectable; the default materials are used",
         "KHR_materials_pbrSpecularGlossiness" => "not read; the metallic-roughness material is used",
         "KHR_texture_basisu" | "EXT_texture_avif" => "image format not decoded; the texture's own source is used",
-        "KHR_draco_mesh_compression" => "not decoded; the primitive's uncompressed attributes are read",
         "KHR_animation_pointer" => "not read: only node TRS and morph-weight channels play",
         "KHR_node_visibility" => "not read: every node is visible",
         "KHR_xmp_json_ld" | "KHR_xmp" => "metadata, not needed to render",

@@ -8,6 +8,7 @@
 mod accessor;
 mod anim;
 mod buffers;
+mod draco;
 mod extensions;
 mod instancing;
 pub use extensions::{extension_use, ExtensionUse, SUPPORTED_EXTENSIONS};
@@ -74,6 +75,8 @@ pub(crate) struct Ctx<'a> {
     pub buffers: Vec<Vec<u8>>,
     /// The decoded bytes of each meshopt-compressed buffer view (`None` for plain views).
     pub decoded_views: Vec<Option<Vec<u8>>>,
+    /// The decoded data of the accessors that KHR_draco_mesh_compression primitives name.
+    pub draco: draco::DracoAccessors,
     pub options: &'a ImportOptions,
     pub warnings: RefCell<Vec<String>>,
 }
@@ -180,7 +183,16 @@ fn import_slice_unguarded(
     if lenient_integers > 0 {
         warnings.insert(0, "JSON: integers written with a zero fraction (like 1.0) accepted".to_string());
     }
-    let ctx = Ctx { src: &src, doc: &doc, buffers, decoded_views, options, warnings: RefCell::new(warnings) };
+    let mut ctx = Ctx {
+        src: &src,
+        doc: &doc,
+        buffers,
+        decoded_views,
+        draco: draco::DracoAccessors::new(),
+        options,
+        warnings: RefCell::new(warnings),
+    };
+    ctx.draco = draco::decode_all(&ctx)?;
     build_scene(&ctx, label)
 }
 
