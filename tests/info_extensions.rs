@@ -20,7 +20,8 @@ fn info_lists_every_used_extension_with_what_kinema_does() {
     assert!(row("KHR_texture_transform").get("why").is_none());
     assert_eq!(row("KHR_materials_clearcoat")["use"], "ignored");
     assert_eq!(row("KHR_materials_clearcoat")["why"], "lobe not modelled; the metallic-roughness base is used");
-    assert_eq!(row("KHR_animation_pointer")["why"], "not read: only node TRS and morph-weight channels play");
+    assert_eq!(row("KHR_animation_pointer")["use"], "read");
+    assert!(row("KHR_animation_pointer").get("why").is_none());
     assert_eq!(row("VENDOR_made_up")["why"], "unknown to Kinema");
     // The text report has one line per extension, in file order.
     let out = kinema(&["info", path.to_str().expect("utf-8")]);

@@ -1,21 +1,38 @@
 //! Animation clips: channels, samplers and their keyframes, validated.
 
 use super::nodes::unit_quat;
+use super::pointer::{self, PointerChannel, Resolved, POINTER};
 use super::Ctx;
 use crate::error::{Problem, Res};
 use crate::model::{Channel, Clip, Interpolation, Keyframes, Sampler};
 use glam::{Quat, Vec3};
 use gltf::animation::{Interpolation as GInterp, Property};
 
-/// Reads every animation as a clip; unnamed clips are called `clip N`.
+/// Reads every animation as a clip; unnamed clips are called `clip N`. Channels keep the
+/// file's order, pointer channels (KHR_animation_pointer, taken out of the JSON before it was
+/// parsed) among them.
 pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
     ctx.doc
         .animations()
         .map(|a| {
+            let pointers: Vec<&PointerChannel> = ctx.pointers.iter().filter(|p| p.animation == a.index()).collect();
+            let mut core = a.channels();
+            let total = a.channels().count() + pointers.len();
             let mut channels = Vec::new();
-            for ch in a.channels() {
-                let element = format!("animations[{}].channels[{}]", a.index(), ch.index());
-                channels.push(read_channel(ctx, &element, &ch)?);
+            for index in 0..total {
+                let element = format!("animations[{}].channels[{index}]", a.index());
+                if let Some(pc) = pointers.iter().find(|p| p.channel == index) {
+                    read_pointer_channel(ctx, pc, &mut channels)?;
+                } else if let Some(ch) = core.next() {
+                    let target = ch.target();
+                    channels.push(read_channel(
+                        ctx,
+                        &element,
+                        target.node().index(),
+                        target.property(),
+                        &ch.sampler(),
+                    )?);
+                }
             }
             let duration = channels.iter().filter_map(|c| c.sampler.times.last().copied()).fold(0.0f32, f32::max);
             let name = a.name().map_or_else(|| format!("clip {}", a.index()), str::to_string);
@@ -24,16 +41,51 @@ pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
         .collect()
 }
 
-fn read_channel(ctx: &Ctx, element: &str, ch: &gltf::animation::Channel) -> Res<Channel> {
-    let node = ch.target().node().index();
-    let sampler = ch.sampler();
+/// A pointer channel as the channels it drives (none, with a warning, for a property Kinema
+/// does not animate; one per node for mesh weights).
+fn read_pointer_channel(ctx: &Ctx, pc: &PointerChannel, out: &mut Vec<Channel>) -> Res<()> {
+    let element = pointer::element(pc);
+    let Some(ptr) = &pc.pointer else {
+        return Err(
+            ctx.err(&element, Problem::Invalid(format!("path \"pointer\" without extensions.{POINTER}.pointer")))
+        );
+    };
+    let resolved = pointer::resolve(ctx, ptr)
+        .map_err(|m| ctx.err(&element, Problem::InvalidReference(format!("pointer {ptr}: {m}"))))?;
+    let sampler = pointer::sampler(ctx, pc)?;
+    match resolved {
+        Resolved::NotModelled(why) => {
+            ctx.warn(&element, format!("pointer {ptr} ignored: {why}; the static value is used"))
+        }
+        Resolved::Nodes(nodes, property) => {
+            if nodes.is_empty() {
+                ctx.warn(
+                    &element,
+                    format!("pointer {ptr}: no node draws the mesh without weights of its own; ignored"),
+                );
+            }
+            for node in nodes {
+                out.push(read_channel(ctx, &element, node, property, &sampler)?);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn read_channel(
+    ctx: &Ctx,
+    element: &str,
+    node: usize,
+    property: Property,
+    sampler: &gltf::animation::Sampler,
+) -> Res<Channel> {
     let interpolation = match sampler.interpolation() {
         GInterp::Step => Interpolation::Step,
         GInterp::Linear => Interpolation::Linear,
         GInterp::CubicSpline => Interpolation::CubicSpline,
     };
     if ctx.doc.nodes().nth(node).is_some_and(|n| matches!(n.transform(), gltf::scene::Transform::Matrix { .. }))
-        && ch.target().property() != Property::MorphTargetWeights
+        && property != Property::MorphTargetWeights
     {
         let m = ctx.doc.nodes().nth(node).map(|n| n.transform().matrix());
         if m.is_some_and(|m| m != glam::Mat4::IDENTITY.to_cols_array_2d()) {
@@ -45,7 +97,7 @@ fn read_channel(ctx: &Ctx, element: &str, ch: &gltf::animation::Channel) -> Res<
     let times = read_times(ctx, element, sampler.input().index())?;
     let per_key = if interpolation == Interpolation::CubicSpline { 3 } else { 1 };
     let out = sampler.output().index();
-    let values = match ch.target().property() {
+    let values = match property {
         Property::Translation => Keyframes::Translation(vec3s(ctx, out, "translation")?),
         Property::Scale => Keyframes::Scale(vec3s(ctx, out, "scale")?),
         Property::Rotation => Keyframes::Rotation(quats(ctx, element, out, interpolation)?),

@@ -22,6 +22,9 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_meshopt_compression",
     // Draco-compressed primitives decoded by draco-core.
     "KHR_draco_mesh_compression",
+    // Pointer channels to node TRS and node or mesh morph weights play; pointers to what
+    // Kinema does not animate (materials, lights, cameras, visibility) warn and are skipped.
+    "KHR_animation_pointer",
 ];
 
 /// What Kinema does with an extension a file uses.
@@ -52,7 +55,6 @@ pub fn extension_use(name: &str) -> ExtensionUse {
         "KHR_materials_variants" => "variants not selectable; the default materials are used",
         "KHR_materials_pbrSpecularGlossiness" => "not read; the metallic-roughness material is used",
         "KHR_texture_basisu" | "EXT_texture_avif" => "image format not decoded; the texture's own source is used",
-        "KHR_animation_pointer" => "not read: only node TRS and morph-weight channels play",
         "KHR_node_visibility" => "not read: every node is visible",
         "KHR_xmp_json_ld" | "KHR_xmp" => "metadata, not needed to render",
         _ => "unknown to Kinema",

@@ -18,6 +18,7 @@ mod meshopt;
 mod meshopt_decode;
 pub use mesh::compute_normals;
 mod nodes;
+mod pointer;
 mod precheck;
 mod skinning;
 
@@ -77,6 +78,8 @@ pub(crate) struct Ctx<'a> {
     pub decoded_views: Vec<Option<Vec<u8>>>,
     /// The decoded data of the accessors that KHR_draco_mesh_compression primitives name.
     pub draco: draco::DracoAccessors,
+    /// KHR_animation_pointer channels, taken out of the JSON before it was parsed.
+    pub pointers: Vec<pointer::PointerChannel>,
     pub options: &'a ImportOptions,
     pub warnings: RefCell<Vec<String>>,
 }
@@ -169,7 +172,7 @@ fn import_slice_unguarded(
     };
     // A UTF-8 byte-order mark is tolerated (editors write one), in .gltf files and GLB chunks.
     let json_bytes = json_bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(json_bytes);
-    let (root, lenient_integers) = parse_root(json_bytes)
+    let (root, lenient_integers, pointers) = parse_root(json_bytes)
         .map_err(|e| src.err("", Problem::NotGltf { what: format!("invalid glTF JSON: {e}"), source: Some(e) }))?;
     check_required_extensions(&src, &root)?;
     validate_json(&src, &root)?;
@@ -189,6 +192,7 @@ fn import_slice_unguarded(
         buffers,
         decoded_views,
         draco: draco::DracoAccessors::new(),
+        pointers,
         options,
         warnings: RefCell::new(warnings),
     };
@@ -224,26 +228,36 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
     Ok(scene)
 }
 
-/// The glTF JSON. `scene.nodes` is optional in glTF 2.0 (an empty scene has none) but the
-/// `gltf` crate requires it: a file it refuses for that alone is read again with `"nodes": []`
-/// added to such scenes.
-/// Parses the glTF JSON. Two things valid JSON readers accept that `gltf`'s strict model does
+/// Parses the glTF JSON. A file that may hold KHR_animation_pointer channels goes through
+/// the JSON value, where they are taken out (the `gltf` crate's model cannot hold them).
+/// Besides, two things valid JSON readers accept that `gltf`'s strict model does
 /// not are patched and parsed again: a scene without `nodes` (the spec makes it optional) and
 /// integers written with a zero fraction (`"count": 3.0`, which JSON does not tell apart from
 /// `3`). Returns the root and how many numbers were rewritten as integers (non-zero only
 /// when that was needed; float fields among them read the same); the first error when
 /// patching does not help.
-fn parse_root(json: &[u8]) -> Result<(gltf::json::Root, usize), gltf::json::Error> {
+fn parse_root(json: &[u8]) -> Result<ParsedRoot, gltf::json::Error> {
     let patchable = |e: &gltf::json::Error| {
         let text = e.to_string();
         text.contains("missing field `nodes`") || text.contains("floating point")
     };
-    let first = match gltf::json::deserialize::from_slice(json) {
-        Ok(root) => return Ok((root, 0)),
-        Err(e) if patchable(&e) => e,
-        Err(e) => return Err(e),
+    // Pointer channels (KHR_animation_pointer) have no `target.node`, which the `gltf` crate
+    // requires: a file that may hold them goes through the JSON value, where they are taken out.
+    let pointers_possible = json.windows(9).any(|w| w == b"\"pointer\"");
+    let first = if pointers_possible {
+        None
+    } else {
+        match gltf::json::deserialize::from_slice(json) {
+            Ok(root) => return Ok((root, 0, Vec::new())),
+            Err(e) if patchable(&e) => Some(e),
+            Err(e) => return Err(e),
+        }
     };
-    let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(first) };
+    let mut value = match serde_json::from_slice::<serde_json::Value>(json) {
+        Ok(v) => v,
+        Err(e) => return Err(first.unwrap_or(e)),
+    };
+    let pointers = pointer::take_pointer_channels(&mut value);
     for scene in value.get_mut("scenes").and_then(serde_json::Value::as_array_mut).into_iter().flatten() {
         if let Some(obj) = scene.as_object_mut() {
             obj.entry("nodes").or_insert_with(|| serde_json::json!([]));
@@ -256,8 +270,15 @@ fn parse_root(json: &[u8]) -> Result<(gltf::json::Root, usize), gltf::json::Erro
         rewritten = integral_floats_to_integers(&mut value);
         result = reparse(&value);
     }
-    result.map(|root| (root, rewritten)).map_err(|_| first)
+    match (result, first) {
+        (Ok(root), _) => Ok((root, rewritten, pointers)),
+        (Err(_), Some(first)) => Err(first),
+        (Err(e), None) => Err(e),
+    }
 }
+
+/// The parsed root, how many numbers were rewritten as integers, and the pointer channels.
+type ParsedRoot = (gltf::json::Root, usize, Vec<pointer::PointerChannel>);
 
 /// Rewrites every number written with a zero fraction and a magnitude of at most 2^53 (so the
 /// integer is exact) as an integer; returns how many. Float fields read integers as floats,
