@@ -71,9 +71,10 @@ mod tests {
             assert_eq!(extension_use(name), ExtensionUse::Read, "{name}");
         }
         assert_eq!(extension_use("EXT_mesh_gpu_instancing"), ExtensionUse::Read);
+        assert_eq!(extension_use("KHR_animation_pointer"), ExtensionUse::Read);
         assert_eq!(
-            extension_use("KHR_animation_pointer"),
-            ExtensionUse::Ignored("not read: only node TRS and morph-weight channels play")
+            extension_use("KHR_materials_clearcoat"),
+            ExtensionUse::Ignored("lobe not modelled; the metallic-roughness base is used")
         );
         assert_eq!(extension_use("VENDOR_made_up"), ExtensionUse::Ignored("unknown to Kinema"));
     }
