@@ -118,6 +118,9 @@ if [ $have_tools = 1 ]; then
     return 0
   }
   for f in "${inputs[@]}"; do
+    # The compressed test files and their references are optimiser outputs already: seeds as
+    # they are, not run through the optimisers again.
+    case $(basename "$f") in *.meshopt*|*.draco*) continue ;; esac
     while [ "$(jobs -rp | wc -l)" -ge "${FUZZ_CORPUS_JOBS:-2}" ]; do wait -n; done
     optimise "$f" &
   done

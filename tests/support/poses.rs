@@ -6,10 +6,9 @@ use glam::Vec3;
 use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose, Space};
 use kinema_scene::Scene;
 
-/// World-space positions of every vertex of every mesh instance of the chosen scene, posed by
-/// clip `clip` at time `t` (seconds; a clip index out of range gives the rest pose): deformed
-/// meshes as deformed, rigid ones under their node's world transform.
-pub fn world_vertices(scene: &Scene, clip: usize, t: f32) -> Vec<Vec3> {
+/// The pose of clip `clip` at time `t` (seconds) and the deformed geometry of every instance
+/// that deforms.
+pub fn posed(scene: &Scene, clip: usize, t: f32) -> (Pose, Deformed) {
     let anims = AnimationSet::new(scene).expect("clips");
     let sel = ClipSelection::One(clip);
     let plan = MotionPlan::new(scene, &anims, sel);
@@ -17,6 +16,14 @@ pub fn world_vertices(scene: &Scene, clip: usize, t: f32) -> Vec<Vec3> {
     let mut out = Deformed::new(scene, &plan);
     evaluate(scene, &anims, sel, t, &mut pose);
     deform(scene, &pose, &plan, &mut out);
+    (pose, out)
+}
+
+/// World-space positions of every vertex of every mesh instance of the chosen scene, posed by
+/// clip `clip` at time `t` (seconds; a clip index out of range gives the rest pose): deformed
+/// meshes as deformed, rigid ones under their node's world transform.
+pub fn world_vertices(scene: &Scene, clip: usize, t: f32) -> Vec<Vec3> {
+    let (pose, out) = posed(scene, clip, t);
     let mut v = Vec::new();
     for (k, inst) in scene.mesh_instances().iter().enumerate() {
         let world = pose.world[inst.node];

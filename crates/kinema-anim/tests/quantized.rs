@@ -10,7 +10,7 @@ mod data;
 mod poses;
 
 use glam::Vec3;
-use kinema_anim::{deform, evaluate, AnimationSet, ClipSelection, Deformed, MotionPlan, Pose};
+use kinema_anim::AnimationSet;
 use kinema_scene::{import_file, ImportOptions, Scene};
 use poses::{diagonal, directed_hausdorff};
 
@@ -25,13 +25,7 @@ fn optimised(name: &str) -> std::path::PathBuf {
 
 /// World-space positions and normals of every deformed vertex of clip `clip` at time `t`.
 fn posed(scene: &Scene, clip: usize, t: f32) -> (Vec<Vec3>, Vec<Vec3>) {
-    let anims = AnimationSet::new(scene).expect("clips");
-    let sel = ClipSelection::One(clip);
-    let plan = MotionPlan::new(scene, &anims, sel);
-    let mut pose = Pose::rest(scene);
-    let mut out = Deformed::new(scene, &plan);
-    evaluate(scene, &anims, sel, t, &mut pose);
-    deform(scene, &pose, &plan, &mut out);
+    let (_, out) = poses::posed(scene, clip, t);
     let prims = out.meshes.iter().flatten().flat_map(|m| &m.primitives);
     let (mut p, mut n) = (Vec::new(), Vec::new());
     for prim in prims {

@@ -8,11 +8,16 @@
 //! (joints and weights as generic attributes), texture coordinates, and a primitive whose morph
 //! targets stay uncompressed beside its Draco attributes.
 
+#[path = "../../../tests/support/corrupt.rs"]
+mod corrupt;
 #[path = "../../../tests/support/data.rs"]
 mod data;
+#[path = "../../../tests/support/glb.rs"]
+mod glb;
 #[path = "../../../tests/support/scene_compare.rs"]
 mod scene_compare;
 
+use corrupt::{flip_bits, imports, XorShift};
 use kinema_scene::{import_slice, ImportOptions, Problem};
 use scene_compare::{assert_same_scene, load, optimised};
 
@@ -59,27 +64,17 @@ fn corrupt_streams_never_panic() {
     let glb = std::fs::read(optimised("Fox.draco.glb")).expect("file");
     let json_len = u32::from_le_bytes(glb[12..16].try_into().expect("4 bytes")) as usize;
     let bin = 20 + json_len + 8;
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut rng = XorShift::new(0x2545_f491_4f6c_dd1d);
     let (mut ok, mut refused) = (0, 0);
     let runs: usize = std::env::var("KINEMA_DRACO_FLIPS").ok().and_then(|v| v.parse().ok()).unwrap_or(150);
     for _ in 0..runs {
         let mut b = glb.clone();
-        for _ in 0..1 + next() % 6 {
-            let at = bin + next() as usize % (b.len() - bin);
-            b[at] ^= 1 << (next() % 8);
-        }
-        match import_slice(&b, "flipped.glb", None, &ImportOptions::default()) {
-            Ok(_) => ok += 1,
-            Err(e) => {
-                assert!(!matches!(e.problem, Problem::Internal(_)), "a panic was caught: {e}");
-                refused += 1;
-            }
+        let len = b.len();
+        flip_bits(&mut b, bin..len, 6, &mut rng);
+        if imports(&b) {
+            ok += 1;
+        } else {
+            refused += 1;
         }
     }
     eprintln!("{runs} corrupted files: {ok} imported (garbage data), {refused} refused with an error");
@@ -87,27 +82,14 @@ fn corrupt_streams_never_panic() {
 
 #[test]
 fn a_truncated_stream_is_an_error_naming_the_primitive() {
-    let glb = std::fs::read(optimised("Fox.draco.glb")).expect("file");
-    let json_len = u32::from_le_bytes(glb[12..16].try_into().expect("4 bytes")) as usize;
-    let mut json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).expect("json");
+    let (mut json, bin) = glb::split(&std::fs::read(optimised("Fox.draco.glb")).expect("file"));
     let view = json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"]
         .as_u64()
         .expect("view") as usize;
     let len = json["bufferViews"][view]["byteLength"].as_u64().expect("len");
     json["bufferViews"][view]["byteLength"] = (len / 3).into();
-    let mut j = serde_json::to_vec(&json).expect("json");
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let rest = &glb[20 + json_len..];
-    let mut out = Vec::new();
-    out.extend_from_slice(&glb[..8]);
-    out.extend_from_slice(&((20 + j.len() + rest.len()) as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(rest);
-    let e = import_slice(&out, "cut.glb", None, &ImportOptions::default()).expect_err("refused");
+    let e = import_slice(&glb::join(&json, &bin), "cut.glb", None, &ImportOptions::default()).expect_err("refused");
     assert_eq!(e.element, "meshes[0].primitives[0].extensions.KHR_draco_mesh_compression", "{e}");
     assert!(e.to_string().contains("does not decode"), "{e}");
+    assert!(!matches!(e.problem, Problem::Internal(_)), "{e}");
 }

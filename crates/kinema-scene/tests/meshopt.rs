@@ -8,6 +8,8 @@
 //! QUATERNION and EXPONENTIAL, both extension names, and a fallback buffer with data of its
 //! own. The filters are lossy, so "the same scene" is a real check of their decoding.
 
+#[path = "../../../tests/support/corrupt.rs"]
+mod corrupt;
 #[path = "../../../tests/support/data.rs"]
 mod data;
 #[path = "../../../tests/support/glb.rs"]
@@ -15,6 +17,7 @@ mod glb;
 #[path = "../../../tests/support/scene_compare.rs"]
 mod scene_compare;
 
+use corrupt::{flip_bits, imports, XorShift};
 use glb::{join, split};
 use kinema_scene::{import_slice, ImportOptions, Problem, Scene};
 use scene_compare::{assert_same_scene, load, optimised, ULP8};
@@ -172,26 +175,16 @@ fn corrupt_streams_never_panic() {
         .filter_map(|v| v["extensions"].get("EXT_meshopt_compression"))
         .map(|e| (e["byteOffset"].as_u64().unwrap_or(0) as usize, e["byteLength"].as_u64().unwrap() as usize))
         .collect();
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut rng = XorShift::new(0x9e37_79b9_7f4a_7c15);
     let (mut ok, mut refused) = (0, 0);
     for _ in 0..200 {
         let mut b = bin.clone();
-        let (off, len) = ranges[next() as usize % ranges.len()];
-        for _ in 0..1 + next() % 8 {
-            b[off + next() as usize % len] ^= 1 << (next() % 8);
-        }
-        match import_slice(&join(&json, &b), "flipped.glb", None, &ImportOptions::default()) {
-            Ok(_) => ok += 1,
-            Err(e) => {
-                assert!(!matches!(e.problem, Problem::Internal(_)), "a panic was caught: {e}");
-                refused += 1;
-            }
+        let (off, len) = ranges[rng.below(ranges.len())];
+        flip_bits(&mut b, off..off + len, 8, &mut rng);
+        if imports(&join(&json, &b)) {
+            ok += 1;
+        } else {
+            refused += 1;
         }
     }
     eprintln!("200 corrupted files: {ok} imported (garbage data), {refused} refused with an error");
