@@ -47,7 +47,8 @@ fn animated_morph_cube_weights_follow_the_sampler() {
     close(&weights_at(rel, ClipSelection::One(3), 1.0), &[0.0, 0.0]);
 }
 
-/// Morphed positions and normals against base + sum w * delta in f64.
+/// Morphed positions and normals against base + sum w * delta in f64 (normals where the
+/// file has them).
 fn check_morphed_vertices(rel: &str, times: &[f32]) {
     let scene = common::load(rel);
     let anims = AnimationSet::new(&scene).unwrap();
@@ -64,7 +65,8 @@ fn check_morphed_vertices(rel: &str, times: &[f32]) {
         for (p, got) in scene.meshes[0].primitives.iter().zip(&dm.primitives) {
             for v in 0..p.positions.len() {
                 let mut pos = p.positions[v].to_array().map(f64::from);
-                let mut nrm = p.normals[v].to_array().map(f64::from);
+                // A file without NORMAL is shaded flat (no vertex normals to morph).
+                let mut nrm = p.normals.get(v).map_or([0.0; 3], |n| n.to_array().map(f64::from));
                 for (k, target) in p.targets.iter().enumerate() {
                     for a in 0..3 {
                         if let Some(d) = target.positions.get(v) {

@@ -193,7 +193,8 @@ impl Mesh {
 pub struct Primitive {
     /// Vertex positions in the node's space, metres; all finite.
     pub positions: Vec<Vec3>,
-    /// Unit normals; computed (area-weighted) on import when the file has none.
+    /// Unit normals, or empty: then the primitive is shaded flat, with each triangle's
+    /// geometric normal (a file without NORMAL, glTF 2.0 §3.7.2.1).
     pub normals: Vec<Vec3>,
     /// TEXCOORD_0, or empty.
     pub uvs: Vec<Vec2>,
@@ -562,6 +563,16 @@ pub struct Texture {
     pub wrap_s: Wrap,
     /// Wrap along V (glTF `wrapT`).
     pub wrap_t: Wrap,
+}
+
+impl Texture {
+    /// One white texel: what stands in for a texture whose image Kinema does not decode
+    /// (import drops every material reference to it, so it keeps the file's texture indices
+    /// without being sampled).
+    #[must_use]
+    pub fn placeholder(name: Option<String>) -> Self {
+        Texture { name, width: 1, height: 1, rgba8: Arc::from([255u8; 4]), wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat }
+    }
 }
 
 /// KHR_lights_punctual light kinds.

@@ -38,7 +38,31 @@ fn the_base_file_is_valid_and_warns_about_missing_normals() {
     let scene = import_file(&path, &ImportOptions::default()).expect("valid file imports");
     assert_eq!(scene.triangle_count(), 1);
     assert_eq!(scene.clips.len(), 1);
-    assert!(scene.warnings.iter().any(|w| w.contains("NORMAL")), "{:?}", scene.warnings);
+    assert!(scene.warnings.iter().any(|w| w.contains("no NORMAL attribute; shaded flat")), "{:?}", scene.warnings);
+    // glTF 2.0 §3.7.2.1: flat shading (the tracer uses the geometric normal of an empty set).
+    assert!(scene.meshes[0].primitives[0].normals.is_empty());
+}
+
+/// Without NORMAL, TANGENT is ignored (glTF 2.0 §3.7.2.1), so a normal map cannot bend a
+/// flat face with tangents meant for normals the file does not have.
+#[test]
+fn tangents_are_ignored_without_normals() {
+    let path = broken("tangent-no-normal", |d| {
+        let mut b = triangle_buffer();
+        let at = b.len();
+        b.extend_from_slice(&f32_bytes(&[1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0]));
+        set_buffer(d, &b);
+        let views = d["bufferViews"].as_array_mut().expect("views");
+        views.push(json!({"buffer": 0, "byteOffset": at, "byteLength": 48}));
+        let view = views.len() - 1;
+        let accessors = d["accessors"].as_array_mut().expect("accessors");
+        accessors.push(json!({"bufferView": view, "componentType": 5126, "count": 3, "type": "VEC4"}));
+        let acc = accessors.len() - 1;
+        d["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = json!(acc);
+    });
+    let scene = import_file(&path, &ImportOptions::default()).expect("imports");
+    let prim = &scene.meshes[0].primitives[0];
+    assert!(prim.normals.is_empty() && prim.tangents.is_empty(), "{prim:?}");
 }
 
 #[test]
@@ -329,4 +353,46 @@ fn an_accessor_without_a_buffer_view_is_zeros_with_sparse_values_on_top() {
     });
     let scene = import_file(&path, &ImportOptions::default()).expect("an all-zero accessor imports");
     assert!(scene.meshes[0].primitives[0].positions.iter().all(|v| *v == glam::Vec3::ZERO));
+}
+
+/// A texture whose only image comes through KHR_texture_basisu (no `source`) is valid glTF:
+/// Kinema does not decode KTX2, so the material's reference to it is dropped with a warning
+/// (the base colour factor alone shades), texture indices stay the file's, and nothing
+/// reads the image file. The same texture with a PNG `source` as well keeps that source.
+#[test]
+fn a_texture_with_only_an_undecoded_source_is_ignored_with_a_warning() {
+    let basisu_only = |d: &mut Value| {
+        d["extensionsUsed"] = json!(["KHR_texture_basisu"]);
+        d["images"] = json!([{"uri": "not-there.ktx2", "mimeType": "image/ktx2"}]);
+        d["textures"] = json!([{"extensions": {"KHR_texture_basisu": {"source": 0}}}]);
+        d["materials"] = json!([{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.25, 1.0, 1.0], "baseColorTexture": {"index": 0}},
+                                 "normalTexture": {"index": 0}}]);
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+    };
+    let scene =
+        import_file(&broken("basisu-only", basisu_only), &ImportOptions::default()).expect("valid glTF imports");
+    let m = &scene.materials[0];
+    assert!(m.base_color_texture.is_none() && m.normal_texture.is_none(), "{m:?}");
+    assert_eq!(m.base_color.x, 0.5);
+    assert_eq!(scene.textures.len(), 1, "indices stay the file's");
+    let w = scene.warnings.join("\n");
+    assert!(
+        w.contains("materials[0].baseColorTexture: textures[0] has only an image through KHR_texture_basisu"),
+        "{w}"
+    );
+    assert!(w.contains("materials[0].normalTexture: textures[0]"), "{w}");
+    // Its extension's source must still name an image.
+    let path = broken("basisu-bad-source", |d| {
+        basisu_only(d);
+        d["textures"][0]["extensions"]["KHR_texture_basisu"]["source"] = json!(3);
+    });
+    expect_error(&path, "textures[0].extensions.KHR_texture_basisu.source", |p| {
+        matches!(p, Problem::InvalidReference(_))
+    });
+    // Neither a source nor an extension naming one: refused.
+    let path = broken("no-source-at-all", |d| {
+        basisu_only(d);
+        d["textures"] = json!([{}]);
+    });
+    expect_error(&path, "textures[0]", |p| matches!(p, Problem::Invalid(m) if m.contains("has no source")));
 }

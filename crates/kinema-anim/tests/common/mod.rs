@@ -254,13 +254,14 @@ pub fn skinned_positions(scene: &Scene, node: usize, clips: &[usize], t: f64) ->
 
 /// World normals of the skinned instance on `node` at `t`: the blended
 /// matrix's inverse transpose (by explicit 3x3 inversion) applied to the
-/// stored normal, normalised.
+/// stored normal, normalised. None for a primitive without normals (shaded flat).
 pub fn skinned_normals(scene: &Scene, node: usize, clips: &[usize], t: f64) -> Vec<Vec<[f64; 3]>> {
     let (joints, mesh) = joint_matrices(scene, node, clips, t);
     mesh.primitives
         .iter()
         .map(|p| {
-            (0..p.positions.len())
+            let n = if p.normals.len() == p.positions.len() { p.normals.len() } else { 0 };
+            (0..n)
                 .map(|v| {
                     let mut m = [[0.0f64; 3]; 3]; // m[row][col]
                     let mut total = 0.0;

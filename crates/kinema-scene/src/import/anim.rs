@@ -12,17 +12,21 @@ use gltf::animation::{Interpolation as GInterp, Property};
 /// file's order, pointer channels (KHR_animation_pointer, taken out of the JSON before it was
 /// parsed) among them.
 pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
+    let mesh_nodes = if ctx.pointers.is_empty() { Vec::new() } else { pointer::nodes_by_mesh(ctx) };
     ctx.doc
         .animations()
         .map(|a| {
-            let pointers: Vec<&PointerChannel> = ctx.pointers.iter().filter(|p| p.animation == a.index()).collect();
+            // Pointer channels are in file order: this animation's are one run, by channel.
+            let start = ctx.pointers.partition_point(|p| p.animation < a.index());
+            let end = ctx.pointers.partition_point(|p| p.animation <= a.index());
+            let mut pointers = ctx.pointers[start..end].iter().peekable();
             let mut core = a.channels();
-            let total = a.channels().count() + pointers.len();
+            let total = a.channels().count() + (end - start);
             let mut channels = Vec::new();
             for index in 0..total {
                 let element = format!("animations[{}].channels[{index}]", a.index());
-                if let Some(pc) = pointers.iter().find(|p| p.channel == index) {
-                    read_pointer_channel(ctx, pc, &mut channels)?;
+                if let Some(pc) = pointers.next_if(|p| p.channel == index) {
+                    read_pointer_channel(ctx, pc, &mesh_nodes, &mut channels)?;
                 } else if let Some(ch) = core.next() {
                     let target = ch.target();
                     channels.push(read_channel(
@@ -43,14 +47,14 @@ pub(crate) fn read_clips(ctx: &Ctx) -> Res<Vec<Clip>> {
 
 /// A pointer channel as the channels it drives (none, with a warning, for a property Kinema
 /// does not animate; one per node for mesh weights).
-fn read_pointer_channel(ctx: &Ctx, pc: &PointerChannel, out: &mut Vec<Channel>) -> Res<()> {
+fn read_pointer_channel(ctx: &Ctx, pc: &PointerChannel, mesh_nodes: &[Vec<usize>], out: &mut Vec<Channel>) -> Res<()> {
     let element = pointer::element(pc);
     let Some(ptr) = &pc.pointer else {
         return Err(
             ctx.err(&element, Problem::Invalid(format!("path \"pointer\" without extensions.{POINTER}.pointer")))
         );
     };
-    let resolved = pointer::resolve(ctx, ptr)
+    let resolved = pointer::resolve(ctx, mesh_nodes, ptr)
         .map_err(|m| ctx.err(&element, Problem::InvalidReference(format!("pointer {ptr}: {m}"))))?;
     let sampler = pointer::sampler(ctx, pc)?;
     match resolved {

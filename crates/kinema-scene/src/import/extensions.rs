@@ -54,7 +54,9 @@ pub fn extension_use(name: &str) -> ExtensionUse {
         "KHR_materials_unlit" => "unlit shading not modelled; shaded as metallic-roughness",
         "KHR_materials_variants" => "variants not selectable; the default materials are used",
         "KHR_materials_pbrSpecularGlossiness" => "not read; the metallic-roughness material is used",
-        "KHR_texture_basisu" | "EXT_texture_avif" => "image format not decoded; the texture's own source is used",
+        "KHR_texture_basisu" | "EXT_texture_avif" | "MSFT_texture_dds" => {
+            "image format not decoded; the texture's own source is used (a texture with none is ignored)"
+        }
         "KHR_node_visibility" => "not read: every node is visible",
         "KHR_xmp_json_ld" | "KHR_xmp" => "metadata, not needed to render",
         _ => "unknown to Kinema",

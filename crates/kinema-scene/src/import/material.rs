@@ -10,14 +10,25 @@ use std::sync::Arc;
 
 const TEXTURE_TRANSFORM: &str = "KHR_texture_transform";
 
+/// Whether texture `t` has an image Kinema decodes; warns (naming `element`) when not.
+fn decodable(ctx: &Ctx, element: &str, t: usize) -> bool {
+    let root = ctx.doc.as_json();
+    if super::precheck::texture_image(root, t).is_some() {
+        return true;
+    }
+    let ext = super::precheck::undecoded_source(root, t).unwrap_or("an extension");
+    ctx.warn(element, format!("textures[{t}] has only an image through {ext}, which Kinema does not decode; ignored"));
+    false
+}
+
 fn texref(ctx: &Ctx, element: &str, info: Option<gltf::texture::Info>) -> Option<TextureRef> {
-    let i = info?;
+    let i = info.filter(|i| decodable(ctx, element, i.texture().index()))?;
     let (transform, tex_coord) = texture_transform(ctx, element, i.extension_value(TEXTURE_TRANSFORM), i.tex_coord());
     Some(TextureRef { texture: i.texture().index(), tex_coord, scale: 1.0, transform })
 }
 
 fn normal_texref(ctx: &Ctx, element: &str, n: Option<gltf::material::NormalTexture>) -> Option<TextureRef> {
-    let n = n?;
+    let n = n.filter(|n| decodable(ctx, element, n.texture().index()))?;
     let (transform, tex_coord) = texture_transform(ctx, element, n.extension_value(TEXTURE_TRANSFORM), n.tex_coord());
     let scale = if n.scale().is_finite() {
         n.scale()
@@ -136,7 +147,11 @@ pub(crate) fn read_textures(ctx: &Ctx) -> Res<Vec<Texture>> {
     ctx.doc
         .textures()
         .map(|t| {
-            let i = super::precheck::texture_image(ctx.doc.as_json(), t.index());
+            let Some(i) = super::precheck::texture_image(ctx.doc.as_json(), t.index()) else {
+                // Only an image Kinema does not decode: a placeholder no material refers to
+                // (`decodable` dropped the references), so texture indices stay the file's.
+                return Ok(Texture::placeholder(t.name().map(str::to_string)));
+            };
             let Some(image) = ctx.doc.images().nth(i) else {
                 return Err(
                     ctx.err(&format!("textures[{}]", t.index()), Problem::InvalidReference(format!("images[{i}]")))

@@ -58,16 +58,20 @@ fn read_primitive(ctx: &Ctx, element: &str, p: &gltf::Primitive) -> Res<Option<P
         None => (Vec::new(), false),
     };
     check_len(ctx, element, "NORMAL", normals.len(), n)?;
-    if normals.is_empty() {
-        ctx.warn(element, "no NORMAL attribute; computed area-weighted vertex normals".into());
-        normals = compute_normals(&positions, &indices);
+    // glTF 2.0 §3.7.2.1: without NORMAL, shading is flat and any TANGENT is ignored. The
+    // normals stay empty, which the tracer shades with each triangle's geometric normal of
+    // the posed geometry (smooth vertex normals computed here would round every edge that a
+    // welding optimiser merged, as gltfpack and glTF-Transform do to Fox).
+    let flat = normals.is_empty();
+    if flat {
+        ctx.warn(element, "no NORMAL attribute; shaded flat, with face normals (glTF 2.0 §3.7.2.1)".into());
     } else {
         fix_normals(ctx, element, &mut normals, quantized);
     }
     let uvs = read_uvs(ctx, element, p, 0, n)?;
     let uvs1 = read_uvs(ctx, element, p, 1, n)?;
     let colors = read_colors(ctx, element, p, n)?;
-    let tangents = read_tangents(ctx, element, p, n)?;
+    let tangents = if flat { Vec::new() } else { read_tangents(ctx, element, p, n)? };
     let mut sets = super::skinning::read_influence_sets(ctx, element, p, n)?;
     let (joints, weights) = if sets.is_empty() {
         (Vec::new(), Vec::new())

@@ -66,9 +66,21 @@ pub(crate) enum Resolved {
     NotModelled(&'static str),
 }
 
-/// Resolves `pointer` against the document; an index past the end, or a malformed pointer, is
-/// an error (returned as the message).
-pub(crate) fn resolve(ctx: &Ctx, pointer: &str) -> Result<Resolved, String> {
+/// Per mesh, the nodes that draw it without weights of their own (whose morph weights a
+/// `/meshes/M/weights` pointer drives).
+pub(crate) fn nodes_by_mesh(ctx: &Ctx) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new(); ctx.doc.meshes().len()];
+    for n in ctx.doc.nodes().filter(|n| n.weights().is_none()) {
+        if let Some(list) = n.mesh().and_then(|m| out.get_mut(m.index())) {
+            list.push(n.index());
+        }
+    }
+    out
+}
+
+/// Resolves `pointer` against the document (`mesh_nodes` from [`nodes_by_mesh`]); an index
+/// past the end, or a malformed pointer, is an error (returned as the message).
+pub(crate) fn resolve(ctx: &Ctx, mesh_nodes: &[Vec<usize>], pointer: &str) -> Result<Resolved, String> {
     let parts: Vec<&str> = pointer.strip_prefix('/').ok_or("a JSON pointer starts with '/'")?.split('/').collect();
     let index = |s: &str, count: usize, what: &str| -> Result<usize, String> {
         let i: usize = s.parse().map_err(|_| format!("\"{s}\" is not a {what} index"))?;
@@ -94,13 +106,7 @@ pub(crate) fn resolve(ctx: &Ctx, pointer: &str) -> Result<Resolved, String> {
         }
         ["meshes", m, "weights"] => {
             let m = index(m, ctx.doc.meshes().len(), "meshe")?;
-            let nodes = ctx
-                .doc
-                .nodes()
-                .filter(|n| n.mesh().is_some_and(|mesh| mesh.index() == m) && n.weights().is_none())
-                .map(|n| n.index())
-                .collect();
-            Ok(Resolved::Nodes(nodes, Property::MorphTargetWeights))
+            Ok(Resolved::Nodes(mesh_nodes.get(m).cloned().unwrap_or_default(), Property::MorphTargetWeights))
         }
         ["materials", ..] => Ok(Resolved::NotModelled("animated materials are not modelled")),
         ["cameras", ..] => Ok(Resolved::NotModelled("animated cameras are not modelled")),

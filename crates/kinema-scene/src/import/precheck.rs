@@ -10,15 +10,27 @@ use gltf::json::Root;
 /// The extension that gives a texture a WebP image in place of (or besides) `source`.
 pub(crate) const TEXTURE_WEBP: &str = "EXT_texture_webp";
 
+/// Extensions that give a texture an image in a format Kinema does not decode (KTX2 with
+/// Basis Universal, AVIF, DDS). A texture whose only image comes from one of them is valid
+/// glTF (no `source`); it is read as absent, with a warning.
+pub(crate) const UNDECODED_TEXTURE_SOURCES: [&str; 3] = ["KHR_texture_basisu", "EXT_texture_avif", "MSFT_texture_dds"];
+
 /// The image a texture shows: its `EXT_texture_webp` source when it has one (Kinema decodes
-/// WebP), else `source`. Only for roots that passed [`check_root`].
-pub(crate) fn texture_image(root: &Root, texture: usize) -> usize {
-    let t = &root.textures[texture];
+/// WebP), else `source`; `None` when its only images are in formats Kinema does not decode
+/// ([`UNDECODED_TEXTURE_SOURCES`]). Only for roots that passed [`check_root`].
+pub(crate) fn texture_image(root: &Root, texture: usize) -> Option<usize> {
+    let t = root.textures.get(texture)?;
     let webp = t.extensions.as_ref().and_then(|e| e.others.get(TEXTURE_WEBP));
     match webp.and_then(|w| w.get("source")).and_then(serde_json::Value::as_u64) {
-        Some(index) => index as usize,
-        None => t.source.value(),
+        Some(index) => Some(index as usize),
+        None => Some(t.source.value()).filter(|&s| s != u32::MAX as usize),
     }
+}
+
+/// The first extension of texture `t` that names an image Kinema does not decode.
+pub(crate) fn undecoded_source(root: &Root, texture: usize) -> Option<&'static str> {
+    let others = &root.textures.get(texture)?.extensions.as_ref()?.others;
+    UNDECODED_TEXTURE_SOURCES.into_iter().find(|e| others.contains_key(*e))
 }
 
 /// Whether a validation error at `path` is the "missing `source`" of a texture whose image
@@ -138,19 +150,24 @@ fn check_texture_sources(src: &Source, root: &Root) -> Res<()> {
         if source != u32::MAX as usize && source >= images {
             return Err(src.err(&format!("textures[{t}].source"), missing(source as u64)));
         }
-        let Some(webp) = texture.extensions.as_ref().and_then(|e| e.others.get(TEXTURE_WEBP)) else {
-            if source == u32::MAX as usize {
-                let msg = format!("has no source (and no {TEXTURE_WEBP} source)");
-                return Err(src.err(&format!("textures[{t}]"), Problem::Invalid(msg)));
+        let others = texture.extensions.as_ref().map(|e| &e.others);
+        let named: Vec<&str> = std::iter::once(TEXTURE_WEBP)
+            .chain(UNDECODED_TEXTURE_SOURCES)
+            .filter(|e| others.is_some_and(|o| o.contains_key(*e)))
+            .collect();
+        if named.is_empty() && source == u32::MAX as usize {
+            let msg =
+                format!("has no source (and no extension naming an image: {TEXTURE_WEBP}, KHR_texture_basisu, ...)");
+            return Err(src.err(&format!("textures[{t}]"), Problem::Invalid(msg)));
+        }
+        for ext in named {
+            let element = format!("textures[{t}].extensions.{ext}.source");
+            match others.and_then(|o| o.get(ext)).and_then(|e| e.get("source")).map(serde_json::Value::as_u64) {
+                Some(Some(index)) if index < images as u64 => {}
+                Some(Some(index)) => return Err(src.err(&element, missing(index))),
+                Some(None) => return Err(src.err(&element, Problem::Invalid("not an image index".into()))),
+                None => return Err(src.err(&element, Problem::Invalid("missing".into()))),
             }
-            continue;
-        };
-        let element = format!("textures[{t}].extensions.{TEXTURE_WEBP}.source");
-        match webp.get("source").map(serde_json::Value::as_u64) {
-            Some(Some(index)) if index < images as u64 => {}
-            Some(Some(index)) => return Err(src.err(&element, missing(index))),
-            Some(None) => return Err(src.err(&element, Problem::Invalid("not an image index".into()))),
-            None => return Err(src.err(&element, Problem::Invalid("missing".into()))),
         }
     }
     Ok(())
