@@ -9,8 +9,9 @@ use serde_json::json;
 use support::*;
 
 /// The one-triangle file with a second scene holding another node with the mesh, unskinned,
-/// 5 m along x; `default` is the file's `scene`.
-fn two_scenes(default: Option<usize>) -> std::path::PathBuf {
+/// 5 m along x; `default` is the file's `scene`. `tag` names the scratch folder, one per
+/// call site: tests run in parallel, and a shared folder would be emptied under another test.
+fn two_scenes(default: Option<usize>, tag: &str) -> std::path::PathBuf {
     let mut doc = triangle_gltf();
     doc["nodes"].as_array_mut().unwrap().push(json!({"mesh": 0, "translation": [5.0, 0.0, 0.0]}));
     doc["scenes"] = json!([{"nodes": [0, 1]}, {"name": "second", "nodes": [2]}]);
@@ -20,12 +21,13 @@ fn two_scenes(default: Option<usize>) -> std::path::PathBuf {
             doc.as_object_mut().unwrap().remove("scene");
         }
     }
-    let dir = scratch(&format!("scenes-{default:?}"));
+    let dir = scratch(&format!("scenes-{default:?}-{tag}"));
     write_doc(&dir, "two.gltf", &doc)
 }
 
 fn open(default: Option<usize>, pick: Option<usize>) -> Result<kinema_scene::Scene, kinema_scene::ImportError> {
-    import_file(&two_scenes(default), &ImportOptions { scene: pick, ..ImportOptions::default() })
+    let file = two_scenes(default, &format!("{pick:?}"));
+    import_file(&file, &ImportOptions { scene: pick, ..ImportOptions::default() })
 }
 
 #[test]

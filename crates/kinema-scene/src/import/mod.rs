@@ -233,9 +233,9 @@ fn build_scene(ctx: &Ctx, label: &str) -> Res<Scene> {
 /// Besides, two things valid JSON readers accept that `gltf`'s strict model does
 /// not are patched and parsed again: a scene without `nodes` (the spec makes it optional) and
 /// integers written with a zero fraction (`"count": 3.0`, which JSON does not tell apart from
-/// `3`). Returns the root and how many numbers were rewritten as integers (non-zero only
-/// when that was needed; float fields among them read the same); the first error when
-/// patching does not help.
+/// `3`). Returns the root, how many numbers were rewritten as integers (non-zero only when
+/// that was needed; float fields among them read the same) and the pointer channels taken
+/// out; the first error when patching does not help.
 fn parse_root(json: &[u8]) -> Result<ParsedRoot, gltf::json::Error> {
     let patchable = |e: &gltf::json::Error| {
         let text = e.to_string();
