@@ -1,5 +1,5 @@
 //! Splitting a GLB into its JSON and binary chunk and joining them again, for tests that edit
-//! files (std and serde_json only, so test crates include it with `#[path]`).
+//! files (std, serde_json and kinema-scene only, so test crates include it with `#[path]`).
 #![allow(dead_code)]
 
 use serde_json::Value;
@@ -14,26 +14,10 @@ pub fn split(glb: &[u8]) -> (Value, Vec<u8>) {
     (json, bin)
 }
 
-/// A GLB of `json` and the binary chunk `bin` (both padded to 4 bytes).
+/// A GLB of `json` and the binary chunk `bin` (padded to 4 bytes), written by the exporter's
+/// container writer.
 pub fn join(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
     let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&b);
-    out
+    b.resize(b.len().next_multiple_of(4), 0);
+    kinema_scene::export::glb(json, &b)
 }
