@@ -33,45 +33,34 @@ fn dims_of(d: Dimensions) -> usize {
     d.multiplicity()
 }
 
+/// An integer component `v` of type `t` as glTF 2.0 §3.11 normalises it (`v` itself for
+/// `U32` and `F32`, which are never normalised).
+pub(crate) fn normalise(v: f64, t: DataType) -> f64 {
+    match t {
+        DataType::I8 => (v / 127.0).max(-1.0),
+        DataType::U8 => v / 255.0,
+        DataType::I16 => (v / 32767.0).max(-1.0),
+        DataType::U16 => v / 65535.0,
+        DataType::U32 | DataType::F32 => v,
+    }
+}
+
 /// Reads component `c` of type `t` at `bytes[at..]` as f64, applying glTF
 /// normalisation when `normalized`.
 fn read_component(bytes: &[u8], at: usize, t: DataType, normalized: bool) -> f64 {
     let b = &bytes[at..at + component_size(t)];
-    match t {
-        DataType::I8 => {
-            let v = b[0] as i8 as f64;
-            if normalized {
-                (v / 127.0).max(-1.0)
-            } else {
-                v
-            }
-        }
-        DataType::U8 => {
-            let v = b[0] as f64;
-            if normalized {
-                v / 255.0
-            } else {
-                v
-            }
-        }
-        DataType::I16 => {
-            let v = i16::from_le_bytes([b[0], b[1]]) as f64;
-            if normalized {
-                (v / 32767.0).max(-1.0)
-            } else {
-                v
-            }
-        }
-        DataType::U16 => {
-            let v = u16::from_le_bytes([b[0], b[1]]) as f64;
-            if normalized {
-                v / 65535.0
-            } else {
-                v
-            }
-        }
-        DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-        DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+    let v = match t {
+        DataType::I8 => f64::from(b[0] as i8),
+        DataType::U8 => f64::from(b[0]),
+        DataType::I16 => f64::from(i16::from_le_bytes([b[0], b[1]])),
+        DataType::U16 => f64::from(u16::from_le_bytes([b[0], b[1]])),
+        DataType::U32 => return f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        DataType::F32 => return f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+    };
+    if normalized {
+        normalise(v, t)
+    } else {
+        v
     }
 }
 

@@ -9,7 +9,7 @@
 //! rest of the importer reads them like any accessor. Attributes the extension does not list
 //! (morph targets, for one) are read from their own accessors.
 
-use super::accessor::Decoded;
+use super::accessor::{self, Decoded};
 use super::Ctx;
 use crate::error::{Problem, Res};
 use draco_core::decode_limits::DecodeLimits;
@@ -17,7 +17,6 @@ use draco_core::decoder_buffer::DecoderBuffer;
 use draco_core::draco_types::DataType;
 use draco_core::mesh::Mesh;
 use draco_core::mesh_decoder::MeshDecoder;
-use gltf::accessor::DataType as GltfType;
 use std::collections::HashMap;
 
 /// The extension's name.
@@ -116,7 +115,15 @@ fn decode_primitive(
         }
         let integer = !matches!(attr.data_type(), DataType::Float32 | DataType::Float64);
         let normalise = acc.normalized() && integer;
-        let data = attr.read_f32s(points, dims).into_iter().map(|v| value(f64::from(v), acc.data_type(), normalise));
+        let t = acc.data_type();
+        let data = attr.read_f32s(points, dims).into_iter().map(|v| {
+            let v = f64::from(v);
+            if normalise {
+                accessor::normalise(v, t)
+            } else {
+                v
+            }
+        });
         out.push((acc.index(), Decoded { dims, data: data.collect() }));
     }
     Ok(out)
@@ -129,18 +136,4 @@ fn decode_mesh(bytes: &[u8], max_bytes: u64) -> Result<Mesh, String> {
     let mut mesh = Mesh::new();
     MeshDecoder::new().decode(&mut buffer, &mut mesh).map_err(|e| e.to_string())?;
     Ok(mesh)
-}
-
-/// A decoded integer as the accessor reads it: normalised per glTF 2.0 §3.11 when `normalise`.
-fn value(v: f64, t: GltfType, normalise: bool) -> f64 {
-    if !normalise {
-        return v;
-    }
-    match t {
-        GltfType::I8 => (v / 127.0).max(-1.0),
-        GltfType::U8 => v / 255.0,
-        GltfType::I16 => (v / 32767.0).max(-1.0),
-        GltfType::U16 => v / 65535.0,
-        GltfType::U32 | GltfType::F32 => v,
-    }
 }

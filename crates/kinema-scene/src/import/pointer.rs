@@ -82,16 +82,17 @@ pub(crate) fn nodes_by_mesh(ctx: &Ctx) -> Vec<Vec<usize>> {
 /// past the end, or a malformed pointer, is an error (returned as the message).
 pub(crate) fn resolve(ctx: &Ctx, mesh_nodes: &[Vec<usize>], pointer: &str) -> Result<Resolved, String> {
     let parts: Vec<&str> = pointer.strip_prefix('/').ok_or("a JSON pointer starts with '/'")?.split('/').collect();
-    let index = |s: &str, count: usize, what: &str| -> Result<usize, String> {
+    // `array` is the document's array (`nodes`, `meshes`), `what` one of its elements.
+    let index = |s: &str, count: usize, array: &str, what: &str| -> Result<usize, String> {
         let i: usize = s.parse().map_err(|_| format!("\"{s}\" is not a {what} index"))?;
         if i >= count {
-            return Err(format!("{what}s[{i}] does not exist ({count} {what}s)"));
+            return Err(format!("{array}[{i}] does not exist ({count} {array})"));
         }
         Ok(i)
     };
     match parts.as_slice() {
         ["nodes", n, rest @ ..] => {
-            let n = index(n, ctx.doc.nodes().len(), "node")?;
+            let n = index(n, ctx.doc.nodes().len(), "nodes", "node")?;
             let property = match rest {
                 ["translation"] => Property::Translation,
                 ["rotation"] => Property::Rotation,
@@ -105,7 +106,7 @@ pub(crate) fn resolve(ctx: &Ctx, mesh_nodes: &[Vec<usize>], pointer: &str) -> Re
             Ok(Resolved::Nodes(vec![n], property))
         }
         ["meshes", m, "weights"] => {
-            let m = index(m, ctx.doc.meshes().len(), "meshe")?;
+            let m = index(m, ctx.doc.meshes().len(), "meshes", "mesh")?;
             Ok(Resolved::Nodes(mesh_nodes.get(m).cloned().unwrap_or_default(), Property::MorphTargetWeights))
         }
         ["materials", ..] => Ok(Resolved::NotModelled("animated materials are not modelled")),
