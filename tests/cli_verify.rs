@@ -41,7 +41,10 @@ fn assert_agrees(file: Option<&Path>) {
     assert_eq!((frames, mismatches), (3, 0), "{text}");
     assert!(rays > 3 * 48 * 27, "primary plus follow-up rays for every preset: {text}");
     assert!(ok, "exit status 0 without mismatches: {text}");
-    assert_eq!(text.matches("0 mismatches").count(), 3, "one line per builder preset: {text}");
+    assert_eq!(text.matches(" 0 mismatches").count(), 6, "one line per builder preset and policy: {text}");
+    for p in ["refit", "rotate"] {
+        assert_eq!(text.matches(&format!("policy {p}: ")).count(), 3, "{p} checked for every preset: {text}");
+    }
 }
 
 #[test]
@@ -65,6 +68,41 @@ fn generated_skinned_tube_refit_matches_rebuild() {
     let (ok, text) = verify(Some(&tube), &["--builders", "balanced"]);
     assert_eq!(last_line(&text).2, 0, "{text}");
     assert!(ok);
+}
+
+/// The worst SAH ratio a `verify` report line gives for `policy`.
+fn worst_sah(text: &str, policy: &str) -> f64 {
+    let line = text.lines().find(|l| l.contains(&format!("policy {policy}: "))).expect("a line for the policy");
+    line.rsplit(' ').next().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("a ratio ends {line:?}"))
+}
+
+/// The generated stress clips: rotations return a rebuild's hits, and on every clip they
+/// leave the tree less degraded than a plain refit does (over nine frames of each clip).
+#[test]
+fn stress_clips_rotations_match_rebuild_and_degrade_less() {
+    for kind in ["explode", "crumple", "fold"] {
+        let spec = format!("{kind}:3000");
+        // Rotations act a little every frame: nine frames, so they have steps to act on.
+        let out = kinema(&["verify", "--stress", &spec, "--frames", "9", "--size", "48x27", "--builders", "balanced"]);
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(out.status.success() && last_line(&text).2 == 0, "{text}");
+        let (refit, rotate) = (worst_sah(&text, "refit"), worst_sah(&text, "rotate"));
+        assert!(refit > 1.1 && rotate < refit, "{kind}: rotate {rotate} vs refit {refit}: {text}");
+    }
+    let out = kinema(&["verify", "--stress", "melt"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown stress clip"));
+    let out = kinema(&["verify", "--stress", "fold:12"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("100 to 20000000"));
+}
+
+#[test]
+fn every_exact_policy_can_be_checked_and_lossy_ones_are_refused() {
+    let (ok, text) = verify(None, &["--builders", "fast", "--policies", "every:2,sah:1.1,auto"]);
+    assert!(ok && last_line(&text).2 == 0, "{text}");
+    assert_eq!(text.matches(" 0 mismatches").count(), 3, "{text}");
+    let out = kinema(&["verify", "--frames", "2", "--policies", "refit,stale:2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("stale:2 is lossy"), "{err}");
 }
 
 #[test]

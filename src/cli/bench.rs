@@ -33,11 +33,17 @@ pub struct BenchArgs {
     /// Instead of a file: a generated skinned tube of about this many triangles.
     #[arg(long, conflicts_with = "file")]
     pub tube: Option<u32>,
+    /// Instead of a file: a generated clip that stresses BVH updates, KIND[:TRIANGLES] with
+    /// KIND explode (flying triangles), crumple (a sheet) or fold (a tube twisting and
+    /// folding onto itself); 20000 triangles by default.
+    #[arg(long, conflicts_with_all = ["file", "tube"], value_name = "KIND[:TRIANGLES]")]
+    pub stress: Option<super::bench::args::StressSpec>,
     /// Frames spread evenly over the clip, both ends included.
     #[arg(long, default_value_t = 48)]
     pub frames: u32,
-    /// Update policies, comma-separated: refit, rebuild, every:N, sah:R, auto, stale:N (lossy).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rebuild,every:8,sah:1.5,auto")]
+    /// Update policies, comma-separated: refit, rotate, rebuild, every:N, sah:R, auto,
+    /// stale:N (lossy).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,rebuild,every:8,sah:1.5,auto")]
     pub policies: Vec<UpdatePolicy>,
     /// BLAS builder presets, comma-separated: fast, balanced, high.
     #[arg(long, value_delimiter = ',', default_value = "balanced")]
@@ -92,7 +98,8 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     if a.frames == 0 || a.repeat == 0 {
         bail!("--frames and --repeat must be at least 1");
     }
-    let (scene, name) = args::load(a.file.as_ref(), a.tube, a.scene)?;
+    let (scene, name) =
+        args::load(args::Source { file: a.file.as_ref(), scene: a.scene, tube: a.tube, stress: a.stress })?;
     let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let crowd = a.crowd.spec(&scene, clip, a.seed)?;
     let scene = Arc::new(scene);

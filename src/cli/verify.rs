@@ -1,7 +1,8 @@
 //! `kinema verify [FILE]`: proof that a refitted BVH returns the same hits as a rebuilt one.
 //!
-//! For every builder preset, two worlds follow the clip frame by frame: one refits its
-//! deforming BLASes, one rebuilds them. Each frame the same primary, shadow and secondary rays
+//! For every builder preset, worlds follow the clip frame by frame: one rebuilds its
+//! deforming BLASes, and one per checked exact policy (`refit` and `rotate` by default)
+//! updates them as that policy says. Each frame the same primary, shadow and secondary rays
 //! (built from the rebuilt world's hits) go through both, and every hit is compared bit for
 //! bit (`t`, `u`, `v`, primitive, instance; the occlusion answer of shadow rays too). The
 //! refitted trees are also checked with `validate`. The last line printed is
@@ -25,6 +26,11 @@ pub struct VerifyArgs {
     /// Instead of a file: a generated skinned tube of about this many triangles.
     #[arg(long, conflicts_with = "file")]
     pub tube: Option<u32>,
+    /// Instead of a file: a generated clip that stresses BVH updates, KIND[:TRIANGLES] with
+    /// KIND explode (flying triangles), crumple (a sheet) or fold (a tube twisting and
+    /// folding onto itself); 20000 triangles by default.
+    #[arg(long, conflicts_with_all = ["file", "tube"], value_name = "KIND[:TRIANGLES]")]
+    pub stress: Option<super::bench::args::StressSpec>,
     /// Frames spread evenly over the clip, both ends included.
     #[arg(long, default_value_t = 16)]
     pub frames: u32,
@@ -37,6 +43,10 @@ pub struct VerifyArgs {
     /// Which of the file's scenes to read (default: the file's `scene`, else the first).
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
+    /// Exact update policies to compare with a rebuild, comma-separated (refit, rotate,
+    /// every:N, sah:R, auto; `stale:N` is lossy and refused).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate")]
+    pub policies: Vec<UpdatePolicy>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
     pub builders: Vec<Preset>,
@@ -51,6 +61,7 @@ pub struct VerifyArgs {
 #[derive(Clone, Debug)]
 struct Mismatch {
     preset: Preset,
+    policy: UpdatePolicy,
     frame: usize,
     t: f32,
     ray: TaggedRay,
@@ -76,76 +87,104 @@ struct Tally {
 /// A bad argument, an unreadable scene, or a scene no BVH can hold.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let (w, h) = parse_size(&args.size)?;
-    let (scene, name) = load(args.file.as_ref(), args.tube, args.scene)?;
+    let (scene, name) = load(super::bench::args::Source {
+        file: args.file.as_ref(),
+        scene: args.scene,
+        tube: args.tube,
+        stress: args.stress,
+    })?;
     let clip = crate::cli::select_clip(&scene, args.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
+    if let Some(p) = args.policies.iter().find(|p| matches!(p, UpdatePolicy::Stale(_))) {
+        anyhow::bail!(
+            "--policies: {p} is lossy (it traces an old shape on purpose); verify checks exact policies only"
+        );
+    }
+    if args.policies.is_empty() {
+        anyhow::bail!("--policies: name at least one policy");
+    }
     let bar = progress(args.builders.len() as u64 * u64::from(args.frames));
     let mut animator = args.crowd.animator(scene, clip, args.seed)?;
     let mut total = Tally::default();
     for &preset in &args.builders {
-        let tally = verify_preset(&mut animator, preset, args.frames, (w, h), &bar)?;
-        bar.suspend(|| {
-            println!(
-                "{name}: builder {preset}: {} frames, {} rays ({} primary, {} shadow, {} secondary), {} mismatches, \
-                 worst refit SAH ratio {:.3}",
-                args.frames,
-                tally.rays,
-                tally.by_kind[0],
-                tally.by_kind[1],
-                tally.by_kind[2],
-                tally.mismatches,
-                tally.worst_sah_ratio
-            );
-        });
-        total.rays += tally.rays;
-        total.mismatches += tally.mismatches;
-        total.invalid_trees += tally.invalid_trees;
-        total.first = total.first.or(tally.first);
+        let tallies = verify_preset(&mut animator, preset, &args.policies, args.frames, (w, h), &bar)?;
+        for (policy, tally) in args.policies.iter().zip(tallies) {
+            bar.suspend(|| {
+                println!(
+                    "{name}: builder {preset}: policy {policy}: {} frames, {} rays ({} primary, {} shadow, {} secondary), \
+                     {} mismatches, worst SAH ratio {:.3}",
+                    args.frames,
+                    tally.rays,
+                    tally.by_kind[0],
+                    tally.by_kind[1],
+                    tally.by_kind[2],
+                    tally.mismatches,
+                    tally.worst_sah_ratio
+                );
+            });
+            total.rays += tally.rays;
+            total.mismatches += tally.mismatches;
+            total.invalid_trees += tally.invalid_trees;
+            total.first = total.first.or(tally.first);
+        }
     }
     bar.finish_and_clear();
     if let Some(m) = &total.first {
         print_mismatch(m);
     }
     if total.invalid_trees > 0 {
-        println!("invalid refitted trees: {}", total.invalid_trees);
+        println!("invalid updated trees: {}", total.invalid_trees);
     }
     println!("frames: {} rays: {} mismatches: {}", args.frames, total.rays, total.mismatches);
     Ok(if total.mismatches > 0 || total.invalid_trees > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
-/// One preset over the clip: a refitting and a rebuilding world, both updated from one pose
-/// per frame, compared frame by frame.
+/// One preset over the clip: a rebuilding world and one world per policy, all updated from
+/// one pose per frame, each compared with the rebuilding one frame by frame. One tally per
+/// policy, in order.
 fn verify_preset(
     animator: &mut Animator,
     preset: Preset,
+    policies: &[UpdatePolicy],
     frames: u32,
     (w, h): (u32, u32),
     bar: &ProgressBar,
-) -> anyhow::Result<Tally> {
+) -> anyhow::Result<Vec<Tally>> {
     let config = WorldConfig::with_preset(preset);
-    let mut refit = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
-    let mut rebuild = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
-    let mut tally = Tally { worst_sah_ratio: 1.0, ..Default::default() };
+    let world = || World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene");
+    let mut rebuild = world()?;
+    let mut worlds = policies.iter().map(|_| world()).collect::<anyhow::Result<Vec<World>>>()?;
+    let mut tallies = vec![Tally { worst_sah_ratio: 1.0, ..Default::default() }; policies.len()];
     for (frame, t) in frame_times(frames, animator.duration()).into_iter().enumerate() {
         animator.pose_at(t);
         let (deformed, poses) = (animator.deformed_groups(), animator.poses());
-        let stats = refit.update(deformed, poses, &UpdatePolicy::Refit, None);
         rebuild.update(deformed, poses, &UpdatePolicy::Rebuild, None);
-        tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.worst_sah_ratio());
-        tally.invalid_trees += count_invalid(&refit);
         let camera = Camera::for_animator(animator, rebuild.bounds(), w as f32 / h as f32);
         let rays = ray_set(&rebuild, &camera, w, h);
-        let (n, first) = compare(&refit, &rebuild, &rays);
-        tally.rays += rays.len() as u64;
-        for r in &rays {
-            tally.by_kind[r.kind.index()] += 1;
-        }
-        tally.mismatches += n;
-        if tally.first.is_none() {
-            tally.first = first.map(|(ray, refit, rebuild)| Mismatch { preset, frame, t, ray, refit, rebuild });
+        for ((world, tally), policy) in worlds.iter_mut().zip(&mut tallies).zip(policies) {
+            let stats = world.update(deformed, poses, policy, None);
+            tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.worst_sah_ratio());
+            tally.invalid_trees += count_invalid(world, policy);
+            let (n, first) = compare(world, &rebuild, &rays);
+            tally.rays += rays.len() as u64;
+            for r in &rays {
+                tally.by_kind[r.kind.index()] += 1;
+            }
+            tally.mismatches += n;
+            if tally.first.is_none() {
+                tally.first = first.map(|(ray, refit, rebuild)| Mismatch {
+                    preset,
+                    policy: *policy,
+                    frame,
+                    t,
+                    ray,
+                    refit,
+                    rebuild,
+                });
+            }
         }
         bar.inc(1);
     }
-    Ok(tally)
+    Ok(tallies)
 }
 
 /// Traces `rays` through both worlds: the number of rays whose outcomes differ, and the
@@ -164,11 +203,11 @@ fn compare(a: &World, b: &World, rays: &[TaggedRay]) -> (u64, Option<(TaggedRay,
 }
 
 /// BLASes and TLAS of `w` that fail their structural checks (each printed).
-fn count_invalid(w: &World) -> u64 {
+fn count_invalid(w: &World, policy: &UpdatePolicy) -> u64 {
     let mut bad = 0;
     for (i, b) in w.blases().iter().enumerate() {
         if let Err(e) = b.validate() {
-            eprintln!("refitted BLAS {i} is invalid: {e}");
+            eprintln!("BLAS {i} updated by {policy} is invalid: {e}");
             bad += 1;
         }
     }
@@ -182,8 +221,9 @@ fn count_invalid(w: &World) -> u64 {
 fn print_mismatch(m: &Mismatch) {
     let r = &m.ray;
     println!(
-        "first mismatch: builder {}, frame {} (t {:.4} s), pixel ({}, {}), {} ray from {} along {}",
+        "first mismatch: builder {}, policy {}, frame {} (t {:.4} s), pixel ({}, {}), {} ray from {} along {}",
         m.preset,
+        m.policy,
         m.frame,
         m.t,
         r.pixel.0,
@@ -192,7 +232,7 @@ fn print_mismatch(m: &Mismatch) {
         r.ray.origin,
         r.ray.dir
     );
-    println!("  refit:   {:?}", m.refit);
+    println!("  {:8} {:?}", format!("{}:", m.policy), m.refit);
     println!("  rebuild: {:?}", m.rebuild);
 }
 

@@ -102,6 +102,7 @@ pub fn mode_label(mode: RenderMode) -> &'static str {
 pub enum PolicyKind {
     Rebuild,
     Refit,
+    Rotate,
     RefitRebuildEvery,
     SahThreshold,
     #[default]
@@ -111,9 +112,10 @@ pub enum PolicyKind {
 
 impl PolicyKind {
     /// Every policy, in menu order.
-    pub const ALL: [PolicyKind; 6] = [
+    pub const ALL: [PolicyKind; 7] = [
         PolicyKind::Rebuild,
         PolicyKind::Refit,
+        PolicyKind::Rotate,
         PolicyKind::RefitRebuildEvery,
         PolicyKind::SahThreshold,
         PolicyKind::Auto,
@@ -126,6 +128,7 @@ impl PolicyKind {
         match self {
             PolicyKind::Rebuild => "Rebuild every frame",
             PolicyKind::Refit => "Refit only",
+            PolicyKind::Rotate => "Refit with rotations",
             PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
             PolicyKind::SahThreshold => "SAH threshold",
             PolicyKind::Auto => "Automatic (cost model)",
@@ -167,6 +170,7 @@ impl BvhControls {
         match self.policy {
             PolicyKind::Rebuild => UpdatePolicy::Rebuild,
             PolicyKind::Refit => UpdatePolicy::Refit,
+            PolicyKind::Rotate => UpdatePolicy::Rotate,
             PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
             PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
             PolicyKind::Auto => UpdatePolicy::Auto,

@@ -30,6 +30,10 @@ pub struct Blas {
     /// Number of primitives.
     pub(crate) count: usize,
     pub(crate) config: BuildConfig,
+    /// The binary tree the rotations of [`Blas::refit_rotate`] work on (leaves address packet
+    /// ranges), kept between its calls; `None` until the first (a refit keeps
+    /// its topology, so it stays valid; a rebuild drops it).
+    pub(crate) bin: Option<Vec<Node2>>,
 }
 
 fn check_finite(positions: &[Vec3]) -> Result<(), BvhError> {
@@ -78,7 +82,7 @@ impl Blas {
         let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
         let prim_ids = packets.iter().flat_map(|p| p.ids).collect();
         let prims = Prims::Triangles { packets, indices: indices.to_vec(), vertex_count: positions.len() };
-        Ok(Blas { wide: collapse(&bin), prims, prim_ids, count: indices.len(), config: *config })
+        Ok(Blas { wide: collapse(&bin), prims, prim_ids, count: indices.len(), config: *config, bin: None })
     }
 
     /// Builds a BLAS over spheres `(centre, radius)`; a zero radius is allowed (never hit
@@ -90,7 +94,7 @@ impl Blas {
         let s = check_spheres(spheres)?;
         let (wide, prim_ids) = build_tree(s.iter().map(|&s| sphere_box(s)).collect(), config);
         let sorted = prim_ids.iter().map(|&i| s[i as usize]).collect();
-        Ok(Blas { wide, prims: Prims::Spheres(sorted), prim_ids, count: s.len(), config: *config })
+        Ok(Blas { wide, prims: Prims::Spheres(sorted), prim_ids, count: s.len(), config: *config, bin: None })
     }
 
     /// Moves the vertices to `positions` (same length and index buffer as at build) and
@@ -101,6 +105,17 @@ impl Blas {
     /// [`BvhError::CountMismatch`] for a different vertex count, [`BvhError::NonFinite`],
     /// [`BvhError::WrongPrimitiveKind`] on a sphere BLAS. On error the BLAS is unchanged.
     pub fn refit(&mut self, positions: &[Vec3]) -> Result<(), BvhError> {
+        let par = self.move_vertices(positions)?;
+        let Prims::Triangles { packets, .. } = &self.prims else {
+            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
+        };
+        refit(&mut self.wide, |i| packets[i].bounds(), par);
+        Ok(())
+    }
+
+    /// Copies `positions` into the triangle packets (same length as at build); returns
+    /// whether the mesh is large enough to be worked on in parallel. On error nothing changed.
+    pub(crate) fn move_vertices(&mut self, positions: &[Vec3]) -> Result<bool, BvhError> {
         let par = self.prim_count() >= self.config.parallel_threshold.max(1) && self.config.parallel_threshold > 0;
         let Prims::Triangles { packets, indices, vertex_count } = &mut self.prims else {
             return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
@@ -124,9 +139,7 @@ impl Blas {
         } else {
             packets.iter_mut().for_each(scatter);
         }
-        let packets = &*packets;
-        refit(&mut self.wide, |i| packets[i].bounds(), par);
-        Ok(())
+        Ok(par)
     }
 
     /// Moves sphere `i` to `spheres[i]` and refits, as [`Blas::refit`] does for triangles.
@@ -199,7 +212,8 @@ impl Blas {
     }
 
     /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
-    /// copy of the index buffer, and the order map (capacity not counted).
+    /// copy of the index buffer, the order map, and the binary tree kept for rotations once
+    /// [`Blas::refit_rotate`] has run (capacity not counted).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
@@ -207,7 +221,12 @@ impl Blas {
             Prims::Triangles { packets, indices, .. } => size_of_val(&packets[..]) + size_of_val(&indices[..]),
             Prims::Spheres(s) => size_of_val(&s[..]),
         };
-        size_of_val(&self.wide.nodes[..]) + size_of_val(&self.wide.levels[..]) + prims + size_of_val(&self.prim_ids[..])
+        let bin = self.bin.as_deref().map_or(0, size_of_val);
+        size_of_val(&self.wide.nodes[..])
+            + size_of_val(&self.wide.levels[..])
+            + prims
+            + size_of_val(&self.prim_ids[..])
+            + bin
     }
 
     /// True for a sphere BLAS.

@@ -40,6 +40,7 @@ mod prep;
 mod quality;
 mod ray;
 mod refit;
+mod rotate;
 mod slab;
 mod sphere;
 mod tlas;

@@ -5,7 +5,6 @@
 use crate::build::Node2;
 use crate::Aabb;
 use glam::{Vec3, Vec4};
-use std::collections::VecDeque;
 
 /// Largest leaf (primitives per child slot) the child encoding holds.
 pub(crate) const MAX_LEAF: usize = 16;
@@ -98,32 +97,43 @@ pub(crate) struct Wide {
 /// and repeatedly opens the interior child of largest area until it has eight.
 pub(crate) fn collapse(bin: &[Node2]) -> Wide {
     let mut w = Wide::default();
+    collapse_into(bin, &mut w);
+    w
+}
+
+/// [`collapse`] into `w`, reusing its buffers (a refit with rotations collapses every frame).
+pub(crate) fn collapse_into(bin: &[Node2], w: &mut Wide) {
+    w.nodes.clear();
+    w.levels.clear();
     if bin.is_empty() {
-        return w;
+        return;
     }
-    let mut queue = VecDeque::from([(0usize, 0u32)]);
-    let mut next = 1u32;
-    while let Some((b, depth)) = queue.pop_front() {
-        if w.levels.len() <= depth as usize {
-            w.levels.push(w.nodes.len() as u32);
+    // `src[k]` is the binary node wide node `k` is made from; breadth-first, so the queue is
+    // the output order itself and a level ends where the previous level's children end.
+    let mut src: Vec<u32> = Vec::with_capacity(w.nodes.capacity().max(1));
+    src.push(0);
+    let (mut k, mut level_end) = (0usize, 0usize);
+    while k < src.len() {
+        if k == level_end {
+            w.levels.push(k as u32);
+            level_end = src.len();
         }
-        let (kids, count) = gather(bin, b);
+        let (kids, count) = gather(bin, src[k] as usize);
         let mut node = WNode::empty();
-        for (i, &k) in kids[..count].iter().enumerate() {
-            let n = &bin[k];
+        for (i, &c) in kids[..count].iter().enumerate() {
+            let n = &bin[c];
             node.set_slot_box(i, n.bounds);
             node.child[i] = if n.is_leaf() {
                 leaf_ref(n.first, n.count)
             } else {
-                queue.push_back((k, depth + 1));
-                next += 1;
-                next - 1
+                src.push(c as u32);
+                src.len() as u32 - 1
             };
         }
         w.nodes.push(node);
+        k += 1;
     }
     w.levels.push(w.nodes.len() as u32);
-    w
 }
 
 /// Up to `W` binary nodes that become the children of the wide node made from `b`.

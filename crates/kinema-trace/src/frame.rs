@@ -287,6 +287,7 @@ mod tests {
             sah,
             sah_at_rebuild: 1.0,
             refits_since: 1,
+            rotations: 0,
             lost_ms: 0.0,
         };
         let update =

@@ -2,21 +2,61 @@
 //! the clip times of a run (lists of policies and builders are clap's `value_delimiter`).
 
 use anyhow::bail;
+use kinema_scene::procedural::stress::{stress_scene, StressKind};
 use kinema_scene::Scene;
 use kinema_trace::UpdatePolicy;
 use std::path::PathBuf;
 
 pub use crate::cli::parse_size;
 
+/// A generated clip that stresses BVH updates: `KIND` or `KIND:TRIANGLES` (default 20,000).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StressSpec {
+    /// Which clip.
+    pub kind: StressKind,
+    /// About how many triangles.
+    pub triangles: u32,
+}
+
+impl std::str::FromStr for StressSpec {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (kind, n) = s.split_once(':').map_or((s, None), |(k, n)| (k, Some(n)));
+        let kind = kind.parse()?;
+        let triangles = match n {
+            None => 20_000,
+            Some(n) => n.trim().parse::<u32>().map_err(|_| format!("{n:?} is not a triangle count"))?,
+        };
+        if !(100..=20_000_000).contains(&triangles) {
+            return Err(format!("a stress clip takes 100 to 20000000 triangles, not {triangles}"));
+        }
+        Ok(StressSpec { kind, triangles })
+    }
+}
+
+/// Where the scene of a run comes from: `--tube`, `--stress`, a file, or the embedded default.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Source<'a> {
+    /// A .gltf or .glb file.
+    pub file: Option<&'a PathBuf>,
+    /// The file's scene index.
+    pub scene: Option<usize>,
+    /// A generated skinned tube of about this many triangles.
+    pub tube: Option<u32>,
+    /// A generated stress clip.
+    pub stress: Option<StressSpec>,
+}
+
 /// The scene to run on and its name for reports: a generated skinned tube of about `tube`
-/// triangles, the file (its scene `scene`, see [`crate::cli::load_scene`]), or the embedded
-/// default scene.
+/// triangles, a stress clip, the file (its scene `scene`, see [`crate::cli::load_scene`]), or
+/// the embedded default scene.
 ///
 /// # Errors
 /// The file cannot be imported, or `tube` is below 100 or above 20 million triangles.
-pub fn load(file: Option<&PathBuf>, tube: Option<u32>, scene: Option<usize>) -> anyhow::Result<(Scene, String)> {
-    match (tube, file) {
-        (Some(n), _) => {
+pub fn load(src: Source<'_>) -> anyhow::Result<(Scene, String)> {
+    match (src.tube, src.stress, src.file) {
+        (Some(n), _, _) => {
             if !(100..=20_000_000).contains(&n) {
                 bail!("--tube takes 100 to 20000000 triangles, not {n}");
             }
@@ -26,8 +66,9 @@ pub fn load(file: Option<&PathBuf>, tube: Option<u32>, scene: Option<usize>) -> 
                 "generated skinned tube".into(),
             ))
         }
-        (None, Some(f)) => Ok((super::super::load_scene(Some(f), scene)?, f.display().to_string())),
-        (None, None) => Ok((super::super::load_scene(None, scene)?, "embedded default".into())),
+        (None, Some(s), _) => Ok((stress_scene(s.kind, s.triangles), format!("stress clip {}", s.kind))),
+        (None, None, Some(f)) => Ok((super::super::load_scene(Some(f), src.scene)?, f.display().to_string())),
+        (None, None, None) => Ok((super::super::load_scene(None, src.scene)?, "embedded default".into())),
     }
 }
 

@@ -28,6 +28,9 @@ pub fn assets() -> Vec<(&'static str, Scene)> {
         ("many_joints.glb", skinned_tube(128, 256, 12)),
         ("default_scene.glb", default_scene()),
         ("materials.glb", super::showcase::material_showcase()),
+        ("stress_explode.glb", super::stress::stress_scene(super::stress::StressKind::Explode, 2000)),
+        ("stress_crumple.glb", super::stress::stress_scene(super::stress::StressKind::Crumple, 2000)),
+        ("stress_fold.glb", super::stress::stress_scene(super::stress::StressKind::Fold, 2000)),
     ]
 }
 
@@ -208,7 +211,7 @@ pub fn skinned_tube(joints: usize, segments: u32, sides: u32) -> Scene {
 
 /// Four distinct consecutive joints per vertex, weighted by a tent of
 /// radius 1.5 joint spacings around the vertex height; weights sum to 1.
-fn skin_four(prim: &mut Primitive, seg: f32, joints: usize) {
+pub(super) fn skin_four(prim: &mut Primitive, seg: f32, joints: usize) {
     for p in &prim.positions {
         let x = (p.y / seg).clamp(0.0, (joints - 1) as f32);
         let start = (x.floor() as usize).saturating_sub(1).min(joints - 4);

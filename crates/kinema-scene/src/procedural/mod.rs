@@ -8,12 +8,14 @@
 //! - [`generated`]: the project's animated test assets (`assets/*.glb`) and the scenes they
 //!   hold (interpolation showcase, deep hierarchy, skinned tube); [`showcase`]: the material
 //!   showcase among them.
+//! - [`stress`]: clips that stress BVH updates (explode, crumple, fold) at any size.
 
 mod builder;
 mod default_scene;
 pub mod generated;
 mod shapes;
 pub mod showcase;
+pub mod stress;
 
 pub use builder::SceneBuilder;
 pub use default_scene::default_scene;

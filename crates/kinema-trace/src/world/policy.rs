@@ -4,13 +4,19 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The per-frame update policy for deforming BLASes (static and rigid meshes are never
-/// touched). Parsed from `refit`, `rebuild`, `every:N`, `sah:R`, `auto`, `stale:N`.
+/// touched). Parsed from `refit`, `rotate`, `rebuild`, `every:N`, `sah:R`, `auto`,
+/// `stale:N`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum UpdatePolicy {
     /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
     Rebuild,
     /// Refit every frame, never rebuild: cheapest update, the tree degrades as the mesh moves.
     Refit,
+    /// Refit with tree rotations every frame, never rebuild (Kopta et al. 2012; see
+    /// `kinema_bvh::Blas::refit_rotate`): the topology follows the mesh a little each frame,
+    /// so the tree degrades far less than a plain refit's, for the cost of a refit plus one
+    /// collapse to the traced layout.
+    Rotate,
     /// Refit, and rebuild every `n`th update since the last rebuild (`n = 0` or `1`: rebuild
     /// every frame).
     RefitRebuildEvery(u32),
@@ -33,7 +39,7 @@ pub enum UpdatePolicy {
 
 /// A policy string that does not parse.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown update policy {0:?} (expected refit, rebuild, every:N, sah:R, auto or stale:N)")]
+#[error("unknown update policy {0:?} (expected refit, rotate, rebuild, every:N, sah:R, auto or stale:N)")]
 pub struct PolicyParseError(pub String);
 
 impl FromStr for UpdatePolicy {
@@ -44,6 +50,7 @@ impl FromStr for UpdatePolicy {
         let err = || PolicyParseError(s.to_string());
         match t.as_str() {
             "refit" => return Ok(UpdatePolicy::Refit),
+            "rotate" => return Ok(UpdatePolicy::Rotate),
             "rebuild" => return Ok(UpdatePolicy::Rebuild),
             "auto" => return Ok(UpdatePolicy::Auto),
             _ => {}
@@ -67,6 +74,7 @@ impl fmt::Display for UpdatePolicy {
         match self {
             UpdatePolicy::Rebuild => f.write_str("rebuild"),
             UpdatePolicy::Refit => f.write_str("refit"),
+            UpdatePolicy::Rotate => f.write_str("rotate"),
             UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
             UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
             UpdatePolicy::Auto => f.write_str("auto"),
@@ -82,6 +90,8 @@ pub enum BlasAction {
     Kept,
     /// Boxes recomputed over the moved vertices.
     Refit,
+    /// Boxes recomputed with tree rotations (`rotate`).
+    Rotate,
     /// Built again from scratch.
     Rebuild,
     /// The deformed mesh did not match (vertex counts changed): left as it was.
@@ -97,6 +107,7 @@ impl BlasAction {
         match self {
             BlasAction::Kept => "kept",
             BlasAction::Refit => "refit",
+            BlasAction::Rotate => "rotate",
             BlasAction::Rebuild => "rebuild",
             BlasAction::Skipped => "skipped",
             BlasAction::Stale => "stale",
@@ -143,7 +154,7 @@ impl PolicyState {
         }
         match *policy {
             UpdatePolicy::Rebuild => true,
-            UpdatePolicy::Refit => false,
+            UpdatePolicy::Refit | UpdatePolicy::Rotate => false,
             UpdatePolicy::RefitRebuildEvery(n) => self.refits_since + 1 >= n.max(1),
             UpdatePolicy::SahThreshold(r) => self.ratio() > r,
             UpdatePolicy::Auto if !trace_known => self.ratio() > AUTO_FALLBACK,
@@ -171,7 +182,7 @@ mod tests {
 
     #[test]
     fn parse_and_print_round_trip() {
-        for s in ["refit", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
+        for s in ["refit", "rotate", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
             let p: UpdatePolicy = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
         }
@@ -185,7 +196,7 @@ mod tests {
     fn decisions_follow_the_policy() {
         let mut s = PolicyState { sah: 3.0, sah_at_rebuild: 2.0, refits_since: 3, ..Default::default() };
         assert!(UpdatePolicy::Rebuild.eq(&UpdatePolicy::Rebuild) && s.wants_rebuild(&UpdatePolicy::Rebuild, true));
-        assert!(!s.wants_rebuild(&UpdatePolicy::Refit, true));
+        assert!(!s.wants_rebuild(&UpdatePolicy::Refit, true) && !s.wants_rebuild(&UpdatePolicy::Rotate, true));
         assert!(s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(4), true));
         assert!(!s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(5), true));
         assert!(s.wants_rebuild(&UpdatePolicy::SahThreshold(1.4), true));

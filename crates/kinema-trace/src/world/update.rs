@@ -31,6 +31,8 @@ pub struct BlasRecord {
     pub sah_at_rebuild: f32,
     /// Refits since the last rebuild.
     pub refits_since: u32,
+    /// Tree rotations this update made (`rotate`; 0 otherwise).
+    pub rotations: u32,
     /// The `Auto` policy's estimate of trace time lost to degradation since the last rebuild, ms.
     pub lost_ms: f64,
 }
@@ -56,7 +58,7 @@ pub struct UpdateStats {
     pub blas_ms: f64,
     /// Placing instances and rebuilding the TLAS, ms.
     pub tlas_ms: f64,
-    /// BLASes refitted.
+    /// BLASes refitted (with or without rotations).
     pub refits: u32,
     /// BLASes rebuilt.
     pub rebuilds: u32,
@@ -122,7 +124,7 @@ impl World {
         blas.extend(rest.iter().zip(rest_meta.iter()).map(|(b, m)| record(b, m, BlasAction::Kept, 0.0)));
         let mut stats = UpdateStats { blas, ..Default::default() };
         for rec in &stats.blas {
-            stats.refits += u32::from(rec.action == BlasAction::Refit);
+            stats.refits += u32::from(matches!(rec.action, BlasAction::Refit | BlasAction::Rotate));
             stats.rebuilds += u32::from(rec.action == BlasAction::Rebuild);
         }
         stats.blas_ms = ms_since(t0);
@@ -216,11 +218,14 @@ impl BlasJob<'_> {
             return record(blas, meta, BlasAction::Skipped, 0.0);
         }
         let rebuild = meta.policy.wants_rebuild(self.policy, self.calibrated);
+        let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
         let start = Instant::now();
-        let ok = if rebuild {
-            blas.rebuild(&geom.positions, self.build).is_ok()
+        let (ok, rotations) = if rebuild {
+            (blas.rebuild(&geom.positions, self.build).is_ok(), 0)
+        } else if rotate {
+            blas.refit_rotate(&geom.positions).map_or((false, 0), |n| (true, n))
         } else {
-            blas.refit(&geom.positions).is_ok()
+            (blas.refit(&geom.positions).is_ok(), 0)
         };
         let ms = ms_since(start);
         if !ok {
@@ -235,7 +240,12 @@ impl BlasJob<'_> {
             p.refits_since += 1;
             p.refit_ms = ms;
         }
-        record(blas, meta, if rebuild { BlasAction::Rebuild } else { BlasAction::Refit }, ms)
+        let action = match (rebuild, rotate) {
+            (true, _) => BlasAction::Rebuild,
+            (false, true) => BlasAction::Rotate,
+            (false, false) => BlasAction::Refit,
+        };
+        BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), ..record(blas, meta, action, ms) }
     }
 }
 
@@ -250,6 +260,7 @@ fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord 
         sah: m.policy.sah,
         sah_at_rebuild: m.policy.sah_at_rebuild,
         refits_since: m.policy.refits_since,
+        rotations: 0,
         lost_ms: m.policy.lost_ms,
     }
 }
