@@ -41,9 +41,9 @@ pub struct BenchArgs {
     /// Frames spread evenly over the clip, both ends included.
     #[arg(long, default_value_t = 48)]
     pub frames: u32,
-    /// Update policies, comma-separated: refit, rotate, rebuild, every:N, sah:R, auto,
-    /// stale:N (lossy).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,rebuild,every:8,sah:1.5,auto")]
+    /// Update policies, comma-separated: refit, rotate, tsah[:K], rebuild, every:N, sah:R,
+    /// auto, stale:N (lossy).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,rebuild,every:8,sah:1.5,auto")]
     pub policies: Vec<UpdatePolicy>,
     /// BLAS builder presets, comma-separated: fast, balanced, high.
     #[arg(long, value_delimiter = ',', default_value = "balanced")]
@@ -178,7 +178,8 @@ fn measure_all(a: &BenchArgs, spec: &RunSpec) -> anyhow::Result<Vec<PolicySummar
     let bar = progress(pairs.len() as u64 * spec.times.len() as u64);
     let runs = run_interleaved(spec, &pairs, a.repeat, || bar.inc(1))?;
     bar.finish_and_clear();
-    let mut out: Vec<PolicySummary> = pairs.iter().zip(runs).map(|(&(b, p), r)| PolicySummary::new(&p, b, r)).collect();
+    let mut out: Vec<PolicySummary> =
+        pairs.iter().zip(runs).map(|(&(b, p), (r, prepare_ms))| PolicySummary::new(&p, b, r, prepare_ms)).collect();
     fill_ratios(&mut out);
     Ok(out)
 }

@@ -1,8 +1,8 @@
 //! `kinema verify [FILE]`: proof that a refitted BVH returns the same hits as a rebuilt one.
 //!
 //! For every builder preset, worlds follow the clip frame by frame: one rebuilds its
-//! deforming BLASes, and one per checked exact policy (`refit` and `rotate` by default)
-//! updates them as that policy says. Each frame the same primary, shadow and secondary rays
+//! deforming BLASes, and one per checked exact policy (`refit`, `rotate` and `tsah` by
+//! default; `tsah` builds its clip topology first) updates them as that policy says. Each frame the same primary, shadow and secondary rays
 //! (built from the rebuilt world's hits) go through both, and every hit is compared bit for
 //! bit (`t`, `u`, `v`, primitive, instance; the occlusion answer of shadow rays too). The
 //! refitted trees are also checked with `validate`. The last line printed is
@@ -44,8 +44,8 @@ pub struct VerifyArgs {
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
     /// Exact update policies to compare with a rebuild, comma-separated (refit, rotate,
-    /// every:N, sah:R, auto; `stale:N` is lossy and refused).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate")]
+    /// tsah[:K], every:N, sah:R, auto; `stale:N` is lossy and refused).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah")]
     pub policies: Vec<UpdatePolicy>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
@@ -153,6 +153,9 @@ fn verify_preset(
     let world = || World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene");
     let mut rebuild = world()?;
     let mut worlds = policies.iter().map(|_| world()).collect::<anyhow::Result<Vec<World>>>()?;
+    for (w, policy) in worlds.iter_mut().zip(policies) {
+        kinema_trace::prepare_policy(w, animator, policy);
+    }
     let mut tallies = vec![Tally { worst_sah_ratio: 1.0, ..Default::default() }; policies.len()];
     for (frame, t) in frame_times(frames, animator.duration()).into_iter().enumerate() {
         animator.pose_at(t);

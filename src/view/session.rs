@@ -11,7 +11,9 @@ use crate::cli::CrowdArgs;
 use anyhow::Context as _;
 use kinema_anim::Player;
 use kinema_scene::Scene;
-use kinema_trace::{Animator, BlasSharing, ClipSelection, FrameRecord, UpdateStats, World};
+use kinema_trace::{
+    Animator, BlasSharing, ClipSelection, FrameRecord, TopologyStats, UpdatePolicy, UpdateStats, World,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
@@ -57,6 +59,8 @@ pub struct Session {
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
+    /// The last clip topology `tsah:K` built (policy and what it did).
+    pub topology: Option<(UpdatePolicy, TopologyStats)>,
     /// glTF camera the view follows (animated cameras move with it).
     pub gltf_camera: Option<usize>,
     /// A problem to show in the UI (for example a failed BVH rebuild).
@@ -120,6 +124,7 @@ impl Session {
             bvh,
             history: History::default(),
             last_update: UpdateStats::default(),
+            topology: None,
             gltf_camera,
             warning,
             gltf_lens_from_file: gltf_camera.is_some(),
@@ -314,6 +319,9 @@ impl Session {
         }
         if f.posed {
             self.last_update = f.record.update.clone();
+        }
+        if let Some(t) = f.topology.take() {
+            self.topology = Some(t);
         }
         self.shown = Shown {
             width: f.width,

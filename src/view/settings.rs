@@ -103,6 +103,7 @@ pub enum PolicyKind {
     Rebuild,
     Refit,
     Rotate,
+    TemporalSah,
     RefitRebuildEvery,
     SahThreshold,
     #[default]
@@ -112,10 +113,11 @@ pub enum PolicyKind {
 
 impl PolicyKind {
     /// Every policy, in menu order.
-    pub const ALL: [PolicyKind; 7] = [
+    pub const ALL: [PolicyKind; 8] = [
         PolicyKind::Rebuild,
         PolicyKind::Refit,
         PolicyKind::Rotate,
+        PolicyKind::TemporalSah,
         PolicyKind::RefitRebuildEvery,
         PolicyKind::SahThreshold,
         PolicyKind::Auto,
@@ -129,6 +131,7 @@ impl PolicyKind {
             PolicyKind::Rebuild => "Rebuild every frame",
             PolicyKind::Refit => "Refit only",
             PolicyKind::Rotate => "Refit with rotations",
+            PolicyKind::TemporalSah => "Clip-aware topology (T-SAH)",
             PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
             PolicyKind::SahThreshold => "SAH threshold",
             PolicyKind::Auto => "Automatic (cost model)",
@@ -147,6 +150,8 @@ pub struct BvhControls {
     pub sah_ratio: f32,
     /// For [`PolicyKind::Stale`]: updates between refits (the shape is stale in between).
     pub stale_every: u32,
+    /// For [`PolicyKind::TemporalSah`]: poses sampled over the clip.
+    pub tsah_poses: u32,
     /// Builder preset (changing it rebuilds the BVHs).
     pub preset: Preset,
 }
@@ -158,6 +163,7 @@ impl Default for BvhControls {
             rebuild_every: 10,
             sah_ratio: 1.5,
             stale_every: 2,
+            tsah_poses: kinema_trace::TSAH_POSES,
             preset: Preset::default(),
         }
     }
@@ -171,6 +177,7 @@ impl BvhControls {
             PolicyKind::Rebuild => UpdatePolicy::Rebuild,
             PolicyKind::Refit => UpdatePolicy::Refit,
             PolicyKind::Rotate => UpdatePolicy::Rotate,
+            PolicyKind::TemporalSah => UpdatePolicy::TemporalSah(self.tsah_poses.clamp(1, 64)),
             PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
             PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
             PolicyKind::Auto => UpdatePolicy::Auto,

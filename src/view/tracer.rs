@@ -13,8 +13,8 @@ use super::camera::OrbitCamera;
 use super::settings::{BvhControls, RenderControls};
 use kinema_scene::guard::catch_panic;
 use kinema_trace::{
-    render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset, TriangleTest,
-    UpdatePolicy, World, WorldConfig,
+    prepare_policy, render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset,
+    TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
 };
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
@@ -77,6 +77,8 @@ pub struct Finished {
     pub applied: (Preset, TriangleTest),
     /// A problem to show (a world that could not be rebuilt for new settings).
     pub warning: Option<String>,
+    /// The clip topology `tsah:K` built before this frame (policy and what it did).
+    pub topology: Option<(UpdatePolicy, TopologyStats)>,
 }
 
 /// What the UI thread sends.
@@ -146,6 +148,8 @@ impl Tracer {
             last_trace_ms: None,
             film_key: None,
             published: None,
+            prepared: None,
+            topology_news: None,
         };
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -276,6 +280,11 @@ struct Worker {
     film_key: Option<(Camera, RenderControls, (u32, u32))>,
     /// Samples and exposure of the last published image of the film.
     published: Option<(u32, f32)>,
+    /// The `tsah:K` policy the world's clip topology was built for (None: not built, or
+    /// another policy has updated the trees since).
+    prepared: Option<UpdatePolicy>,
+    /// What the last clip-topology build did, until a published frame carries it.
+    topology_news: Option<(UpdatePolicy, TopologyStats)>,
 }
 
 impl Worker {
@@ -358,6 +367,23 @@ impl Worker {
         self.last_trace_ms = None;
         self.film_key = None;
         self.published = None;
+        self.prepared = None;
+    }
+
+    /// Builds the clip topology when `policy` is `tsah:K` and the world does not have it for
+    /// this clip yet (forces a new pose: the sampling moved the animator).
+    fn prepare(&mut self, policy: &UpdatePolicy) -> Option<(UpdatePolicy, TopologyStats)> {
+        if !matches!(policy, UpdatePolicy::TemporalSah(_)) {
+            self.prepared = None;
+            return None;
+        }
+        if self.prepared == Some(*policy) {
+            return None;
+        }
+        let stats = prepare_policy(&mut self.world, &mut self.animator, policy)?;
+        self.prepared = Some(*policy);
+        self.posed = None;
+        Some((*policy, stats))
     }
 
     /// Rebuilds the world when the request's preset or triangle test differs; on failure
@@ -383,6 +409,9 @@ impl Worker {
     fn step(&mut self, r: &FrameRequest, stop: &(dyn Fn() -> bool + Sync), shared: &Shared) -> Step {
         let warning = self.sync_config(r);
         let policy = r.bvh.policy();
+        if let Some(t) = self.prepare(&policy) {
+            self.topology_news = Some(t);
+        }
         let posed = self.posed != Some((r.time, policy));
         let mut record = FrameRecord { t: r.time, ..Default::default() };
         if posed {
@@ -422,6 +451,7 @@ impl Worker {
             posed,
             applied: self.applied,
             warning,
+            topology: self.topology_news.take(),
         };
         self.published = Some((self.film.samples(), r.render.exposure));
         shared.traced.fetch_add(1, Ordering::Relaxed);
@@ -472,6 +502,7 @@ impl Worker {
             posed: false,
             applied: self.applied,
             warning: Some(warning),
+            topology: None,
         };
         publish(shared, finished);
     }

@@ -36,21 +36,21 @@ pub struct Blas {
     pub(crate) bin: Option<Vec<Node2>>,
 }
 
-fn check_finite(positions: &[Vec3]) -> Result<(), BvhError> {
+pub(crate) fn check_finite(positions: &[Vec3]) -> Result<(), BvhError> {
     match positions.iter().position(|p| !p.is_finite()) {
         Some(index) => Err(BvhError::NonFinite { index }),
         None => Ok(()),
     }
 }
 
-fn check_count(count: usize) -> Result<(), BvhError> {
+pub(crate) fn check_count(count: usize) -> Result<(), BvhError> {
     if count > MAX_PRIMS {
         return Err(BvhError::TooManyPrimitives { count, limit: MAX_PRIMS });
     }
     Ok(())
 }
 
-fn check_indices(indices: &[[u32; 3]], vertex_count: usize) -> Result<(), BvhError> {
+pub(crate) fn check_indices(indices: &[[u32; 3]], vertex_count: usize) -> Result<(), BvhError> {
     for (triangle, t) in indices.iter().enumerate() {
         if let Some(&index) = t.iter().find(|&&i| i as usize >= vertex_count) {
             return Err(BvhError::IndexOutOfRange { triangle, index, vertex_count });
@@ -59,7 +59,7 @@ fn check_indices(indices: &[[u32; 3]], vertex_count: usize) -> Result<(), BvhErr
     Ok(())
 }
 
-fn gather(positions: &[Vec3], idx: &[u32; 3]) -> [Vec3; 3] {
+pub(crate) fn gather(positions: &[Vec3], idx: &[u32; 3]) -> [Vec3; 3] {
     idx.map(|i| positions[i as usize])
 }
 
@@ -278,7 +278,7 @@ pub(crate) fn build_tree(boxes: Vec<Aabb>, config: &BuildConfig) -> (Wide, Vec<u
 
 /// Packs each binary leaf's triangles into packets of four (in leaf order) and points the
 /// leaf at its packet range instead of its reference range.
-fn packetize(bin: &mut [Node2], refs: &[PrimRef], tri: impl Fn(u32) -> [Vec3; 3]) -> Vec<Tri4> {
+pub(crate) fn packetize(bin: &mut [Node2], refs: &[PrimRef], tri: impl Fn(u32) -> [Vec3; 3]) -> Vec<Tri4> {
     let mut leaves: Vec<usize> = (0..bin.len()).filter(|&i| bin[i].is_leaf()).collect();
     leaves.sort_unstable_by_key(|&i| bin[i].first);
     let mut packets = Vec::with_capacity(refs.len() / 2 + 1);

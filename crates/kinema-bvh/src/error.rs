@@ -19,6 +19,14 @@ pub enum BvhError {
         /// Length of the position slice.
         vertex_count: usize,
     },
+    /// A build over poses got no pose, or more than it takes.
+    #[error("a build over poses takes 1 to {limit} poses, got {count}")]
+    NoPoses {
+        /// Poses handed in.
+        count: usize,
+        /// The most taken.
+        limit: usize,
+    },
     /// A refit got a different number of positions than the build did.
     #[error("expected {expected} positions, got {got}")]
     CountMismatch {

@@ -31,6 +31,7 @@
 mod aabb;
 mod blas;
 mod blas_query;
+mod blas_temporal;
 mod build;
 mod config;
 mod error;
@@ -51,6 +52,7 @@ mod wide;
 
 pub use aabb::Aabb;
 pub use blas::Blas;
+pub use blas_temporal::MAX_POSES;
 pub use config::{BuildConfig, Builder, Preset};
 pub use error::{BvhError, InstanceProblem, ValidateError};
 pub use instance::Instance;

@@ -138,3 +138,34 @@ fn stale_policy_keeps_the_old_shape_between_refits() {
     assert_eq!(moved.refits(), 1);
     assert_ne!(stale.blases()[0].bounds(), fresh.blases()[0].bounds(), "a refitting world has moved on");
 }
+
+/// `tsah:K`: the clip topology is built once over K poses, the first update refits it (no
+/// rebuild, ever), every tree stays valid, and rays hit what a rebuilding world hits.
+#[test]
+fn clip_topology_is_built_once_then_refitted() {
+    let (mut ta, mut tsah) = start(default_scene());
+    let (mut ra, mut rebuilt) = start(default_scene());
+    let policy = UpdatePolicy::TemporalSah(6);
+    let stats = kinema_trace::prepare_policy(&mut tsah, &mut ta, &policy).expect("tsah prepares");
+    assert_eq!((stats.blases, stats.poses), (1, 6), "the tentacle, over six poses");
+    assert!(stats.ms > 0.0 && stats.sample_ms > 0.0);
+    assert!(kinema_trace::prepare_policy(&mut tsah, &mut ta, &UpdatePolicy::Refit).is_none(), "nothing for refit");
+    let rays: Vec<Ray> = (0..400)
+        .map(|i| {
+            let x = (i % 20) as f32 * 0.2 - 2.0;
+            let y = (i / 20) as f32 * 0.15;
+            Ray::new(glam::Vec3::new(x, y, 6.0), glam::Vec3::NEG_Z)
+        })
+        .collect();
+    for f in 0..6 {
+        let t = f as f32 * 0.37;
+        let s = update_world(&mut ta, &mut tsah, t, &policy, None);
+        assert_eq!(s.update.blas[0].action, BlasAction::Refit, "frame {f}: never a rebuild");
+        update_world(&mut ra, &mut rebuilt, t, &UpdatePolicy::Rebuild, None);
+        tsah.blases()[0].validate().unwrap();
+        for r in &rays {
+            let (a, b) = (tsah.intersect(r), rebuilt.intersect(r));
+            assert_eq!(a.map(|h| (h.t.to_bits(), h.target)), b.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
+        }
+    }
+}

@@ -5,8 +5,8 @@ use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use kinema_scene::Scene;
 use kinema_trace::{
-    render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, Preset, RenderSettings, RenderStats,
-    UpdatePolicy, World, WorldConfig,
+    prepare_policy, render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, Preset, RenderSettings,
+    RenderStats, UpdatePolicy, World, WorldConfig,
 };
 use std::sync::Arc;
 
@@ -36,7 +36,12 @@ struct Run {
     world: World,
     last_trace_ms: Option<f64>,
     frames: Vec<FrameRow>,
+    /// One-off preparation for the clip (`tsah:K`: sampling and building), ms.
+    prepare_ms: f64,
 }
+
+/// One run's frames and its one-off preparation time (ms; 0 for most policies).
+pub type RunFrames = (Vec<FrameRow>, f64);
 
 /// Runs every `(builder, policy)` of `pairs` over `spec.times` side by side: each frame the
 /// scene is posed once, every run's world is updated from that pose by its policy, then all
@@ -51,14 +56,16 @@ pub fn run_interleaved(
     pairs: &[(Preset, UpdatePolicy)],
     repeat: u32,
     mut tick: impl FnMut(),
-) -> anyhow::Result<Vec<Vec<FrameRow>>> {
+) -> anyhow::Result<Vec<RunFrames>> {
     let mut animator =
         Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut runs = Vec::with_capacity(pairs.len());
     for &(b, policy) in pairs {
-        let world = World::new(animator.scene(), animator.plan(), &WorldConfig::with_preset(b))
+        let mut world = World::new(animator.scene(), animator.plan(), &WorldConfig::with_preset(b))
             .context("cannot prepare the scene")?;
-        runs.push(Run { policy, world, last_trace_ms: None, frames: Vec::with_capacity(spec.times.len()) });
+        let prepare_ms = prepare_policy(&mut world, &mut animator, &policy).map_or(0.0, |s| s.ms + s.sample_ms);
+        let frames = Vec::with_capacity(spec.times.len());
+        runs.push(Run { policy, world, last_trace_ms: None, frames, prepare_ms });
     }
     let (w, h) = spec.size;
     for (i, &t) in spec.times.iter().enumerate() {
@@ -90,5 +97,5 @@ pub fn run_interleaved(
             tick();
         }
     }
-    Ok(runs.into_iter().map(|r| r.frames).collect())
+    Ok(runs.into_iter().map(|r| (r.frames, r.prepare_ms)).collect())
 }

@@ -129,6 +129,9 @@ pub struct PolicySummary {
     pub rebuilds: u32,
     /// BLAS refits over the run.
     pub refits: u32,
+    /// One-off work when the clip was chosen, before the first frame and not in any frame
+    /// time: `tsah:K` sampling its poses and building over them, ms (0 for other policies).
+    pub prepare_ms: f64,
     /// `total_ms` over the smallest `total_ms` of the fixed policies with this builder.
     pub ratio_to_best_fixed: Option<f64>,
     /// Mean and worst per-frame SAH ratio.
@@ -152,7 +155,7 @@ fn mean(frames: &[FrameRow], f: impl Fn(&FrameRow) -> f64) -> f64 {
 impl PolicySummary {
     /// Summarises one run (`ratio_to_best_fixed` is filled by [`fill_ratios`]).
     #[must_use]
-    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRow>) -> Self {
+    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRow>, prepare_ms: f64) -> Self {
         let total_ms: f64 = per_frame.iter().map(|f| f.total_ms).sum();
         PolicySummary {
             policy: policy.to_string(),
@@ -162,6 +165,7 @@ impl PolicySummary {
             mean_update_ms: mean(&per_frame, |f| f.animate_ms + f.deform_ms + f.blas_ms + f.tlas_ms),
             rebuilds: per_frame.iter().map(|f| f.rebuilds).sum(),
             refits: per_frame.iter().map(|f| f.refits).sum(),
+            prepare_ms,
             ratio_to_best_fixed: None,
             mean_sah_ratio: mean(&per_frame, |f| f64::from(f.sah_ratio)),
             max_sah_ratio: per_frame.iter().map(|f| f64::from(f.sah_ratio)).fold(1.0, f64::max),
@@ -238,6 +242,13 @@ pub fn table(r: &BenchReport) -> String {
             p.prims_per_ray,
             p.mrays_per_s,
             ratio
+        );
+    }
+    for p in r.policies.iter().filter(|p| p.prepare_ms > 0.0) {
+        let _ = writeln!(
+            s,
+            "{} {}: clip topology prepared once in {:.2} ms before the first frame (not in the frame times)",
+            p.policy, p.builder, p.prepare_ms
         );
     }
     s

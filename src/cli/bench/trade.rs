@@ -73,7 +73,7 @@ pub struct TradeSpec<'a> {
 /// `(knob, value, settings)` of every row, grouped by knob.
 fn rows() -> Vec<(&'static str, String, Knobs)> {
     let mut out = Vec::new();
-    for p in ["refit", "rotate", "rebuild", "every:8", "sah:1.5", "auto", "stale:2", "stale:4"] {
+    for p in ["refit", "rotate", "tsah", "rebuild", "every:8", "sah:1.5", "auto", "stale:2", "stale:4"] {
         let policy = p.parse().unwrap_or(UpdatePolicy::Auto);
         out.push(("policy", p.to_string(), Knobs { policy, ..BASELINE }));
     }
@@ -112,6 +112,8 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f
     let mut animator =
         Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut world = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
+    // Not counted in the frame times (it is done once, when the clip is chosen).
+    kinema_trace::prepare_policy(&mut world, &mut animator, &k.policy);
     let (w, h) = spec.size;
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
     let settings =

@@ -49,7 +49,8 @@ pub struct RenderArgs {
     /// whitted, path, normals, depth, barycentrics, instances or heatmap.
     #[arg(long, default_value = "whitted")]
     pub mode: RenderMode,
-    /// BLAS update policy: refit, rebuild, every:N, sah:R or auto.
+    /// BLAS update policy: refit, rotate, tsah[:K], rebuild, every:N, sah:R, auto or stale:N
+    /// (lossy).
     #[arg(long, default_value = "auto")]
     pub policy: UpdatePolicy,
     /// BLAS builder preset: fast, balanced or high.
@@ -151,8 +152,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
     let prepare = || -> anyhow::Result<(Animator, World)> {
-        let animator = args.crowd.animator(scene, clip, args.seed)?;
-        let world = World::new(animator.scene(), animator.plan(), &config)?;
+        let mut animator = args.crowd.animator(scene, clip, args.seed)?;
+        let mut world = World::new(animator.scene(), animator.plan(), &config)?;
+        // `tsah:K` builds its clip topology once, before the first frame (every shard alike).
+        kinema_trace::prepare_policy(&mut world, &mut animator, &args.policy);
         Ok((animator, world))
     };
     let (animator, world) = prepare().with_context(|| format!("{name}: cannot prepare the scene"))?;

@@ -24,6 +24,15 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
         PolicyKind::SahThreshold => {
             ui.add(egui::Slider::new(&mut b.sah_ratio, 1.01..=4.0).text("rebuild at SAH ratio"));
         }
+        PolicyKind::TemporalSah => {
+            ui.add(egui::Slider::new(&mut b.tsah_poses, 1..=32).text("poses sampled over the clip"));
+            if let Some((p, t)) = &session.topology {
+                ui.small(format!(
+                    "{p}: {} BLAS built over {} poses in {:.1} ms (+{:.1} ms sampling), then refitted",
+                    t.blases, t.poses, t.ms, t.sample_ms
+                ));
+            }
+        }
         PolicyKind::Stale => {
             ui.add(egui::Slider::new(&mut b.stale_every, 1..=30).text("update every n frames"));
             ui.small("lossy: deforming meshes keep an old shape in between (bench --trade measures the error)");

@@ -7,6 +7,8 @@
 mod binned;
 mod lbvh;
 mod small;
+mod temporal;
+pub(crate) use temporal::{build as build_temporal, PoseBoxes};
 mod sweep;
 mod topdown;
 

@@ -8,13 +8,15 @@ mod policy;
 mod query;
 mod sharing;
 mod surface;
+mod topology;
 mod update;
 
 pub(crate) use geometry::{MeshGeom, DEFAULT_MATERIAL};
-pub use policy::{BlasAction, PolicyParseError, UpdatePolicy, AUTO_FALLBACK};
+pub use policy::{BlasAction, PolicyParseError, UpdatePolicy, AUTO_FALLBACK, TSAH_POSES};
 pub use query::{Target, WorldHit};
 pub use sharing::BlasSharing;
 pub use surface::Surface;
+pub use topology::{clip_pose_samples, prepare_policy, TopologyStats};
 pub use update::{BlasRecord, UpdateStats};
 
 use crate::lights::Lights;

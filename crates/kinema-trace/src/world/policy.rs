@@ -4,8 +4,8 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The per-frame update policy for deforming BLASes (static and rigid meshes are never
-/// touched). Parsed from `refit`, `rotate`, `rebuild`, `every:N`, `sah:R`, `auto`,
-/// `stale:N`.
+/// touched). Parsed from `refit`, `rotate`, `tsah[:K]`, `rebuild`, `every:N`, `sah:R`,
+/// `auto`, `stale:N`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum UpdatePolicy {
     /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
@@ -17,6 +17,12 @@ pub enum UpdatePolicy {
     /// so the tree degrades far less than a plain refit's, for the cost of a refit plus one
     /// collapse to the traced layout.
     Rotate,
+    /// A clip-aware topology (Bittner and Meister 2015, T-SAH): each deforming BLAS is built
+    /// once over `K` poses sampled evenly over the clip, both ends included, with the SAH
+    /// summed over them ([`crate::World::prepare_clip_topology`], which the caller runs when
+    /// the clip is chosen, with poses from [`crate::clip_pose_samples`]), then only refitted.
+    /// Without that preparation it is a plain refit.
+    TemporalSah(u32),
     /// Refit, and rebuild every `n`th update since the last rebuild (`n = 0` or `1`: rebuild
     /// every frame).
     RefitRebuildEvery(u32),
@@ -39,7 +45,7 @@ pub enum UpdatePolicy {
 
 /// A policy string that does not parse.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown update policy {0:?} (expected refit, rotate, rebuild, every:N, sah:R, auto or stale:N)")]
+#[error("unknown update policy {0:?} (expected refit, rotate, tsah[:K] with K 1 to 64, rebuild, every:N, sah:R, auto or stale:N)")]
 pub struct PolicyParseError(pub String);
 
 impl FromStr for UpdatePolicy {
@@ -51,12 +57,21 @@ impl FromStr for UpdatePolicy {
         match t.as_str() {
             "refit" => return Ok(UpdatePolicy::Refit),
             "rotate" => return Ok(UpdatePolicy::Rotate),
+            "tsah" => return Ok(UpdatePolicy::TemporalSah(TSAH_POSES)),
             "rebuild" => return Ok(UpdatePolicy::Rebuild),
             "auto" => return Ok(UpdatePolicy::Auto),
             _ => {}
         }
         if let Some(n) = t.strip_prefix("every:") {
             return n.trim().parse::<u32>().map(UpdatePolicy::RefitRebuildEvery).map_err(|_| err());
+        }
+        if let Some(k) = t.strip_prefix("tsah:") {
+            let k = k.trim().parse::<u32>().map_err(|_| err())?;
+            return if (1..=kinema_bvh::MAX_POSES as u32).contains(&k) {
+                Ok(UpdatePolicy::TemporalSah(k))
+            } else {
+                Err(err())
+            };
         }
         if let Some(n) = t.strip_prefix("stale:") {
             return n.trim().parse::<u32>().map(UpdatePolicy::Stale).map_err(|_| err());
@@ -75,6 +90,7 @@ impl fmt::Display for UpdatePolicy {
             UpdatePolicy::Rebuild => f.write_str("rebuild"),
             UpdatePolicy::Refit => f.write_str("refit"),
             UpdatePolicy::Rotate => f.write_str("rotate"),
+            UpdatePolicy::TemporalSah(k) => write!(f, "tsah:{k}"),
             UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
             UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
             UpdatePolicy::Auto => f.write_str("auto"),
@@ -154,7 +170,7 @@ impl PolicyState {
         }
         match *policy {
             UpdatePolicy::Rebuild => true,
-            UpdatePolicy::Refit | UpdatePolicy::Rotate => false,
+            UpdatePolicy::Refit | UpdatePolicy::Rotate | UpdatePolicy::TemporalSah(_) => false,
             UpdatePolicy::RefitRebuildEvery(n) => self.refits_since + 1 >= n.max(1),
             UpdatePolicy::SahThreshold(r) => self.ratio() > r,
             UpdatePolicy::Auto if !trace_known => self.ratio() > AUTO_FALLBACK,
@@ -173,6 +189,9 @@ impl PolicyState {
     }
 }
 
+/// Poses `tsah` samples when no `K` is given.
+pub const TSAH_POSES: u32 = 8;
+
 /// The SAH ratio at which `Auto` rebuilds while no trace time is known.
 pub const AUTO_FALLBACK: f32 = 1.5;
 
@@ -182,12 +201,16 @@ mod tests {
 
     #[test]
     fn parse_and_print_round_trip() {
-        for s in ["refit", "rotate", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
+        for s in ["refit", "rotate", "tsah:8", "tsah:1", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
             let p: UpdatePolicy = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
         }
         assert_eq!(" Every:3 ".parse::<UpdatePolicy>(), Ok(UpdatePolicy::RefitRebuildEvery(3)));
-        for bad in ["", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast", "stale:", "stale:x"] {
+        assert_eq!("tsah".parse::<UpdatePolicy>(), Ok(UpdatePolicy::TemporalSah(TSAH_POSES)));
+        for bad in [
+            "", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast", "stale:", "stale:x", "tsah:0", "tsah:65",
+            "tsah:x",
+        ] {
             assert!(bad.parse::<UpdatePolicy>().is_err(), "{bad}");
         }
     }
