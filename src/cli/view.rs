@@ -28,6 +28,10 @@ pub struct ViewArgs {
     /// the same range).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::view::MAX_SPP)))]
     pub spp: Option<u32>,
+    /// Initial BVH update policy (refit, rotate, tsah[:K], rebuild, every:N, sah:R, auto,
+    /// stale:N); the panel's menu changes it.
+    #[arg(long)]
+    pub policy: Option<kinema_trace::UpdatePolicy>,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
@@ -61,6 +65,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         drop: args.drop.clone(),
         mode: args.mode,
         spp: args.spp,
+        policy: args.policy,
         open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };

@@ -78,6 +78,9 @@ impl App {
         if let Some(spp) = opts.spp {
             session.render.spp = spp;
         }
+        if let Some(policy) = opts.policy {
+            session.bvh.set_policy(policy);
+        }
         App {
             opts,
             session,

@@ -44,6 +44,8 @@ pub struct ViewOptions {
     pub mode: Option<kinema_trace::RenderMode>,
     /// Initial samples per pixel per traced frame (default: 1).
     pub spp: Option<u32>,
+    /// Initial BVH update policy.
+    pub policy: Option<kinema_trace::UpdatePolicy>,
     /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
     /// too; a dropped file opens its default scene).
     pub open: session::OpenWith,

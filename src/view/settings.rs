@@ -185,6 +185,32 @@ impl BvhControls {
         }
     }
 
+    /// Selects `p` in the menu, with its parameter.
+    pub fn set_policy(&mut self, p: UpdatePolicy) {
+        self.policy = match p {
+            UpdatePolicy::Rebuild => PolicyKind::Rebuild,
+            UpdatePolicy::Refit => PolicyKind::Refit,
+            UpdatePolicy::Rotate => PolicyKind::Rotate,
+            UpdatePolicy::TemporalSah(k) => {
+                self.tsah_poses = k;
+                PolicyKind::TemporalSah
+            }
+            UpdatePolicy::RefitRebuildEvery(n) => {
+                self.rebuild_every = n;
+                PolicyKind::RefitRebuildEvery
+            }
+            UpdatePolicy::SahThreshold(r) => {
+                self.sah_ratio = r;
+                PolicyKind::SahThreshold
+            }
+            UpdatePolicy::Auto => PolicyKind::Auto,
+            UpdatePolicy::Stale(n) => {
+                self.stale_every = n;
+                PolicyKind::Stale
+            }
+        };
+    }
+
     /// The world configuration for this preset and `test`.
     #[must_use]
     pub fn config(&self, test: TriangleTest) -> WorldConfig {
@@ -208,5 +234,20 @@ pub fn test_label(t: TriangleTest) -> &'static str {
     match t {
         TriangleTest::Watertight => "watertight",
         TriangleTest::MollerTrumbore => "Möller–Trumbore (fast)",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_policy_round_trips_through_the_menu() {
+        for s in ["refit", "rotate", "tsah:5", "rebuild", "every:3", "sah:1.25", "auto", "stale:4"] {
+            let p: UpdatePolicy = s.parse().unwrap();
+            let mut b = BvhControls::default();
+            b.set_policy(p);
+            assert_eq!(b.policy(), p, "{s}");
+        }
     }
 }

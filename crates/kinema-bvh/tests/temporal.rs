@@ -122,3 +122,22 @@ fn bad_poses_are_refused() {
     assert_eq!(empty.prim_count(), 0);
     assert!(matches!(Blas::build_over_poses(&[&pos], &[[0, 1, 999]], &cfg), Err(BvhError::IndexOutOfRange { .. })));
 }
+
+/// Building both halves of large nodes in parallel makes the same tree as one thread does.
+#[test]
+fn parallel_and_serial_builds_agree() {
+    let (pos, idx) = unshared(icosphere(3));
+    let mut rng = Prng(6);
+    let d = flight(&mut rng, &pos, &idx, 2.0);
+    let samples: Vec<Vec<Vec3>> = (0..5).map(|i| at(&pos, &d, i as f32 / 4.0)).collect();
+    let refs: Vec<&[Vec3]> = samples.iter().map(Vec::as_slice).collect();
+    let serial = BuildConfig { parallel_threshold: 0, ..BuildConfig::balanced() };
+    let parallel = BuildConfig { parallel_threshold: 64, ..BuildConfig::balanced() };
+    let a = Blas::build_over_poses(&refs, &idx, &serial).unwrap();
+    let b = Blas::build_over_poses(&refs, &idx, &parallel).unwrap();
+    a.validate().unwrap();
+    b.validate().unwrap();
+    assert_eq!(a.sah_cost(), b.sah_cost());
+    assert_eq!(a.primitive_order(), b.primitive_order());
+    check_hits(&b, &pos, &idx, &parallel, &rays(&mut rng, 200));
+}
