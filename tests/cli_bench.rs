@@ -55,6 +55,7 @@ fn has_type(v: &Value, ty: &str) -> bool {
         "number" => v.as_f64().is_some_and(f64::is_finite),
         "number|null" => v.is_null() || v.as_f64().is_some_and(f64::is_finite),
         "integer|null" => v.is_null() || v.is_u64(),
+        "string|null" => v.is_null() || v.is_string(),
         "object|null" => v.is_null() || v.is_object(),
         "array" => v.is_array(),
         "boolean" => v.is_boolean(),
@@ -107,6 +108,19 @@ fn json_matches_the_documented_schema() {
     let undocumented: Vec<_> = found.difference(&documented).collect();
     assert!(undocumented.is_empty(), "fields missing from docs/bench-schema.md: {undocumented:?}");
     assert_eq!(report["policies"].as_array().unwrap().len(), 10, "5 policies x 2 builders");
+    // Each policy says what it did to the deforming tentacle, and the SAH policy why.
+    for p in report["policies"].as_array().unwrap() {
+        let b = &p["blas"][0];
+        assert_eq!(b["name"], "tentacle #0", "{p}");
+        let (rebuilds, refits) = (b["rebuilds"].as_u64().unwrap(), b["refits"].as_u64().unwrap());
+        assert_eq!(rebuilds + refits, report["frames"].as_u64().unwrap(), "one action per frame: {b}");
+        if p["policy"] == "sah:1.2" {
+            assert!(b["last_reason"].as_str().unwrap().starts_with("SAH ratio "), "{b}");
+        }
+        if p["policy"] == "refit" {
+            assert!(b["last_rebuild_reason"].is_null() && b["last_reason"] == "the policy never rebuilds", "{b}");
+        }
+    }
     assert!(report["crowd"].is_null(), "no crowd asked for");
     // A crowd: its object is documented field by field too, and says what it shares.
     let crowd = bench(&dir, &["--policies", "refit", "--crowd", "6", "--crowd-phases", "2"]);

@@ -7,6 +7,7 @@
 //! write the same figures to files; `--trade` measures every speed/accuracy knob instead.
 
 pub mod args;
+mod decisions;
 mod edges;
 mod measure;
 pub(crate) mod plot;
@@ -178,8 +179,11 @@ fn measure_all(a: &BenchArgs, spec: &RunSpec) -> anyhow::Result<Vec<PolicySummar
     let bar = progress(pairs.len() as u64 * spec.times.len() as u64);
     let runs = run_interleaved(spec, &pairs, a.repeat, || bar.inc(1))?;
     bar.finish_and_clear();
-    let mut out: Vec<PolicySummary> =
-        pairs.iter().zip(runs).map(|(&(b, p), (r, prepare_ms))| PolicySummary::new(&p, b, r, prepare_ms)).collect();
+    let mut out: Vec<PolicySummary> = pairs
+        .iter()
+        .zip(runs)
+        .map(|(&(b, p), (r, prepare_ms, blas))| PolicySummary::new(&p, b, r, prepare_ms, blas))
+        .collect();
     fill_ratios(&mut out);
     Ok(out)
 }

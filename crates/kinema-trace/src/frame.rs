@@ -283,6 +283,7 @@ mod tests {
             primitives: 1,
             deforming: true,
             action: crate::BlasAction::Refit,
+            reason: crate::Reason::Never,
             ms: blas,
             sah,
             sah_at_rebuild: 1.0,

@@ -1,5 +1,6 @@
 //! Running update policies with builders over the clip and recording each frame.
 
+use super::decisions::BlasDecisions;
 use super::rays::{primary_rays, traversal_cost};
 use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
@@ -38,10 +39,12 @@ struct Run {
     frames: Vec<FrameRow>,
     /// One-off preparation for the clip (`tsah:K`: sampling and building), ms.
     prepare_ms: f64,
+    decisions: Vec<BlasDecisions>,
 }
 
-/// One run's frames and its one-off preparation time (ms; 0 for most policies).
-pub type RunFrames = (Vec<FrameRow>, f64);
+/// One run's frames, its one-off preparation time (ms; 0 for most policies) and what it
+/// decided per deforming BLAS.
+pub type RunFrames = (Vec<FrameRow>, f64, Vec<BlasDecisions>);
 
 /// Runs every `(builder, policy)` of `pairs` over `spec.times` side by side: each frame the
 /// scene is posed once, every run's world is updated from that pose by its policy, then all
@@ -65,7 +68,7 @@ pub fn run_interleaved(
             .context("cannot prepare the scene")?;
         let prepare_ms = prepare_policy(&mut world, &mut animator, &policy).map_or(0.0, |s| s.ms + s.sample_ms);
         let frames = Vec::with_capacity(spec.times.len());
-        runs.push(Run { policy, world, last_trace_ms: None, frames, prepare_ms });
+        runs.push(Run { policy, world, last_trace_ms: None, frames, prepare_ms, decisions: Vec::new() });
     }
     let (w, h) = spec.size;
     for (i, &t) in spec.times.iter().enumerate() {
@@ -76,6 +79,7 @@ pub fn run_interleaved(
         for &k in &order {
             let run = &mut runs[k];
             let update = run.world.update(animator.deformed_groups(), animator.poses(), &run.policy, run.last_trace_ms);
+            super::decisions::tally(&mut run.decisions, &update);
             let camera = Camera::for_animator(&animator, run.world.bounds(), w as f32 / h as f32);
             frames.push((FrameRecord::posed(t, posed, update), camera, None));
         }
@@ -97,5 +101,5 @@ pub fn run_interleaved(
             tick();
         }
     }
-    Ok(runs.into_iter().map(|r| (r.frames, r.prepare_ms)).collect())
+    Ok(runs.into_iter().map(|r| (r.frames, r.prepare_ms, r.decisions)).collect())
 }

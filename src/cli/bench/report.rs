@@ -2,6 +2,7 @@
 //! (docs/bench-schema.md) and CSV.
 
 use super::args::is_fixed;
+use super::decisions::BlasDecisions;
 use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use kinema_trace::{Animator, Preset, UpdatePolicy, World};
@@ -10,8 +11,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Version of the `kinema bench --json` document (2: per-frame rows are [`FrameRow`]s, the
-/// BLAS time is `blas_ms`, not `update_ms`; 3: `crowd` and `mean_update_ms`).
-pub const SCHEMA: u32 = 3;
+/// BLAS time is `blas_ms`, not `update_ms`; 3: `crowd` and `mean_update_ms`; 4:
+/// `prepare_ms` and the per-BLAS `blas` decisions).
+pub const SCHEMA: u32 = 4;
 
 /// The whole `kinema bench --json` document (see docs/bench-schema.md).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -144,6 +146,8 @@ pub struct PolicySummary {
     pub prims_per_ray: f64,
     /// Mean Mrays/s of the traces.
     pub mrays_per_s: f64,
+    /// Every deforming BLAS: what the policy did to it and why.
+    pub blas: Vec<BlasDecisions>,
     /// Every frame.
     pub per_frame: Vec<FrameRow>,
 }
@@ -155,7 +159,13 @@ fn mean(frames: &[FrameRow], f: impl Fn(&FrameRow) -> f64) -> f64 {
 impl PolicySummary {
     /// Summarises one run (`ratio_to_best_fixed` is filled by [`fill_ratios`]).
     #[must_use]
-    pub fn new(policy: &UpdatePolicy, builder: Preset, per_frame: Vec<FrameRow>, prepare_ms: f64) -> Self {
+    pub fn new(
+        policy: &UpdatePolicy,
+        builder: Preset,
+        per_frame: Vec<FrameRow>,
+        prepare_ms: f64,
+        blas: Vec<BlasDecisions>,
+    ) -> Self {
         let total_ms: f64 = per_frame.iter().map(|f| f.total_ms).sum();
         PolicySummary {
             policy: policy.to_string(),
@@ -172,6 +182,7 @@ impl PolicySummary {
             nodes_per_ray: mean(&per_frame, |f| f.nodes_per_ray),
             prims_per_ray: mean(&per_frame, |f| f.prims_per_ray),
             mrays_per_s: mean(&per_frame, |f| f.mrays_per_s),
+            blas,
             per_frame,
         }
     }
@@ -191,6 +202,15 @@ pub fn fill_ratios(list: &mut [PolicySummary]) {
     for (s, b) in list.iter_mut().zip(best) {
         s.ratio_to_best_fixed = b.filter(|b| *b > 0.0).map(|b| s.total_ms / b);
     }
+}
+
+/// True for the policies that decide at run time whether to rebuild (`every:N`, `sah:R`,
+/// `auto`): the ones whose per-BLAS decisions are worth a line.
+fn decides(policy: &str) -> bool {
+    matches!(
+        policy.parse(),
+        Ok(UpdatePolicy::Auto | UpdatePolicy::SahThreshold(_) | UpdatePolicy::RefitRebuildEvery(2..))
+    )
 }
 
 /// The summary table printed by `kinema bench`.
@@ -243,6 +263,25 @@ pub fn table(r: &BenchReport) -> String {
             p.mrays_per_s,
             ratio
         );
+    }
+    for p in r.policies.iter().filter(|p| decides(&p.policy)) {
+        for b in p.blas.iter().take(8) {
+            let why = b.last_rebuild_reason.as_deref().unwrap_or("no rebuild after the first frame");
+            let _ = writeln!(
+                s,
+                "{} {}: {}: {} rebuilds, {} refits; last rebuild: {why}",
+                p.policy, p.builder, b.name, b.rebuilds, b.refits
+            );
+        }
+        if p.blas.len() > 8 {
+            let _ = writeln!(
+                s,
+                "{} {}: ... and {} more deforming BLASes (--json lists all)",
+                p.policy,
+                p.builder,
+                p.blas.len() - 8
+            );
+        }
     }
     for p in r.policies.iter().filter(|p| p.prepare_ms > 0.0) {
         let _ = writeln!(

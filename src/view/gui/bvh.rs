@@ -68,6 +68,9 @@ fn table(ui: &mut egui::Ui, session: &Session) {
             s.bytes_per_deforming_triangle()
         ));
     }
+    if let Some(r) = rows.iter().find(|r| r.deforming) {
+        ui.small(format!("{}: {} — {} (hover \"did\" for each BLAS)", r.name, r.action.name(), r.reason));
+    }
     let grid = egui::Grid::new("blas_table").striped(true).num_columns(7).spacing([6.0, 2.0]);
     egui::ScrollArea::horizontal().id_salt("blas_scroll").show(ui, |ui| {
         grid.show(ui, |ui| {
@@ -78,7 +81,7 @@ fn table(ui: &mut egui::Ui, session: &Session) {
             for r in rows.iter().take(MAX_ROWS) {
                 ui.label(&*r.name);
                 ui.label(r.primitives.to_string());
-                ui.label(r.action.name());
+                ui.label(r.action.name()).on_hover_text(format!("why: {}", r.reason));
                 ui.label(format!("{:.2}", r.ms));
                 ui.label(format!("{:.1}", r.sah)).on_hover_text(format!("after last rebuild: {:.2}", r.sah_at_rebuild));
                 ui.label(format!("{:.2}×", r.sah_ratio()));

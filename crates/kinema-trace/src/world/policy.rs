@@ -162,21 +162,10 @@ impl PolicyState {
         }
     }
 
-    /// True when `policy` asks for a rebuild this frame. `trace_known` says whether a trace
-    /// time has been recorded: without one `Auto` behaves as `SahThreshold(AUTO_FALLBACK)`.
+    /// True when `policy` asks for a rebuild this frame (see [`PolicyState::decide`]).
+    #[cfg(test)]
     pub fn wants_rebuild(&self, policy: &UpdatePolicy, trace_known: bool) -> bool {
-        if self.fresh {
-            return true;
-        }
-        match *policy {
-            UpdatePolicy::Rebuild => true,
-            UpdatePolicy::Refit | UpdatePolicy::Rotate | UpdatePolicy::TemporalSah(_) => false,
-            UpdatePolicy::RefitRebuildEvery(n) => self.refits_since + 1 >= n.max(1),
-            UpdatePolicy::SahThreshold(r) => self.ratio() > r,
-            UpdatePolicy::Auto if !trace_known => self.ratio() > AUTO_FALLBACK,
-            UpdatePolicy::Auto => self.lost_ms > (self.rebuild_ms - self.refit_ms).max(0.0),
-            UpdatePolicy::Stale(_) => false,
-        }
+        self.decide(policy, trace_known).0
     }
 
     /// True when `policy` leaves the BLAS at its old pose this update (`stale:N` between its

@@ -2,7 +2,7 @@
 //! rebuilt, lights posed.
 
 use super::{affine, BlasKind, BlasMeta, MeshGeom, PolicyState, World};
-use super::{BlasAction, UpdatePolicy};
+use super::{BlasAction, Reason, UpdatePolicy};
 use crate::frame::ms_since;
 use glam::Affine3A;
 use kinema_anim::{Deformed, Pose};
@@ -23,6 +23,8 @@ pub struct BlasRecord {
     pub deforming: bool,
     /// What happened this update.
     pub action: BlasAction,
+    /// Why: the decision and the numbers it was made on.
+    pub reason: Reason,
     /// Time of the refit or rebuild, ms (0 when kept).
     pub ms: f64,
     /// SAH cost now (see `kinema_bvh::Blas::sah_cost`).
@@ -210,14 +212,21 @@ impl BlasJob<'_> {
         }
         if meta.policy.stays_stale(self.policy) {
             meta.policy.stale_for += 1;
-            return record(blas, meta, BlasAction::Stale, 0.0);
+            let (held, n) = (
+                meta.policy.stale_for,
+                match self.policy {
+                    UpdatePolicy::Stale(n) => *n,
+                    _ => 0,
+                },
+            );
+            return BlasRecord { reason: Reason::Stale { held, n }, ..record(blas, meta, BlasAction::Stale, 0.0) };
         }
         meta.policy.stale_for = 0;
         let dm = self.deformed.get(group).and_then(|d| d.meshes.get(deform)).and_then(Option::as_ref);
         if !dm.is_some_and(|dm| geom.set_deformed(dm)) {
-            return record(blas, meta, BlasAction::Skipped, 0.0);
+            return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, 0.0) };
         }
-        let rebuild = meta.policy.wants_rebuild(self.policy, self.calibrated);
+        let (rebuild, reason) = meta.policy.decide(self.policy, self.calibrated);
         let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
         let start = Instant::now();
         let (ok, rotations) = if rebuild {
@@ -229,7 +238,7 @@ impl BlasJob<'_> {
         };
         let ms = ms_since(start);
         if !ok {
-            return record(blas, meta, BlasAction::Skipped, ms);
+            return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, ms) };
         }
         let sah = blas.sah_cost();
         let p = &mut meta.policy;
@@ -245,7 +254,7 @@ impl BlasJob<'_> {
             (false, true) => BlasAction::Rotate,
             (false, false) => BlasAction::Refit,
         };
-        BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), ..record(blas, meta, action, ms) }
+        BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), reason, ..record(blas, meta, action, ms) }
     }
 }
 
@@ -256,6 +265,7 @@ fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord 
         primitives: blas.prim_count(),
         deforming: matches!(m.kind, BlasKind::Mesh { deform: Some(_), animated: true, .. }),
         action,
+        reason: Reason::NotDeforming,
         ms,
         sah: m.policy.sah,
         sah_at_rebuild: m.policy.sah_at_rebuild,

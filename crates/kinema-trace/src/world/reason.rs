@@ -1,0 +1,127 @@
+//! Why an update did what it did to one BLAS: the decision's inputs, for the viewer's BVH
+//! panel and `kinema bench`.
+
+use super::policy::{PolicyState, UpdatePolicy, AUTO_FALLBACK};
+use std::fmt;
+
+/// The reason behind one BLAS's action in one update (plain numbers: no allocation).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Reason {
+    /// Static or rigid geometry, or posed once at load: never touched.
+    #[default]
+    NotDeforming,
+    /// The first update of a world: its posed vertices go in by a build.
+    FirstPose,
+    /// The policy rebuilds every frame (`rebuild`, `every:1`).
+    Always,
+    /// The policy never rebuilds (`refit`, `rotate`, `tsah:K`).
+    Never,
+    /// `every:N`: refits since the last rebuild, and N.
+    Every {
+        /// Refits since the last rebuild (before this update).
+        since: u32,
+        /// The policy's N.
+        n: u32,
+    },
+    /// `sah:R`, or `auto` before any trace time is known: the SAH ratio against the limit.
+    SahRatio {
+        /// SAH now over SAH after the last rebuild (measured after the previous update).
+        ratio: f32,
+        /// The ratio above which it rebuilds.
+        limit: f32,
+    },
+    /// `auto`'s cost model: trace time lost to the degraded tree since the last rebuild,
+    /// against what a rebuild costs over a refit (both ms, measured).
+    LostTime {
+        /// Estimated trace time lost since the last rebuild, ms.
+        lost_ms: f64,
+        /// Last rebuild minus last refit, ms.
+        threshold_ms: f64,
+    },
+    /// `stale:N`: updates left at the old pose, and N.
+    Stale {
+        /// Updates at the old pose so far (this one included).
+        held: u32,
+        /// The policy's N.
+        n: u32,
+    },
+    /// The deformed mesh did not fit the BLAS (or the update failed).
+    Mismatch,
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Reason::NotDeforming => f.write_str("static or rigid: never updated"),
+            Reason::FirstPose => f.write_str("first pose: built"),
+            Reason::Always => f.write_str("the policy rebuilds every frame"),
+            Reason::Never => f.write_str("the policy never rebuilds"),
+            Reason::Every { since, n } => write!(f, "{} of {n} updates since the last rebuild", since + 1),
+            Reason::SahRatio { ratio, limit } => {
+                write!(f, "SAH ratio {ratio:.3} {} limit {limit}", if ratio > limit { ">" } else { "<=" })
+            }
+            Reason::LostTime { lost_ms, threshold_ms } => write!(
+                f,
+                "trace time lost {lost_ms:.3} ms {} rebuild - refit {threshold_ms:.3} ms",
+                if lost_ms > threshold_ms { ">" } else { "<=" }
+            ),
+            Reason::Stale { held, n } => write!(f, "stale {held} of {} updates", n.max(1) - 1),
+            Reason::Mismatch => f.write_str("the deformed mesh does not fit the BLAS: left as it was"),
+        }
+    }
+}
+
+impl PolicyState {
+    /// Whether `policy` rebuilds this update, and why. `trace_known` says whether a trace
+    /// time has been recorded: without one `Auto` behaves as `SahThreshold(AUTO_FALLBACK)`.
+    pub fn decide(&self, policy: &UpdatePolicy, trace_known: bool) -> (bool, Reason) {
+        if self.fresh {
+            return (true, Reason::FirstPose);
+        }
+        let sah = |limit: f32| (self.ratio() > limit, Reason::SahRatio { ratio: self.ratio(), limit });
+        match *policy {
+            UpdatePolicy::Rebuild | UpdatePolicy::RefitRebuildEvery(0 | 1) => (true, Reason::Always),
+            UpdatePolicy::Refit | UpdatePolicy::Rotate | UpdatePolicy::TemporalSah(_) | UpdatePolicy::Stale(_) => {
+                (false, Reason::Never)
+            }
+            UpdatePolicy::RefitRebuildEvery(n) => {
+                (self.refits_since + 1 >= n, Reason::Every { since: self.refits_since, n })
+            }
+            UpdatePolicy::SahThreshold(r) => sah(r),
+            UpdatePolicy::Auto if !trace_known => sah(AUTO_FALLBACK),
+            UpdatePolicy::Auto => {
+                let threshold_ms = (self.rebuild_ms - self.refit_ms).max(0.0);
+                (self.lost_ms > threshold_ms, Reason::LostTime { lost_ms: self.lost_ms, threshold_ms })
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_state_the_numbers_they_decided_on() {
+        let s = PolicyState {
+            sah: 3.0,
+            sah_at_rebuild: 2.0,
+            refits_since: 3,
+            lost_ms: 1.6,
+            rebuild_ms: 2.0,
+            refit_ms: 0.5,
+            ..Default::default()
+        };
+        assert_eq!(
+            s.decide(&UpdatePolicy::SahThreshold(1.4), true),
+            (true, Reason::SahRatio { ratio: 1.5, limit: 1.4 })
+        );
+        assert_eq!(s.decide(&UpdatePolicy::RefitRebuildEvery(5), true), (false, Reason::Every { since: 3, n: 5 }));
+        let (yes, why) = s.decide(&UpdatePolicy::Auto, true);
+        assert!(yes && why.to_string() == "trace time lost 1.600 ms > rebuild - refit 1.500 ms", "{why}");
+        assert_eq!(s.decide(&UpdatePolicy::Auto, false).1.to_string(), "SAH ratio 1.500 <= limit 1.5");
+        assert_eq!(s.decide(&UpdatePolicy::Rotate, true), (false, Reason::Never));
+        assert_eq!(PolicyState { fresh: true, ..s }.decide(&UpdatePolicy::Refit, true), (true, Reason::FirstPose));
+        assert_eq!(Reason::Stale { held: 2, n: 4 }.to_string(), "stale 2 of 3 updates");
+    }
+}

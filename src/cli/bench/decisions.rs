@@ -1,0 +1,92 @@
+//! What each policy decided for each deforming BLAS over a bench run, and why (the
+//! `policies[].blas` entries of the report).
+
+use kinema_trace::{BlasAction, UpdateStats};
+use serde::{Deserialize, Serialize};
+
+/// One deforming BLAS under one policy, over the whole run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BlasDecisions {
+    /// The BLAS's name (mesh, `#i` instance, `gK` crowd group).
+    pub name: String,
+    /// Rebuilds, the first frame's build included.
+    pub rebuilds: u32,
+    /// Refits (with or without rotations).
+    pub refits: u32,
+    /// Updates left at an old pose (`stale:N`).
+    pub stale: u32,
+    /// Why the last rebuild after the first frame happened; `null` when there was none.
+    pub last_rebuild_reason: Option<String>,
+    /// Why the last frame did what it did.
+    pub last_reason: String,
+}
+
+/// Adds one update's records of deforming BLASes to `acc` (in record order; a BLAS is
+/// matched by its position among the deforming records).
+pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
+    for (i, r) in update.blas.iter().filter(|r| r.deforming).enumerate() {
+        if acc.len() <= i {
+            acc.push(BlasDecisions {
+                name: r.name.to_string(),
+                rebuilds: 0,
+                refits: 0,
+                stale: 0,
+                last_rebuild_reason: None,
+                last_reason: String::new(),
+            });
+        }
+        let d = &mut acc[i];
+        match r.action {
+            BlasAction::Rebuild => {
+                d.rebuilds += 1;
+                if d.rebuilds > 1 {
+                    d.last_rebuild_reason = Some(r.reason.to_string());
+                }
+            }
+            BlasAction::Refit | BlasAction::Rotate => d.refits += 1,
+            BlasAction::Stale => d.stale += 1,
+            BlasAction::Kept | BlasAction::Skipped => {}
+        }
+        d.last_reason = r.reason.to_string();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kinema_trace::{BlasRecord, Reason};
+
+    fn rec(action: BlasAction, reason: Reason) -> BlasRecord {
+        BlasRecord {
+            name: "m #0".into(),
+            primitives: 10,
+            deforming: true,
+            action,
+            reason,
+            ms: 0.1,
+            sah: 1.0,
+            sah_at_rebuild: 1.0,
+            refits_since: 0,
+            rotations: 0,
+            lost_ms: 0.0,
+        }
+    }
+
+    #[test]
+    fn counts_actions_and_keeps_the_last_reasons() {
+        let mut acc = Vec::new();
+        let frames = [
+            (BlasAction::Rebuild, Reason::FirstPose),
+            (BlasAction::Refit, Reason::SahRatio { ratio: 1.2, limit: 1.5 }),
+            (BlasAction::Rebuild, Reason::SahRatio { ratio: 1.6, limit: 1.5 }),
+            (BlasAction::Refit, Reason::SahRatio { ratio: 1.1, limit: 1.5 }),
+        ];
+        for (a, r) in frames {
+            tally(&mut acc, &UpdateStats { blas: vec![rec(a, r)], ..Default::default() });
+        }
+        assert_eq!(acc.len(), 1);
+        assert_eq!((acc[0].rebuilds, acc[0].refits, acc[0].stale), (2, 2, 0));
+        assert_eq!(acc[0].last_rebuild_reason.as_deref(), Some("SAH ratio 1.600 > limit 1.5"));
+        assert_eq!(acc[0].last_reason, "SAH ratio 1.100 <= limit 1.5");
+    }
+}
