@@ -192,8 +192,8 @@ fn trade_table_rows_agree_where_they_must() {
     let rmse = |knob: &str| -> Vec<&str> { rows.iter().filter(|r| r[1] == knob).map(|r| r[4]).collect() };
     let policies = rmse("policy");
     let builders = rmse("builder");
-    assert_eq!(policies.len(), 9, "seven exact policies and stale:2, stale:4: {text}");
-    let (exact, stale) = policies.split_at(7);
+    assert_eq!(policies.len(), 10, "eight exact policies and stale:2, stale:4: {text}");
+    let (exact, stale) = policies.split_at(8);
     // Exact policies and builders change the trees, never the hits: the images are identical.
     assert!(exact.iter().chain(&builders).all(|e| *e == policies[0]), "{text}");
     // The lossy one traces an old shape of the tentacle on the second frame: more error.

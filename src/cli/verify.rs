@@ -1,8 +1,9 @@
 //! `kinema verify [FILE]`: proof that a refitted BVH returns the same hits as a rebuilt one.
 //!
 //! For every builder preset, worlds follow the clip frame by frame: one rebuilds its
-//! deforming BLASes, and one per checked exact policy (`refit`, `rotate` and `tsah` by
-//! default; `tsah` builds its clip topology first) updates them as that policy says. Each frame the same primary, shadow and secondary rays
+//! deforming BLASes, and one per checked exact policy (`refit`, `rotate`, `tsah` and `async`
+//! by default; `tsah` builds its clip topology first; `async` swaps in background rebuilds
+//! whenever they finish) updates them as that policy says. Each frame the same primary, shadow and secondary rays
 //! (built from the rebuilt world's hits) go through both, and every hit is compared bit for
 //! bit (`t`, `u`, `v`, primitive, instance; the occlusion answer of shadow rays too). The
 //! refitted trees are also checked with `validate`. The last line printed is
@@ -44,8 +45,8 @@ pub struct VerifyArgs {
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
     /// Exact update policies to compare with a rebuild, comma-separated (refit, rotate,
-    /// tsah[:K], every:N, sah:R, auto; `stale:N` is lossy and refused).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah")]
+    /// tsah[:K], async, every:N, sah:R, auto; `stale:N` is lossy and refused).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async")]
     pub policies: Vec<UpdatePolicy>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]

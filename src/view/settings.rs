@@ -104,6 +104,7 @@ pub enum PolicyKind {
     Refit,
     Rotate,
     TemporalSah,
+    Async,
     RefitRebuildEvery,
     SahThreshold,
     #[default]
@@ -113,11 +114,12 @@ pub enum PolicyKind {
 
 impl PolicyKind {
     /// Every policy, in menu order.
-    pub const ALL: [PolicyKind; 8] = [
+    pub const ALL: [PolicyKind; 9] = [
         PolicyKind::Rebuild,
         PolicyKind::Refit,
         PolicyKind::Rotate,
         PolicyKind::TemporalSah,
+        PolicyKind::Async,
         PolicyKind::RefitRebuildEvery,
         PolicyKind::SahThreshold,
         PolicyKind::Auto,
@@ -132,6 +134,7 @@ impl PolicyKind {
             PolicyKind::Refit => "Refit only",
             PolicyKind::Rotate => "Refit with rotations",
             PolicyKind::TemporalSah => "Clip-aware topology (T-SAH)",
+            PolicyKind::Async => "Refit, rebuild in the background",
             PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
             PolicyKind::SahThreshold => "SAH threshold",
             PolicyKind::Auto => "Automatic (cost model)",
@@ -177,6 +180,7 @@ impl BvhControls {
             PolicyKind::Rebuild => UpdatePolicy::Rebuild,
             PolicyKind::Refit => UpdatePolicy::Refit,
             PolicyKind::Rotate => UpdatePolicy::Rotate,
+            PolicyKind::Async => UpdatePolicy::Async,
             PolicyKind::TemporalSah => UpdatePolicy::TemporalSah(self.tsah_poses.clamp(1, 64)),
             PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
             PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
@@ -191,6 +195,7 @@ impl BvhControls {
             UpdatePolicy::Rebuild => PolicyKind::Rebuild,
             UpdatePolicy::Refit => PolicyKind::Refit,
             UpdatePolicy::Rotate => PolicyKind::Rotate,
+            UpdatePolicy::Async => PolicyKind::Async,
             UpdatePolicy::TemporalSah(k) => {
                 self.tsah_poses = k;
                 PolicyKind::TemporalSah
@@ -243,7 +248,7 @@ mod tests {
 
     #[test]
     fn every_policy_round_trips_through_the_menu() {
-        for s in ["refit", "rotate", "tsah:5", "rebuild", "every:3", "sah:1.25", "auto", "stale:4"] {
+        for s in ["refit", "rotate", "tsah:5", "async", "rebuild", "every:3", "sah:1.25", "auto", "stale:4"] {
             let p: UpdatePolicy = s.parse().unwrap();
             let mut b = BvhControls::default();
             b.set_policy(p);

@@ -169,3 +169,40 @@ fn clip_topology_is_built_once_then_refitted() {
         }
     }
 }
+
+/// `async`: frames refit while a rebuild runs in the background; once it is done the next
+/// update swaps it in (refitted to that pose), and every frame hits what a rebuild hits.
+#[test]
+fn background_rebuilds_are_swapped_in_and_change_no_hit() {
+    let (mut aa, mut world) = start(default_scene());
+    let (mut ra, mut rebuilt) = start(default_scene());
+    let rays: Vec<Ray> = (0..300)
+        .map(|i| Ray::new(glam::Vec3::new((i % 20) as f32 * 0.2 - 2.0, (i / 20) as f32 * 0.2, 6.0), glam::Vec3::NEG_Z))
+        .collect();
+    let mut actions = Vec::new();
+    for f in 0..40 {
+        let t = f as f32 * 0.05;
+        let s = update_world(&mut aa, &mut world, t, &UpdatePolicy::Async, None);
+        actions.push((s.update.blas[0].action, s.update.blas[0].reason));
+        update_world(&mut ra, &mut rebuilt, t, &UpdatePolicy::Rebuild, None);
+        world.blases()[0].validate().unwrap();
+        for r in &rays {
+            let (a, b) = (world.intersect(r), rebuilt.intersect(r));
+            assert_eq!(a.map(|h| (h.t.to_bits(), h.target)), b.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
+        }
+        if actions.iter().any(|a| a.0 == BlasAction::Swap) {
+            break;
+        }
+        // Give the background thread time (a frame's trace would).
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert_eq!(actions[0].0, BlasAction::Rebuild, "the first pose is built: {actions:?}");
+    assert!(matches!(actions[1].1, kinema_trace::Reason::BackgroundStart { started: true }), "{actions:?}");
+    let swap = actions.iter().find(|a| a.0 == BlasAction::Swap).expect("a background rebuild was swapped in");
+    assert!(matches!(swap.1, kinema_trace::Reason::Swapped { frames } if frames >= 1), "{actions:?}");
+    assert!(actions.iter().all(|a| a.0 != BlasAction::Rebuild || a.1 == kinema_trace::Reason::FirstPose));
+    // A clone has no rebuild in flight: it refits and starts its own.
+    let mut copy = world.clone();
+    let s = update_world(&mut aa, &mut copy, 1.0, &UpdatePolicy::Async, None);
+    assert!(matches!(s.update.blas[0].reason, kinema_trace::Reason::BackgroundStart { .. }), "{:?}", s.update.blas[0]);
+}

@@ -1,7 +1,7 @@
 //! What each policy decided for each deforming BLAS over a bench run, and why (the
 //! `policies[].blas` entries of the report).
 
-use kinema_trace::{BlasAction, UpdateStats};
+use kinema_trace::{BlasAction, Reason, UpdateStats};
 use serde::{Deserialize, Serialize};
 
 /// One deforming BLAS under one policy, over the whole run.
@@ -15,6 +15,9 @@ pub struct BlasDecisions {
     pub refits: u32,
     /// Updates left at an old pose (`stale:N`).
     pub stale: u32,
+    /// `async`: the updates each background rebuild took from its start to its swap, in
+    /// order (empty for other policies).
+    pub background_rebuild_frames: Vec<u32>,
     /// Why the last rebuild after the first frame happened; `null` when there was none.
     pub last_rebuild_reason: Option<String>,
     /// Why the last frame did what it did.
@@ -31,6 +34,7 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
                 rebuilds: 0,
                 refits: 0,
                 stale: 0,
+                background_rebuild_frames: Vec::new(),
                 last_rebuild_reason: None,
                 last_reason: String::new(),
             });
@@ -44,6 +48,12 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
                 }
             }
             BlasAction::Refit | BlasAction::Rotate => d.refits += 1,
+            BlasAction::Swap => {
+                d.refits += 1;
+                if let Reason::Swapped { frames } = r.reason {
+                    d.background_rebuild_frames.push(frames);
+                }
+            }
             BlasAction::Stale => d.stale += 1,
             BlasAction::Kept | BlasAction::Skipped => {}
         }
@@ -54,7 +64,7 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use kinema_trace::{BlasRecord, Reason};
+    use kinema_trace::BlasRecord;
 
     fn rec(action: BlasAction, reason: Reason) -> BlasRecord {
         BlasRecord {
@@ -80,13 +90,15 @@ mod tests {
             (BlasAction::Refit, Reason::SahRatio { ratio: 1.2, limit: 1.5 }),
             (BlasAction::Rebuild, Reason::SahRatio { ratio: 1.6, limit: 1.5 }),
             (BlasAction::Refit, Reason::SahRatio { ratio: 1.1, limit: 1.5 }),
+            (BlasAction::Swap, Reason::Swapped { frames: 3 }),
         ];
         for (a, r) in frames {
             tally(&mut acc, &UpdateStats { blas: vec![rec(a, r)], ..Default::default() });
         }
         assert_eq!(acc.len(), 1);
-        assert_eq!((acc[0].rebuilds, acc[0].refits, acc[0].stale), (2, 2, 0));
+        assert_eq!((acc[0].rebuilds, acc[0].refits, acc[0].stale), (2, 3, 0));
         assert_eq!(acc[0].last_rebuild_reason.as_deref(), Some("SAH ratio 1.600 > limit 1.5"));
-        assert_eq!(acc[0].last_reason, "SAH ratio 1.100 <= limit 1.5");
+        assert_eq!(acc[0].background_rebuild_frames, [3]);
+        assert_eq!(acc[0].last_reason, "background rebuild swapped in after 3 updates");
     }
 }

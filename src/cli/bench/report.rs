@@ -283,6 +283,20 @@ pub fn table(r: &BenchReport) -> String {
             );
         }
     }
+    for p in r.policies.iter().filter(|p| p.policy == "async") {
+        for b in p.blas.iter().take(8) {
+            let mut f = b.background_rebuild_frames.clone();
+            f.sort_unstable();
+            let median = f.get(f.len() / 2).map_or("-".to_string(), u32::to_string);
+            let _ = writeln!(
+                s,
+                "async {}: {}: {} background rebuilds swapped in, {median} updates each (median, from start to swap)",
+                p.builder,
+                b.name,
+                f.len()
+            );
+        }
+    }
     for p in r.policies.iter().filter(|p| p.prepare_ms > 0.0) {
         let _ = writeln!(
             s,

@@ -49,7 +49,7 @@ pub struct RenderArgs {
     /// whitted, path, normals, depth, barycentrics, instances or heatmap.
     #[arg(long, default_value = "whitted")]
     pub mode: RenderMode,
-    /// BLAS update policy: refit, rotate, tsah[:K], rebuild, every:N, sah:R, auto or stale:N
+    /// BLAS update policy: refit, rotate, tsah[:K], async, rebuild, every:N, sah:R, auto or stale:N
     /// (lossy).
     #[arg(long, default_value = "auto")]
     pub policy: UpdatePolicy,

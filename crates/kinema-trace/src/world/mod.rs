@@ -3,6 +3,7 @@
 //! a TLAS over all instances, the posed lights, and copies of the materials and textures.
 
 mod alpha;
+mod background;
 mod geometry;
 mod policy;
 mod query;
@@ -148,6 +149,8 @@ pub struct World {
     pub(crate) alpha_tested: bool,
     /// Scratch of the `Auto` cost model (per-BLAS weights), kept so an update allocates less.
     pub(crate) lost_weight: Vec<f64>,
+    /// `async`: the background rebuild of each mesh BLAS in flight.
+    pub(crate) background: background::Background,
 }
 
 fn affine(m: &Mat4) -> Affine3A {
@@ -190,6 +193,7 @@ impl World {
             bounds: Aabb::EMPTY,
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
             lost_weight: Vec::new(),
+            background: background::Background::default(),
         };
         let rest = scene.rest_world_matrices();
         let crowd = plan.crowd.as_ref();

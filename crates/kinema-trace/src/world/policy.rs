@@ -4,8 +4,8 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The per-frame update policy for deforming BLASes (static and rigid meshes are never
-/// touched). Parsed from `refit`, `rotate`, `tsah[:K]`, `rebuild`, `every:N`, `sah:R`,
-/// `auto`, `stale:N`.
+/// touched). Parsed from `refit`, `rotate`, `tsah[:K]`, `async`, `rebuild`, `every:N`,
+/// `sah:R`, `auto`, `stale:N`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum UpdatePolicy {
     /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
@@ -23,6 +23,12 @@ pub enum UpdatePolicy {
     /// the clip is chosen, with poses from [`crate::clip_pose_samples`]), then only refitted.
     /// Without that preparation it is a plain refit.
     TemporalSah(u32),
+    /// Asynchronous rebuilds (Ize, Wald and Parker 2007): every frame refits; a rebuild of
+    /// each deforming BLAS runs on a background thread from one frame's vertices, and the
+    /// first update after it finishes refits the new tree to its pose and swaps it in, then
+    /// starts the next. A frame never waits for a rebuild. At most one rebuild per core
+    /// beyond the first runs at once (one on a 2-core machine).
+    Async,
     /// Refit, and rebuild every `n`th update since the last rebuild (`n = 0` or `1`: rebuild
     /// every frame).
     RefitRebuildEvery(u32),
@@ -45,7 +51,7 @@ pub enum UpdatePolicy {
 
 /// A policy string that does not parse.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown update policy {0:?} (expected refit, rotate, tsah[:K] with K 1 to 64, rebuild, every:N, sah:R, auto or stale:N)")]
+#[error("unknown update policy {0:?} (expected refit, rotate, tsah[:K] with K 1 to 64, async, rebuild, every:N, sah:R, auto or stale:N)")]
 pub struct PolicyParseError(pub String);
 
 impl FromStr for UpdatePolicy {
@@ -57,6 +63,7 @@ impl FromStr for UpdatePolicy {
         match t.as_str() {
             "refit" => return Ok(UpdatePolicy::Refit),
             "rotate" => return Ok(UpdatePolicy::Rotate),
+            "async" => return Ok(UpdatePolicy::Async),
             "tsah" => return Ok(UpdatePolicy::TemporalSah(TSAH_POSES)),
             "rebuild" => return Ok(UpdatePolicy::Rebuild),
             "auto" => return Ok(UpdatePolicy::Auto),
@@ -90,6 +97,7 @@ impl fmt::Display for UpdatePolicy {
             UpdatePolicy::Rebuild => f.write_str("rebuild"),
             UpdatePolicy::Refit => f.write_str("refit"),
             UpdatePolicy::Rotate => f.write_str("rotate"),
+            UpdatePolicy::Async => f.write_str("async"),
             UpdatePolicy::TemporalSah(k) => write!(f, "tsah:{k}"),
             UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
             UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
@@ -108,6 +116,8 @@ pub enum BlasAction {
     Refit,
     /// Boxes recomputed with tree rotations (`rotate`).
     Rotate,
+    /// A tree rebuilt in the background (`async`) was refitted to this pose and swapped in.
+    Swap,
     /// Built again from scratch.
     Rebuild,
     /// The deformed mesh did not match (vertex counts changed): left as it was.
@@ -124,6 +134,7 @@ impl BlasAction {
             BlasAction::Kept => "kept",
             BlasAction::Refit => "refit",
             BlasAction::Rotate => "rotate",
+            BlasAction::Swap => "swap",
             BlasAction::Rebuild => "rebuild",
             BlasAction::Skipped => "skipped",
             BlasAction::Stale => "stale",
@@ -190,7 +201,7 @@ mod tests {
 
     #[test]
     fn parse_and_print_round_trip() {
-        for s in ["refit", "rotate", "tsah:8", "tsah:1", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
+        for s in ["refit", "rotate", "tsah:8", "tsah:1", "async", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
             let p: UpdatePolicy = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
         }

@@ -47,6 +47,22 @@ pub enum Reason {
     },
     /// The deformed mesh did not fit the BLAS (or the update failed).
     Mismatch,
+    /// `async`: refitted; a background rebuild has been running this many updates.
+    Background {
+        /// Updates since it started.
+        frames: u32,
+    },
+    /// `async`: refitted, and a background rebuild was started from this frame's vertices
+    /// (false: as many as may run at once already are, so it waits).
+    BackgroundStart {
+        /// Whether one was started.
+        started: bool,
+    },
+    /// `async`: a background rebuild finished after this many updates and replaced the tree.
+    Swapped {
+        /// Updates from its start to the swap.
+        frames: u32,
+    },
 }
 
 impl fmt::Display for Reason {
@@ -67,6 +83,12 @@ impl fmt::Display for Reason {
             ),
             Reason::Stale { held, n } => write!(f, "stale {held} of {} updates", n.max(1) - 1),
             Reason::Mismatch => f.write_str("the deformed mesh does not fit the BLAS: left as it was"),
+            Reason::Background { frames } => write!(f, "refitted; background rebuild running for {frames} updates"),
+            Reason::BackgroundStart { started: true } => f.write_str("refitted; background rebuild started"),
+            Reason::BackgroundStart { started: false } => {
+                f.write_str("refitted; no background rebuild free (one per core beyond the first)")
+            }
+            Reason::Swapped { frames } => write!(f, "background rebuild swapped in after {frames} updates"),
         }
     }
 }
@@ -81,9 +103,11 @@ impl PolicyState {
         let sah = |limit: f32| (self.ratio() > limit, Reason::SahRatio { ratio: self.ratio(), limit });
         match *policy {
             UpdatePolicy::Rebuild | UpdatePolicy::RefitRebuildEvery(0 | 1) => (true, Reason::Always),
-            UpdatePolicy::Refit | UpdatePolicy::Rotate | UpdatePolicy::TemporalSah(_) | UpdatePolicy::Stale(_) => {
-                (false, Reason::Never)
-            }
+            UpdatePolicy::Refit
+            | UpdatePolicy::Rotate
+            | UpdatePolicy::TemporalSah(_)
+            | UpdatePolicy::Stale(_)
+            | UpdatePolicy::Async => (false, Reason::Never),
             UpdatePolicy::RefitRebuildEvery(n) => {
                 (self.refits_since + 1 >= n, Reason::Every { since: self.refits_since, n })
             }

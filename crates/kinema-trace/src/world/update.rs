@@ -1,6 +1,7 @@
 //! Moving the world to a new pose: deforming BLASes refit or rebuilt, instances placed, TLAS
 //! rebuilt, lights posed.
 
+use super::background::{poll, Background, Pending, Polled, Starter};
 use super::{affine, BlasKind, BlasMeta, MeshGeom, PolicyState, World};
 use super::{BlasAction, Reason, UpdatePolicy};
 use crate::frame::ms_since;
@@ -115,18 +116,26 @@ impl World {
             self.calibrated = true;
             self.account_lost_time(ms);
         }
-        let job = BlasJob { deformed, policy, calibrated: self.calibrated, build: &self.config.build };
         let (meshes, count) = (self.geoms.len(), self.blases.len());
+        if self.background.pending.len() != meshes {
+            self.background = Background::new(meshes);
+        }
+        let starter = self.background.starter();
+        let job = BlasJob { deformed, policy, calibrated: self.calibrated, build: &self.config.build, starter };
         let (mesh_blases, rest) = self.blases.split_at_mut(meshes);
         let (mesh_meta, rest_meta) = self.meta.split_at_mut(meshes);
-        let work = mesh_blases.par_iter_mut().zip(mesh_meta.par_iter_mut()).zip(self.geoms.par_iter_mut());
+        let work = mesh_blases
+            .par_iter_mut()
+            .zip(mesh_meta.par_iter_mut())
+            .zip(self.geoms.par_iter_mut())
+            .zip(self.background.pending.par_iter_mut());
         // Sized once for every record (the one allocation of an update).
         let mut blas: Vec<BlasRecord> = Vec::with_capacity(count);
-        blas.par_extend(work.map(|((b, m), g)| job.run(b, m, g)));
+        blas.par_extend(work.map(|(((b, m), g), p)| job.run(b, m, g, p)));
         blas.extend(rest.iter().zip(rest_meta.iter()).map(|(b, m)| record(b, m, BlasAction::Kept, 0.0)));
         let mut stats = UpdateStats { blas, ..Default::default() };
         for rec in &stats.blas {
-            stats.refits += u32::from(matches!(rec.action, BlasAction::Refit | BlasAction::Rotate));
+            stats.refits += u32::from(matches!(rec.action, BlasAction::Refit | BlasAction::Rotate | BlasAction::Swap));
             stats.rebuilds += u32::from(rec.action == BlasAction::Rebuild);
         }
         stats.blas_ms = ms_since(t0);
@@ -198,11 +207,18 @@ struct BlasJob<'a> {
     policy: &'a UpdatePolicy,
     calibrated: bool,
     build: &'a BuildConfig,
+    starter: Starter,
 }
 
 impl BlasJob<'_> {
     /// Updates one mesh BLAS from its group's deformed vertices, as the policy says.
-    fn run(&self, blas: &mut Blas, meta: &mut BlasMeta, geom: &mut MeshGeom) -> BlasRecord {
+    fn run(
+        &self,
+        blas: &mut Blas,
+        meta: &mut BlasMeta,
+        geom: &mut MeshGeom,
+        pending: &mut Option<Pending>,
+    ) -> BlasRecord {
         let (deform, animated, group) = match meta.kind {
             BlasKind::Mesh { deform: Some(d), animated, group, .. } => (d, animated, group),
             _ => return record(blas, meta, BlasAction::Kept, 0.0),
@@ -227,6 +243,9 @@ impl BlasJob<'_> {
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, 0.0) };
         }
         let (rebuild, reason) = meta.policy.decide(self.policy, self.calibrated);
+        if !rebuild && *self.policy == UpdatePolicy::Async {
+            return self.run_async(blas, meta, geom, pending);
+        }
         let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
         let start = Instant::now();
         let (ok, rotations) = if rebuild {
@@ -255,6 +274,46 @@ impl BlasJob<'_> {
             (false, false) => BlasAction::Refit,
         };
         BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), reason, ..record(blas, meta, action, ms) }
+    }
+}
+
+impl BlasJob<'_> {
+    /// `async`, past the first pose: swaps in a finished background rebuild (refitted to
+    /// this pose), else refits, and starts the next rebuild when none is in flight.
+    fn run_async(
+        &self,
+        blas: &mut Blas,
+        meta: &mut BlasMeta,
+        geom: &MeshGeom,
+        pending: &mut Option<Pending>,
+    ) -> BlasRecord {
+        let start = Instant::now();
+        let (action, reason) = match poll(pending) {
+            Polled::Done(built, frames) => {
+                *blas = *built;
+                (BlasAction::Swap, Reason::Swapped { frames })
+            }
+            Polled::Running(frames) => (BlasAction::Refit, Reason::Background { frames }),
+            Polled::Idle => {
+                *pending = self.starter.start(&geom.positions, &geom.indices, self.build);
+                (BlasAction::Refit, Reason::BackgroundStart { started: pending.is_some() })
+            }
+        };
+        if blas.refit(&geom.positions).is_err() {
+            return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, ms_since(start)) };
+        }
+        let ms = ms_since(start);
+        let sah = blas.sah_cost();
+        let p = &mut meta.policy;
+        p.sah = sah;
+        if action == BlasAction::Swap {
+            // The new tree, fitted to this pose, is the reference its degradation is measured from.
+            *p = PolicyState { sah, sah_at_rebuild: sah, refit_ms: ms, ..Default::default() };
+        } else {
+            p.refits_since += 1;
+            p.refit_ms = ms;
+        }
+        BlasRecord { reason, ..record(blas, meta, action, ms) }
     }
 }
 
