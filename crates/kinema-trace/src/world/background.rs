@@ -79,6 +79,7 @@ impl Starter {
         let config = BuildConfig { parallel_threshold: 0, ..*config };
         let counter = Arc::clone(&self.in_flight);
         let spawned = std::thread::Builder::new().name("kinema-async-rebuild".into()).spawn(move || {
+            lower_priority();
             let built = Blas::build(&positions, &indices, &config).ok();
             counter.fetch_sub(1, Ordering::AcqRel);
             // The world may be gone; then nobody wants the tree.
@@ -91,6 +92,18 @@ impl Starter {
                 None
             }
         }
+    }
+}
+
+/// Makes the calling thread the last the OS runs (nice 19), so a background rebuild takes
+/// the cores the trace leaves idle instead of slowing it. Linux only (elsewhere a no-op);
+/// failure is harmless and ignored.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority only reads its integer arguments; `who = 0` with PRIO_PROCESS names
+    // the calling thread on Linux (threads have their own nice values).
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 19);
     }
 }
 
