@@ -199,6 +199,11 @@ fn trade_table_rows_agree_where_they_must() {
     // The lossy one traces an old shape of the tentacle on the second frame: more error.
     let num = |e: &str| e.parse::<f64>().expect("an RMSE");
     assert!(stale.iter().all(|e| num(e) > num(exact[0])), "stale frames cost accuracy: {text}");
+    // Fewer skin influences bend the tentacle less exactly: never less error than all of them.
+    let influences: Vec<f64> = rmse("influences").iter().map(|e| num(e)).collect();
+    assert_eq!(influences.len(), 2, "top 2 and top 1: {text}");
+    assert!(influences[1] >= influences[0] && influences[0] >= num(exact[0]), "{influences:?}: {text}");
+    assert!(influences[1] > num(exact[0]), "one influence per vertex changes the image: {text}");
     let spp: Vec<f64> = rmse("spp").iter().map(|e| e.parse().unwrap()).collect();
     assert!(spp.windows(2).all(|w| w[1] <= w[0]), "more samples, less error: {spp:?}");
     assert!(text.contains("(watertight: 0)"), "no edge ray slips past the watertight test: {text}");

@@ -1,6 +1,8 @@
 //! evaluate + deform per frame (morph, then skin positions and normals) on
 //! CesiumMan, Fox and a generated 100k-vertex skinned tube, on 1 and 2
-//! rayon threads. Throughput is deformed vertices per second.
+//! rayon threads. Throughput is deformed vertices per second. The `top-k influences` group
+//! skins the same scenes with each vertex's k largest influences only (the lossy knob of
+//! `kinema bench --trade`), on one thread.
 //!
 //! `cargo bench -p kinema-anim --bench anim_deform`
 
@@ -73,5 +75,29 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn bench_influences(c: &mut Criterion) {
+    let mut group = c.benchmark_group("top-k influences");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("thread pool");
+    for (name, scene) in scenes() {
+        for k in [0usize, 2, 1] {
+            let mut limited = scene.clone();
+            if k > 0 {
+                kinema_anim::influences::limit_influences(&mut limited, k);
+            }
+            let mut frame = Frame::new(limited);
+            group.throughput(Throughput::Elements(frame.out.vertex_count() as u64));
+            let label = if k == 0 { "all".to_string() } else { format!("top {k}") };
+            let mut t = 0.0f32;
+            group.bench_function(BenchmarkId::new(name, label), |b| {
+                b.iter(|| {
+                    t = (t + 1.0 / 60.0) % 2.0;
+                    pool.install(|| frame.run(t));
+                });
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_influences);
 criterion_main!(benches);

@@ -33,6 +33,7 @@ pub mod crowd;
 pub mod crowd_scene;
 pub mod curve;
 pub mod deform;
+pub mod influences;
 pub mod motion;
 pub mod player;
 pub mod pose;

@@ -31,6 +31,8 @@ pub struct Knobs {
     pub max_depth: u32,
     /// Render resolution over the output resolution (upscaled by nearest neighbour).
     pub scale: f32,
+    /// Skin influences kept per vertex (the largest, renormalised); 0 keeps them all.
+    pub influences: u32,
 }
 
 /// The settings every row starts from.
@@ -41,6 +43,7 @@ pub const BASELINE: Knobs = Knobs {
     spp: 1,
     max_depth: 6,
     scale: 1.0,
+    influences: 0,
 };
 
 /// The high-quality reference every row is measured against.
@@ -51,6 +54,7 @@ pub const REFERENCE: Knobs = Knobs {
     spp: 16,
     max_depth: 10,
     scale: 1.0,
+    influences: 0,
 };
 
 /// What the trade is run on.
@@ -89,28 +93,47 @@ fn rows() -> Vec<(&'static str, String, Knobs)> {
     for max_depth in [1, 2, 4, 6] {
         out.push(("max depth", max_depth.to_string(), Knobs { max_depth, ..BASELINE }));
     }
+    for influences in [2, 1] {
+        out.push(("influences", format!("top {influences}"), Knobs { influences, ..BASELINE }));
+    }
     for scale in [1.0, 0.5, 0.25] {
         out.push(("resolution", format!("x{scale}"), Knobs { scale, ..BASELINE }));
     }
     out
 }
 
-/// [`render_clip`] `spec.repeat` times: the images and the fastest mean frame ms (noise on
-/// a busy machine only adds time).
-fn render_repeated(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f64)> {
-    let (images, first) = render_clip(spec, k)?;
-    let mut ms = vec![first];
-    for _ in 1..spec.repeat.max(1) {
-        ms.push(render_clip(spec, k)?.1);
-    }
-    Ok((images, ms.into_iter().fold(f64::INFINITY, f64::min)))
+/// Mean frame time and mean deform (skinning and morphing) time of one rendering of a clip,
+/// ms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ClipMs {
+    frame: f64,
+    deform: f64,
 }
 
-/// The clip under `k`: display values at the output size per frame, and the mean frame ms.
-fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f64)> {
+/// [`render_clip`] `spec.repeat` times: the images and the fastest run's times (noise on a
+/// busy machine only adds time).
+fn render_repeated(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, ClipMs)> {
+    let (images, mut best) = render_clip(spec, k)?;
+    for _ in 1..spec.repeat.max(1) {
+        let ms = render_clip(spec, k)?.1;
+        if ms.frame < best.frame {
+            best = ms;
+        }
+    }
+    Ok((images, best))
+}
+
+/// The clip under `k`: display values at the output size per frame, and its times.
+fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, ClipMs)> {
     let config = WorldConfig { triangle_test: k.test, ..WorldConfig::with_preset(k.builder) };
-    let mut animator =
-        Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
+    let scene = if k.influences > 0 {
+        let mut limited = Scene::clone(spec.scene);
+        kinema_anim::influences::limit_influences(&mut limited, k.influences as usize);
+        Arc::new(limited)
+    } else {
+        Arc::clone(spec.scene)
+    };
+    let mut animator = Animator::playing(scene, spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut world = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
     // Not counted in the frame times (it is done once, when the clip is chosen).
     kinema_trace::prepare_policy(&mut world, &mut animator, &k.policy);
@@ -118,7 +141,7 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
     let settings =
         RenderSettings { mode: RenderMode::Whitted, spp: k.spp, max_depth: k.max_depth, ..RenderSettings::default() };
-    let (mut images, mut ms, mut last_trace_ms) = (Vec::new(), 0.0, None);
+    let (mut images, mut ms, mut deform, mut last_trace_ms) = (Vec::new(), 0.0, 0.0, None);
     for &t in spec.times {
         let mut frame = update_world(&mut animator, &mut world, t, &k.policy, last_trace_ms);
         let camera = Camera::for_animator(&animator, world.bounds(), w as f32 / h as f32);
@@ -126,9 +149,11 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, f
         frame.add_render(&render(&world, &camera, &settings, &mut film));
         last_trace_ms = Some(frame.trace_ms());
         ms += frame.total_ms();
+        deform += frame.deform_ms;
         images.push(upscaled(&film, w, h));
     }
-    Ok((images, ms / spec.times.len().max(1) as f64))
+    let n = spec.times.len().max(1) as f64;
+    Ok((images, ClipMs { frame: ms / n, deform: deform / n }))
 }
 
 /// `film` as display values at `w x h` (nearest neighbour).
@@ -201,7 +226,8 @@ fn test_diff(spec: &TradeSpec) -> anyhow::Result<TestDiff> {
 pub fn trade_table(spec: &TradeSpec, mut tick: impl FnMut(&str)) -> anyhow::Result<String> {
     tick("reference");
     let (reference, ref_ms) = render_repeated(spec, &REFERENCE)?;
-    let mut done: Vec<(Knobs, f64, (f64, f64))> = Vec::new();
+    let ref_ms = ref_ms.frame;
+    let mut done: Vec<(Knobs, ClipMs, (f64, f64))> = Vec::new();
     let mut s = String::new();
     let _ = writeln!(s, "| knob | value | ms/frame | RMSE | PSNR (dB) | notes |");
     let _ = writeln!(s, "|---|---|---:|---:|---:|---|");
@@ -224,7 +250,11 @@ pub fn trade_table(spec: &TradeSpec, mut tick: impl FnMut(&str)) -> anyhow::Resu
         };
         let note = if k == BASELINE { "baseline".to_string() } else { String::new() };
         let note = if k.test == TriangleTest::MollerTrumbore { test_note(spec)? } else { note };
-        let _ = writeln!(s, "| {knob} | {value} | {ms:.2} | {:.5} | {:.2} | {note} |", err.0, err.1);
+        let note = match done.iter().find(|d| d.0 == BASELINE).filter(|_| k.influences > 0) {
+            Some(base) => format!("skinning {:.3} ms/frame (all influences: {:.3})", ms.deform, base.1.deform),
+            None => note,
+        };
+        let _ = writeln!(s, "| {knob} | {value} | {:.2} | {:.5} | {:.2} | {note} |", ms.frame, err.0, err.1);
     }
     Ok(s)
 }
