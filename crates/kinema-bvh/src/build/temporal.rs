@@ -7,6 +7,7 @@
 //! poses; every bin keeps one box per pose. Node boxes of the result are those of pose 0.
 //! Both halves of a large node are built in parallel (rayon), as in the other builders.
 
+use super::topdown::append;
 use super::{partition, Ctx, Node2, PrimRef};
 use crate::Aabb;
 use glam::Vec3;
@@ -145,19 +146,6 @@ fn par_build(refs: &mut [TRef], first: u32, depth: u32, job: &Job<'_>) -> Vec<No
     let right = append(&mut out, rv);
     out[0] = Node2 { bounds, left, right, first: 0, count: 0 };
     out
-}
-
-/// Appends a subtree built with root 0, shifting its child indices; returns its new root.
-fn append(out: &mut Vec<Node2>, sub: Vec<Node2>) -> u32 {
-    let off = out.len() as u32;
-    out.extend(sub.into_iter().map(|mut n| {
-        if !n.is_leaf() {
-            n.left += off;
-            n.right += off;
-        }
-        n
-    }));
-    off
 }
 
 /// The subtree over `refs` on this thread, with an explicit stack (root at index 0).

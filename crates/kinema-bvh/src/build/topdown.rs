@@ -54,7 +54,7 @@ fn sub<S: Split>(s: &S, refs: &mut [PrimRef], first: u32, depth: u32, ctx: &Ctx)
 }
 
 /// Appends a subtree built with root 0, shifting its child indices; returns the new root index.
-fn append(out: &mut Vec<Node2>, sub: Vec<Node2>) -> u32 {
+pub(crate) fn append(out: &mut Vec<Node2>, sub: Vec<Node2>) -> u32 {
     let off = out.len() as u32;
     out.extend(sub.into_iter().map(|mut n| {
         if !n.is_leaf() {
