@@ -110,19 +110,15 @@ fn pair_into(bin: &mut Vec<Node2>, mut items: Vec<(usize, Aabb)>, dest: usize) {
         items[a] = (bin.len() - 1, bounds);
         items.swap_remove(b);
     }
-    bin[dest] = match items.as_slice() {
-        [(l, lb), (r, rb)] => Node2 { bounds: lb.union(*rb), left: *l as u32, right: *r as u32, first: 0, count: 0 },
-        // A lone leaf (the root of a tiny mesh) stands at `dest` itself.
-        [(only, _)] => bin[*only],
-        [] => Node2::leaf(Aabb::EMPTY, 0, 0),
-        _ => unreachable_pairs(),
+    // At most two are left: a pair, or a lone leaf (the root of a tiny mesh) standing at
+    // `dest` itself.
+    bin[dest] = match (items.first(), items.get(1)) {
+        (Some(&(l, lb)), Some(&(r, rb))) => {
+            Node2 { bounds: lb.union(rb), left: l as u32, right: r as u32, first: 0, count: 0 }
+        }
+        (Some(&(only, _)), None) => bin[only],
+        _ => Node2::leaf(Aabb::EMPTY, 0, 0),
     };
-}
-
-#[cold]
-fn unreachable_pairs() -> Node2 {
-    // `items.len() <= 2` after the loop above; kept total without a panic path.
-    Node2::leaf(Aabb::EMPTY, 0, 0)
 }
 
 /// Recomputes every box of `bin` bottom-up from the packet boxes `prim_box(slot)`, trying

@@ -106,10 +106,28 @@ fn stage(name: &str, colour: Vec3, target: Vec3, distance: f32) -> (SceneBuilder
     (b, mat)
 }
 
-/// One morph target's weight channel on `node`, out to 1 and back.
-fn morph_clip(b: &mut SceneBuilder, name: &str, node: usize) {
-    let weights = Keyframes::Weights { count: 1, values: OUT_AND_BACK.to_vec() };
-    b.clip(name, vec![(node, Interpolation::Linear, TIMES.to_vec(), weights)]);
+/// The scene of one mesh `mesh` moved by one morph target (`displacement`, per vertex) whose
+/// weight goes out to 1 and back in the clip `clip`; no normals, so it is shaded flat.
+struct MorphStage<'a> {
+    scene: &'a str,
+    colour: Vec3,
+    distance: f32,
+    mesh: &'a str,
+    clip: &'a str,
+}
+
+impl MorphStage<'_> {
+    fn finish(&self, positions: Vec<Vec3>, indices: Vec<[u32; 3]>, displacement: Vec<Vec3>) -> Scene {
+        let target = MorphTarget { positions: displacement, normals: Vec::new() };
+        let prim = Primitive { positions, indices, targets: vec![target], ..Default::default() };
+        let (mut b, mat) = stage(self.scene, self.colour, Vec3::ZERO, self.distance);
+        let mesh = b.mesh(self.mesh, prim, Some(mat));
+        b.scene.meshes[mesh].weights = vec![0.0];
+        let node = b.instance(self.mesh, None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
+        let weights = Keyframes::Weights { count: 1, values: OUT_AND_BACK.to_vec() };
+        b.clip(self.clip, vec![(node, Interpolation::Linear, TIMES.to_vec(), weights)]);
+        b.finish()
+    }
 }
 
 /// [`StressKind::Explode`] with about `triangles` triangles (at least 288).
@@ -133,15 +151,9 @@ fn exploding_torus(triangles: u32) -> Scene {
         }
     }
     let indices = (0..t.indices.len() as u32).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
-    let target = MorphTarget { positions: flight, normals: Vec::new() };
-    // No normals: flying triangles are shaded flat.
-    let prim = Primitive { positions, indices, targets: vec![target], ..Default::default() };
-    let (mut b, mat) = stage("exploding torus", Vec3::new(0.85, 0.45, 0.2), Vec3::ZERO, 9.0);
-    let mesh = b.mesh("shards", prim, Some(mat));
-    b.scene.meshes[mesh].weights = vec![0.0];
-    let node = b.instance("shards", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
-    morph_clip(&mut b, "explode", node);
-    b.finish()
+    let colour = Vec3::new(0.85, 0.45, 0.2);
+    MorphStage { scene: "exploding torus", colour, distance: 9.0, mesh: "shards", clip: "explode" }
+        .finish(positions, indices, flight)
 }
 
 /// [`StressKind::Crumple`] with about `triangles` triangles (at least 512).
@@ -175,14 +187,9 @@ fn crumpling_sheet(triangles: u32) -> Scene {
             indices.push([at(i, j), at(i + 1, j + 1), at(i + 1, j)]);
         }
     }
-    let target = MorphTarget { positions: crumple, normals: Vec::new() };
-    let prim = Primitive { positions, indices, targets: vec![target], ..Default::default() };
-    let (mut b, mat) = stage("crumpling sheet", Vec3::new(0.3, 0.55, 0.85), Vec3::ZERO, 4.0);
-    let mesh = b.mesh("sheet", prim, Some(mat));
-    b.scene.meshes[mesh].weights = vec![0.0];
-    let node = b.instance("sheet", None, mesh, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
-    morph_clip(&mut b, "crumple", node);
-    b.finish()
+    let colour = Vec3::new(0.3, 0.55, 0.85);
+    MorphStage { scene: "crumpling sheet", colour, distance: 4.0, mesh: "sheet", clip: "crumple" }
+        .finish(positions, indices, crumple)
 }
 
 /// [`StressKind::Fold`] with about `triangles` triangles (at least 480).

@@ -173,12 +173,6 @@ impl PolicyState {
         }
     }
 
-    /// True when `policy` asks for a rebuild this frame (see [`PolicyState::decide`]).
-    #[cfg(test)]
-    pub fn wants_rebuild(&self, policy: &UpdatePolicy, trace_known: bool) -> bool {
-        self.decide(policy, trace_known).0
-    }
-
     /// True when `policy` leaves the BLAS at its old pose this update (`stale:N` between its
     /// refits; never before the first pose is in).
     pub fn stays_stale(&self, policy: &UpdatePolicy) -> bool {
@@ -218,23 +212,23 @@ mod tests {
     #[test]
     fn decisions_follow_the_policy() {
         let mut s = PolicyState { sah: 3.0, sah_at_rebuild: 2.0, refits_since: 3, ..Default::default() };
-        assert!(UpdatePolicy::Rebuild.eq(&UpdatePolicy::Rebuild) && s.wants_rebuild(&UpdatePolicy::Rebuild, true));
-        assert!(!s.wants_rebuild(&UpdatePolicy::Refit, true) && !s.wants_rebuild(&UpdatePolicy::Rotate, true));
-        assert!(s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(4), true));
-        assert!(!s.wants_rebuild(&UpdatePolicy::RefitRebuildEvery(5), true));
-        assert!(s.wants_rebuild(&UpdatePolicy::SahThreshold(1.4), true));
-        assert!(!s.wants_rebuild(&UpdatePolicy::SahThreshold(1.6), true));
+        assert!(UpdatePolicy::Rebuild.eq(&UpdatePolicy::Rebuild) && s.decide(&UpdatePolicy::Rebuild, true).0);
+        assert!(!s.decide(&UpdatePolicy::Refit, true).0 && !s.decide(&UpdatePolicy::Rotate, true).0);
+        assert!(s.decide(&UpdatePolicy::RefitRebuildEvery(4), true).0);
+        assert!(!s.decide(&UpdatePolicy::RefitRebuildEvery(5), true).0);
+        assert!(s.decide(&UpdatePolicy::SahThreshold(1.4), true).0);
+        assert!(!s.decide(&UpdatePolicy::SahThreshold(1.6), true).0);
         s.rebuild_ms = 2.0;
         s.refit_ms = 0.5;
         s.lost_ms = 1.0;
-        assert!(!s.wants_rebuild(&UpdatePolicy::Auto, true));
+        assert!(!s.decide(&UpdatePolicy::Auto, true).0);
         s.lost_ms = 1.6;
-        assert!(s.wants_rebuild(&UpdatePolicy::Auto, true));
+        assert!(s.decide(&UpdatePolicy::Auto, true).0);
         s.fresh = true;
-        assert!(s.wants_rebuild(&UpdatePolicy::Refit, true));
+        assert!(s.decide(&UpdatePolicy::Refit, true).0);
         assert!(!s.stays_stale(&UpdatePolicy::Stale(4)), "the first pose always goes in");
         s.fresh = false;
-        assert!(!s.wants_rebuild(&UpdatePolicy::Stale(4), true), "stale refits");
+        assert!(!s.decide(&UpdatePolicy::Stale(4), true).0, "stale refits");
         let stale: Vec<bool> =
             (0..4).map(|k| PolicyState { stale_for: k, ..s.clone() }.stays_stale(&UpdatePolicy::Stale(4))).collect();
         assert_eq!(stale, [true, true, true, false], "three updates stale, the fourth refits");
