@@ -199,3 +199,19 @@ fn the_window_keeps_drawing_while_a_slow_frame_traces() {
         "display frames ({slowest_display} ms) must not wait for the trace ({slowest_trace} ms): {stdout}"
     );
 }
+
+/// `--overlay`: the refitted exploding clip's leaf boxes are drawn, red with bloat, and the
+/// side-by-side comparison adds the fresh rebuild's cyan boxes.
+#[test]
+fn viewer_draws_the_box_overlay() {
+    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/stress_explode.glb");
+    let args: Vec<&std::ffi::OsStr> =
+        ["--policy", "refit", "--overlay", "blas:leaves,rebuilt:side,skeleton"].iter().map(|s| s.as_ref()).collect();
+    let Some((stdout, _)) = view_and_check("overlay", Some(&asset), &args) else { return };
+    let img = image::open(out_dir().join("overlay.png")).expect("read the screenshot").to_rgba8();
+    let (_, render) = layout(&stdout);
+    let px = pixels(&img, render);
+    let red = px.iter().filter(|p| p[0] > 200 && p[1] < 90 && p[2] < 90).count();
+    let cyan = px.iter().filter(|p| p[0] < 90 && p[1] > 170 && p[2] > 220).count();
+    assert!(red > 500 && cyan > 500, "red (bloated) {red}, cyan (rebuilt) {cyan} of {} pixels", px.len());
+}

@@ -32,6 +32,10 @@ pub struct ViewArgs {
     /// stale:N); the panel's menu changes it.
     #[arg(long)]
     pub policy: Option<kinema_trace::UpdatePolicy>,
+    /// Initial overlay (as `kinema render --overlay`: bvh[:DEPTH|leaves], tlas:/blas:,
+    /// rebuilt:blend|side, only:N, skeleton, nolegend); the panel's BVH section changes it.
+    #[arg(long)]
+    pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
@@ -66,6 +70,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         mode: args.mode,
         spp: args.spp,
         policy: args.policy,
+        overlay: args.overlay,
         open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };

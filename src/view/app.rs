@@ -81,6 +81,9 @@ impl App {
         if let Some(policy) = opts.policy {
             session.bvh.set_policy(policy);
         }
+        if let Some(overlay) = opts.overlay {
+            session.overlay = overlay;
+        }
         App {
             opts,
             session,
@@ -224,6 +227,7 @@ impl App {
             self.adaptive.reset();
         }
         let (w, h) = trace_size(area, self.session.render.scale * self.adaptive.factor());
+        self.session.display_size = trace_size(area, 1.0);
         let record =
             if wait { self.session.frame_blocking(dt, w, h, SCREENSHOT_WAIT) } else { self.session.frame(dt, w, h) };
         if let Some(w) = self.session.warning.take() {

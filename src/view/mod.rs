@@ -46,6 +46,8 @@ pub struct ViewOptions {
     pub spp: Option<u32>,
     /// Initial BVH update policy.
     pub policy: Option<kinema_trace::UpdatePolicy>,
+    /// Initial overlay.
+    pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
     /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
     /// too; a dropped file opens its default scene).
     pub open: session::OpenWith,

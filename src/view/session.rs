@@ -11,6 +11,7 @@ use crate::cli::CrowdArgs;
 use anyhow::Context as _;
 use kinema_anim::Player;
 use kinema_scene::Scene;
+use kinema_trace::overlay::{OverlaySpec, OverlayStats};
 use kinema_trace::{
     Animator, BlasSharing, ClipSelection, FrameRecord, TopologyStats, UpdatePolicy, UpdateStats, World,
 };
@@ -56,6 +57,12 @@ pub struct Session {
     pub camera: OrbitCamera,
     pub render: RenderControls,
     pub bvh: BvhControls,
+    /// What is drawn over the image (node boxes, skeletons).
+    pub overlay: OverlaySpec,
+    /// What the overlay of the last shown frame drew.
+    pub overlay_stats: Option<OverlayStats>,
+    /// The render area in physical pixels (an overlay is drawn at this size).
+    pub display_size: (u32, u32),
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
@@ -122,6 +129,9 @@ impl Session {
             camera: OrbitCamera::default(),
             render,
             bvh,
+            overlay: OverlaySpec::default(),
+            overlay_stats: None,
+            display_size: (0, 0),
             history: History::default(),
             last_update: UpdateStats::default(),
             topology: None,
@@ -283,6 +293,8 @@ impl Session {
             view,
             render: self.render,
             bvh: self.bvh,
+            overlay: self.overlay,
+            display: self.display_size,
             size: (width, height),
         }
     }
@@ -323,6 +335,7 @@ impl Session {
         if let Some(t) = f.topology.take() {
             self.topology = Some(t);
         }
+        self.overlay_stats = f.overlay.take();
         self.shown = Shown {
             width: f.width,
             height: f.height,

@@ -11,7 +11,9 @@
 
 use super::camera::OrbitCamera;
 use super::settings::{BvhControls, RenderControls};
+use kinema_anim::Skeleton;
 use kinema_scene::guard::catch_panic;
+use kinema_trace::overlay::{draw_overlay, OverlayLines, OverlaySpec, OverlayStats};
 use kinema_trace::{
     prepare_policy, render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset,
     TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
@@ -42,16 +44,24 @@ pub struct FrameRequest {
     pub view: View,
     pub render: RenderControls,
     pub bvh: BvhControls,
-    /// Traced image size in pixels.
+    /// Drawn over the image (it does not change the traced film).
+    pub overlay: OverlaySpec,
+    /// The render area in physical pixels: an overlay is drawn at this size (the trace
+    /// upscaled), so its lines stay one pixel wide at any resolution scale.
+    pub display: (u32, u32),
+    /// Image size in pixels (a side-by-side overlay traces two half-width panels).
     pub size: (u32, u32),
 }
 
 impl FrameRequest {
-    /// True when `other` asks for the same picture up to the clip time and the exposure: a
+    /// True when `other` asks for the same picture up to the clip time, the exposure and the
+    /// overlay (drawn after the trace; only its side-by-side halves the traced width): a
     /// frame in flight for one is still worth finishing for the other.
     #[must_use]
     pub fn same_image(&self, other: &FrameRequest) -> bool {
-        let plain = |r: &FrameRequest| (r.view, RenderControls { exposure: 0.0, ..r.render }, r.bvh, r.size);
+        let plain = |r: &FrameRequest| {
+            (r.view, RenderControls { exposure: 0.0, ..r.render }, r.bvh, r.overlay.traced_size(r.size))
+        };
         plain(self) == plain(other)
     }
 }
@@ -79,6 +89,8 @@ pub struct Finished {
     pub warning: Option<String>,
     /// The clip topology `tsah:K` built before this frame (policy and what it did).
     pub topology: Option<(UpdatePolicy, TopologyStats)>,
+    /// What the overlay drew (`None` without one).
+    pub overlay: Option<OverlayStats>,
 }
 
 /// What the UI thread sends.
@@ -150,6 +162,8 @@ impl Tracer {
             published: None,
             prepared: None,
             topology_news: None,
+            pose_id: 0,
+            overlay_lines: None,
         };
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -278,13 +292,19 @@ struct Worker {
     last_trace_ms: Option<f64>,
     /// What the film's samples show: camera, settings without exposure, size.
     film_key: Option<(Camera, RenderControls, (u32, u32))>,
-    /// Samples and exposure of the last published image of the film.
-    published: Option<(u32, f32)>,
+    /// Samples, exposure and overlay of the last published image of the film.
+    published: Option<(u32, f32, OverlaySpec)>,
     /// The `tsah:K` policy the world's clip topology was built for (None: not built, or
     /// another policy has updated the trees since).
     prepared: Option<UpdatePolicy>,
     /// What the last clip-topology build did, until a published frame carries it.
     topology_news: Option<(UpdatePolicy, TopologyStats)>,
+    /// Bumped whenever the world changes (a new pose or world), so cached overlay lines of an
+    /// older one are never drawn.
+    pose_id: u64,
+    /// The overlay's world-space lines for `(pose_id, spec)`, reused by every published pass
+    /// of one pose.
+    overlay_lines: Option<(u64, OverlaySpec, OverlayLines)>,
 }
 
 impl Worker {
@@ -363,6 +383,7 @@ impl Worker {
 
     /// Forgets the pose and the film (a new world).
     fn reset(&mut self) {
+        self.pose_id += 1;
         self.posed = None;
         self.last_trace_ms = None;
         self.film_key = None;
@@ -418,12 +439,14 @@ impl Worker {
             let trace = self.last_trace_ms.take();
             record = update_world(&mut self.animator, &mut self.world, r.time, &policy, trace);
             self.posed = Some((r.time, policy));
+            self.pose_id += 1;
         }
         let orbit = self.resolve(r.view);
         let camera = orbit.to_trace();
-        let key = (camera, RenderControls { exposure: 0.0, ..r.render }, r.size);
+        let key = (camera, RenderControls { exposure: 0.0, ..r.render }, r.overlay.traced_size(r.size));
         if posed || self.film_key != Some(key) {
-            self.film.resize(r.size.0, r.size.1);
+            let (w, h) = r.overlay.traced_size(r.size);
+            self.film.resize(w, h);
             self.film.clear();
             self.film_key = Some(key);
             self.published = None;
@@ -437,26 +460,51 @@ impl Worker {
             };
             record.add_render(&stats);
             self.last_trace_ms = Some(stats.ms);
-        } else if warning.is_none() && self.published == Some((self.film.samples(), r.render.exposure)) {
+        } else if warning.is_none() && self.published == Some((self.film.samples(), r.render.exposure, r.overlay)) {
             return Step::Idle;
         }
+        let (rgba, (width, height), overlay) = self.image(&r.render, &r.overlay, &camera, r.display);
         let finished = Finished {
             request: *r,
             camera: orbit,
-            width: self.film.width(),
-            height: self.film.height(),
+            width,
+            height,
             samples: self.film.samples(),
-            rgba: self.film.to_rgba8(&r.render.display()),
+            rgba,
             record,
             posed,
             applied: self.applied,
             warning,
             topology: self.topology_news.take(),
+            overlay,
         };
-        self.published = Some((self.film.samples(), r.render.exposure));
+        self.published = Some((self.film.samples(), r.render.exposure, r.overlay));
         shared.traced.fetch_add(1, Ordering::Relaxed);
         publish(shared, finished);
         Step::Published
+    }
+
+    /// The film as display pixels with `spec` drawn over them: (RGBA8, width, what it drew).
+    fn image(
+        &mut self,
+        render: &RenderControls,
+        spec: &OverlaySpec,
+        camera: &Camera,
+        display: (u32, u32),
+    ) -> (Vec<u8>, (u32, u32), Option<OverlayStats>) {
+        let rgba = self.film.to_rgba8(&render.display());
+        let size = (self.film.width(), self.film.height());
+        if spec.is_empty() {
+            return (rgba, size, None);
+        }
+        let current = self.overlay_lines.as_ref().is_some_and(|(id, s, _)| *id == self.pose_id && s == spec);
+        if !current {
+            let skeleton = if spec.skeleton { Skeleton::of_animator(&self.animator) } else { Skeleton::default() };
+            self.overlay_lines = Some((self.pose_id, *spec, OverlayLines::gather(&self.world, &skeleton, spec)));
+        }
+        let Some((_, _, lines)) = &self.overlay_lines else { return (rgba, size, None) };
+        let (rgba, out, stats) = draw_overlay(lines, spec, &self.world, camera, rgba, size, spec.traced_size(display));
+        (rgba, out, Some(stats))
     }
 
     /// The camera of `view` at the current pose.
@@ -503,6 +551,7 @@ impl Worker {
             applied: self.applied,
             warning: Some(warning),
             topology: None,
+            overlay: None,
         };
         publish(shared, finished);
     }

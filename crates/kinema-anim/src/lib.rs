@@ -37,6 +37,7 @@ pub mod influences;
 pub mod motion;
 pub mod player;
 pub mod pose;
+pub mod skeleton;
 
 pub use animator::{ms_since, Animator, PoseTimes};
 pub use bake::bake;
@@ -48,3 +49,4 @@ pub use deform::{deform, deform_primitive, Deformed, DeformedMesh, DeformedPrimi
 pub use motion::{InstanceMotion, Motion, MotionCounts, MotionPlan, Space};
 pub use player::{ClipSelection, Player, Repeat};
 pub use pose::{evaluate, Pose};
+pub use skeleton::Skeleton;

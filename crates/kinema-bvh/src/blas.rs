@@ -224,6 +224,7 @@ impl Blas {
         let bin = self.bin.as_deref().map_or(0, size_of_val);
         size_of_val(&self.wide.nodes[..])
             + size_of_val(&self.wide.levels[..])
+            + self.wide.built.as_ref().map_or(0, crate::nodes::BuiltAreas::bytes)
             + prims
             + size_of_val(&self.prim_ids[..])
             + bin

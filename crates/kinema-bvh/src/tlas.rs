@@ -190,6 +190,11 @@ impl Tlas {
         true
     }
 
+    /// The traced tree.
+    pub(crate) fn wide(&self) -> &Wide {
+        &self.wide
+    }
+
     /// [`Tlas::sah_cost`] right after the last build (0 for an empty tree).
     #[must_use]
     pub fn built_sah_cost(&self) -> f32 {

@@ -91,6 +91,9 @@ pub(crate) struct Wide {
     pub nodes: Vec<WNode>,
     /// `levels[d]..levels[d + 1]` are the nodes at depth `d`; the last entry is `nodes.len()`.
     pub levels: Vec<u32>,
+    /// Slot areas right after the build ([`collapse`]); `None` once the topology changed
+    /// since (a collapse of a rotated tree). Refits keep it: growth is measured against it.
+    pub built: Option<crate::nodes::BuiltAreas>,
 }
 
 /// Collapses a binary tree (root 0) to 8-wide: each wide node takes its binary node's children
@@ -98,6 +101,7 @@ pub(crate) struct Wide {
 pub(crate) fn collapse(bin: &[Node2]) -> Wide {
     let mut w = Wide::default();
     collapse_into(bin, &mut w);
+    w.built = Some(crate::nodes::BuiltAreas::of(&w));
     w
 }
 
@@ -105,6 +109,7 @@ pub(crate) fn collapse(bin: &[Node2]) -> Wide {
 pub(crate) fn collapse_into(bin: &[Node2], w: &mut Wide) {
     w.nodes.clear();
     w.levels.clear();
+    w.built = None;
     if bin.is_empty() {
         return;
     }

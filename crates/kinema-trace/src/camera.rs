@@ -220,6 +220,56 @@ impl CameraRays {
         Ray::new(origin, (focus_point - origin).normalize())
     }
 
+    /// Where world point `p` appears: its image point (`[0,1]²` inside the image, the inverse
+    /// of [`CameraRays::ray`] for the pinhole at the lens centre) and its depth along the view
+    /// direction (metres; 0 on the eye's plane). `None` for a point nearer than `near` (behind
+    /// the eye's plane for `near` = 0: no ray of either projection sees it), or a non-finite one.
+    #[inline]
+    #[must_use]
+    pub fn project(&self, p: Vec3, near: f32) -> Option<(Vec2, f32)> {
+        let d = p - self.origin;
+        let z = d.dot(self.forward);
+        if z.is_nan() || z < near {
+            return None;
+        }
+        let (sx, sy) = (d.dot(self.right), d.dot(self.up));
+        let (sx, sy) = if self.orthographic { (sx, sy) } else { (sx / z, sy / z) };
+        let ndc = Vec2::new((sx / self.half_w + 1.0) * 0.5, (1.0 - sy / self.half_h) * 0.5);
+        (ndc.is_finite() && z.is_finite()).then_some((ndc, z))
+    }
+
+    /// How far along the pixel ray through `p` the point `p` is: its distance from the eye for
+    /// a perspective camera, its depth for an orthographic one (rays start on the eye's
+    /// plane). Comparable with a hit's `t` on the pinhole ray through the same pixel.
+    #[inline]
+    #[must_use]
+    pub fn ray_distance(&self, p: Vec3) -> f32 {
+        let d = p - self.origin;
+        if self.orthographic {
+            d.dot(self.forward)
+        } else {
+            d.length()
+        }
+    }
+
+    /// The eye (the lens centre), world space.
+    #[must_use]
+    pub fn eye(&self) -> Vec3 {
+        self.origin
+    }
+
+    /// True for an orthographic camera.
+    #[must_use]
+    pub fn is_orthographic(&self) -> bool {
+        self.orthographic
+    }
+
+    /// The pinhole ray through image point `ndc` (the lens centre's, whatever the aperture).
+    #[must_use]
+    pub fn pinhole_ray(&self, ndc: Vec2) -> Ray {
+        CameraRays { aperture: 0.0, ..*self }.ray(ndc, Vec2::ZERO)
+    }
+
     /// True for a thin lens (aperture > 0): rays need a lens sample.
     #[must_use]
     pub fn has_lens(&self) -> bool {
@@ -275,6 +325,25 @@ mod tests {
         let bad = Camera { projection: CameraProjection::Orthographic { half_height: f32::NAN }, ..cam };
         let r = bad.rays(1.0).ray(Vec2::ZERO, Vec2::ZERO);
         assert!((r.origin - Vec3::new(-1.0, 1.0, 5.0)).length() < 1e-5);
+    }
+
+    #[test]
+    fn project_inverts_the_ray_for_both_projections() {
+        let persp = Camera::look_at(Vec3::new(1.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), 0.9);
+        let ortho = Camera { projection: CameraProjection::Orthographic { half_height: 1.5 }, ..persp };
+        for cam in [persp, ortho] {
+            let rays = cam.rays(1.7);
+            for ndc in [Vec2::new(0.1, 0.2), Vec2::new(0.5, 0.5), Vec2::new(0.93, 0.71)] {
+                let r = rays.ray(ndc, Vec2::ZERO);
+                let p = r.at(3.25);
+                let (back, z) = rays.project(p, 1e-4).unwrap();
+                assert!((back - ndc).length() < 1e-5, "{back} vs {ndc}");
+                assert!((rays.ray_distance(p) - 3.25).abs() < 1e-4);
+                assert!((z - (p - cam.position).dot(rays.forward())).abs() < 1e-4);
+            }
+        }
+        let behind = persp.position - (persp.target - persp.position);
+        assert!(persp.rays(1.0).project(behind, 1e-4).is_none());
     }
 
     #[test]

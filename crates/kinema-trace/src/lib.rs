@@ -43,6 +43,7 @@ mod frame;
 mod integrator;
 mod lights;
 pub mod material;
+pub mod overlay;
 mod render;
 pub mod sampling;
 pub mod texture;

@@ -4,6 +4,7 @@
 
 mod animated;
 mod output;
+mod picture;
 mod sequence;
 pub mod shard;
 
@@ -74,6 +75,12 @@ pub struct RenderArgs {
     /// Exposure in stops.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f32,
+    /// Draw over the image: `bvh[:DEPTH|leaves]` (TLAS and BLAS node boxes coloured by growth
+    /// since their build; `tlas:`/`blas:` for one kind), `rebuilt:blend|side` (a fresh
+    /// rebuild's boxes over them, or side by side in two half-width panels), `only:N` (BLAS
+    /// N alone), `skeleton`, `nolegend`; comma-separated. Lines behind surfaces are dimmed.
+    #[arg(long, default_value = "none")]
+    pub overlay: kinema_trace::overlay::OverlaySpec,
     /// Count BVH nodes and primitives per ray and print them (slower).
     #[arg(long)]
     pub stats: bool,
@@ -162,12 +169,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let mut r = Renderer::new(args, animator, world, (w, h));
     let Some(range) = range else {
         r.start_progress(1);
-        let (stats, film) = r.frame(args.time)?;
-        let bytes = output::encode_png(film.width(), film.height(), film.to_rgba8(&r.display))?;
+        let (stats, picture) = r.frame(args.time)?;
+        let bytes = output::encode_png(picture.width, picture.height, picture.rgba)?;
         output::write_atomic(&args.out, &bytes)?;
         r.summary.add(&stats);
         r.bar.finish_and_clear();
-        print_report(args, &r.summary, &stats, 1);
+        print_report(&r, args, &stats, 1);
         return Ok(ExitCode::SUCCESS);
     };
     let job = job_of(args, (w, h), r.spp, &range)?;
@@ -226,6 +233,7 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         range: [range.start, range.end],
         policy: args.policy.to_string(),
         builder: args.builder.to_string(),
+        overlay: (!args.overlay.is_empty()).then(|| args.overlay.to_string()),
         crowd: args.crowd.crowd.map(|n| {
             let clip = args.crowd.crowd_clip.as_deref().unwrap_or("-");
             format!("{n} clip={clip} phases={}", args.crowd.crowd_phases.map_or("-".into(), |k| k.to_string()))
@@ -249,6 +257,9 @@ pub(crate) struct Renderer {
     framed: Option<Camera>,
     bar: ProgressBar,
     summary: FrameTotals,
+    overlay: kinema_trace::overlay::OverlaySpec,
+    /// What the last frame's overlay drew.
+    overlay_stats: Option<kinema_trace::overlay::OverlayStats>,
 }
 
 impl Renderer {
@@ -275,6 +286,8 @@ impl Renderer {
             framed: None,
             bar: ProgressBar::hidden(),
             summary: FrameTotals::default(),
+            overlay: args.overlay,
+            overlay_stats: None,
         }
     }
 
@@ -303,11 +316,17 @@ impl Renderer {
         self.animator.plan().crowd.is_none().then(|| self.scene_camera(0)).flatten()
     }
 
-    /// Poses, updates and traces the frame at clip time `t`.
+    /// The size of the images written (`--size`, but an even width for a side-by-side
+    /// overlay).
+    fn output_size(&self) -> (u32, u32) {
+        self.overlay.output_size(self.size)
+    }
+
+    /// Poses, updates and traces the frame at clip time `t`, and draws the overlay over it.
     ///
     /// # Errors
     /// `--camera` names a camera the scene does not have.
-    fn frame(&mut self, t: f32) -> anyhow::Result<(FrameRecord, Film)> {
+    fn frame(&mut self, t: f32) -> anyhow::Result<(FrameRecord, picture::Picture)> {
         let mut record = update_world(&mut self.animator, &mut self.world, t, &self.policy, self.last_trace_ms);
         let (w, h) = self.size;
         let camera = match self.camera {
@@ -320,7 +339,8 @@ impl Renderer {
                 }),
             },
         };
-        let mut film = Film::new(w, h);
+        let (tw, th) = self.overlay.traced_size((w, h));
+        let mut film = Film::new(tw, th);
         let mut left = self.spp;
         while left > 0 {
             let n = pass_spp(self.spp).min(left);
@@ -330,7 +350,10 @@ impl Renderer {
         }
         // Every pass of this frame is what the next update's policy is told.
         self.last_trace_ms = Some(record.trace_ms());
-        Ok((record, film))
+        let (image, stats) =
+            picture::compose(&film, &self.display, &self.overlay, (&self.animator, &self.world, &camera));
+        self.overlay_stats = stats;
+        Ok((record, image))
     }
 }
 
@@ -357,7 +380,8 @@ fn progress(len: u64) -> ProgressBar {
 /// BLASes listed one per line in the report; the rest are summed on one line.
 const BLAS_LINES: usize = 16;
 
-fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, frames: usize) {
+fn print_report(r: &Renderer, args: &RenderArgs, last: &FrameRecord, frames: usize) {
+    let summary = &r.summary;
     println!("{} frame(s), {} {}, policy {}, builder {}", frames, args.size, args.mode, args.policy, args.builder);
     if frames == 1 {
         println!("{last}");
@@ -381,6 +405,9 @@ fn print_report(args: &RenderArgs, summary: &FrameTotals, last: &FrameRecord, fr
         let ms: f64 = rest.iter().map(|b| b.ms).sum();
         let worst = rest.iter().map(kinema_trace::BlasRecord::sah_ratio).fold(1.0, f32::max);
         println!("  ... and {} more BLASes: {ms:.3} ms in all, worst SAH ratio {worst:.3}", rest.len());
+    }
+    if let Some(s) = &r.overlay_stats {
+        println!("{} (last frame)", picture::describe(&args.overlay, s));
     }
     if args.stats {
         println!(

@@ -48,6 +48,9 @@ pub struct Job {
     /// what it was before crowds).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crowd: Option<String>,
+    /// The `--overlay` drawn (absent without one, so a plain job's id is what it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlay: Option<String>,
 }
 
 impl Job {

@@ -4,10 +4,11 @@
 
 use super::animated::{AnimatedWriter, OutputKind};
 use super::output::{self, Job, Sidecar, SIDECAR_SCHEMA};
+use super::picture::Picture;
 use super::shard::Shard;
 use super::{print_report, RenderArgs, Renderer};
 use crate::cli::frame_row::FrameRow;
-use kinema_trace::{Film, FrameRecord};
+use kinema_trace::FrameRecord;
 use std::ops::Range;
 use std::path::Path;
 use std::process::ExitCode;
@@ -73,8 +74,8 @@ pub(crate) fn render_frames(
         output::remove_stale_temps(&png);
         output::remove_stale_temps(&json);
         let (wall0, cpu0) = (Instant::now(), output::process_cpu_ms());
-        let (mut stats, film) = r.frame(f as f32 / args.fps)?;
-        let written = write_frame(r, &film, &png).and_then(|(bytes, crc, write_ms)| {
+        let (mut stats, picture) = r.frame(f as f32 / args.fps)?;
+        let written = write_frame(picture, &png).and_then(|(bytes, crc, write_ms)| {
             stats.present_ms = write_ms;
             let sidecar = Sidecar {
                 schema: SIDECAR_SCHEMA.into(),
@@ -110,7 +111,7 @@ pub(crate) fn render_frames(
         last = stats;
     }
     r.bar.finish_and_clear();
-    print_report(args, &r.summary, &last, todo.len() - failed.len());
+    print_report(r, args, &last, todo.len() - failed.len());
     if failed.is_empty() {
         return Ok(ExitCode::SUCCESS);
     }
@@ -120,9 +121,9 @@ pub(crate) fn render_frames(
 }
 
 /// Encodes the film and writes it atomically to `png`: (bytes, CRC-32, ms taken).
-fn write_frame(r: &Renderer, film: &Film, png: &Path) -> anyhow::Result<(u64, u32, f64)> {
+fn write_frame(picture: Picture, png: &Path) -> anyhow::Result<(u64, u32, f64)> {
     let t0 = Instant::now();
-    let bytes = output::encode_png(film.width(), film.height(), film.to_rgba8(&r.display))?;
+    let bytes = output::encode_png(picture.width, picture.height, picture.rgba)?;
     output::write_atomic(png, &bytes)?;
     Ok((bytes.len() as u64, crc32fast::hash(&bytes), kinema_trace::ms_since(t0)))
 }
@@ -137,19 +138,19 @@ pub(crate) fn render_animated(
     kind: OutputKind,
     range: &Range<u32>,
 ) -> anyhow::Result<ExitCode> {
-    let (w, h) = r.size;
+    let (w, h) = r.output_size();
     let mut writer = AnimatedWriter::create(&args.out, kind, w, h, range.end - range.start, args.fps)?;
     r.frame_camera_at(range.start as f32 / args.fps);
     r.start_progress(range.len());
     let mut last = FrameRecord::default();
     for f in range.clone() {
-        let (stats, film) = r.frame(f as f32 / args.fps)?;
-        writer.push(film.to_rgba8(&r.display))?;
+        let (stats, picture) = r.frame(f as f32 / args.fps)?;
+        writer.push(picture.rgba)?;
         r.summary.add(&stats);
         last = stats;
     }
     writer.finish()?;
     r.bar.finish_and_clear();
-    print_report(args, &r.summary, &last, range.len());
+    print_report(r, args, &last, range.len());
     Ok(ExitCode::SUCCESS)
 }

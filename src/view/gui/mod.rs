@@ -5,6 +5,7 @@
 
 mod bvh;
 mod camera;
+mod overlay;
 mod playback;
 mod plot;
 mod render;
@@ -96,6 +97,7 @@ impl Gui {
         egui::CollapsingHeader::new("Camera").default_open(true).show(ui, |ui| camera::show(ui, session, actions));
         egui::CollapsingHeader::new("Render").default_open(true).show(ui, |ui| render::show(ui, session));
         egui::CollapsingHeader::new("BVH").default_open(true).show(ui, |ui| bvh::show(ui, session));
+        egui::CollapsingHeader::new("Overlay").default_open(true).show(ui, |ui| overlay::show(ui, session));
         ui.separator();
         ui.small(
             "H: hide panel · Space: play/pause · Enter: next clip · C: next camera · F: frame · P: screenshot · \
