@@ -215,3 +215,30 @@ fn viewer_draws_the_box_overlay() {
     let cyan = px.iter().filter(|p| p[0] < 90 && p[1] > 170 && p[2] > 220).count();
     assert!(red > 500 && cyan > 500, "red (bloated) {red}, cyan (rebuilt) {cyan} of {} pixels", px.len());
 }
+
+/// `--env`: a map that cannot be read is reported and the viewer keeps running on the
+/// default sky; a good one lights the scene (a red sky shows red in the render).
+#[test]
+fn viewer_lights_with_an_env_map_and_survives_a_bad_one() {
+    let dir = out_dir();
+    let bad = dir.join("truncated_sky.hdr");
+    std::fs::write(&bad, b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 64 +X 128\n\x02\x02").expect("write the bad map");
+    let args: Vec<&std::ffi::OsStr> = vec!["--env".as_ref(), bad.as_os_str()];
+    let Some((_, stderr)) = view_and_check("env_bad", None, &args) else { return };
+    assert!(stderr.contains("truncated_sky.hdr") && stderr.contains("default sky"), "{stderr}");
+    let good = dir.join("red_sky.hdr");
+    let px: Vec<image::Rgb<f32>> =
+        (0..64 * 32).map(|i| image::Rgb(if i < 64 * 16 { [3.0, 0.1, 0.1] } else { [0.2; 3] })).collect();
+    let mut bytes = Vec::new();
+    image::codecs::hdr::HdrEncoder::new(&mut bytes).encode(&px, 64, 32).expect("encode the map");
+    std::fs::write(&good, bytes).expect("write the map");
+    let args: Vec<&std::ffi::OsStr> = vec!["--env".as_ref(), good.as_os_str()];
+    let Some((stdout, _)) = view_and_check("env_red", None, &args) else { return };
+    let img = image::open(dir.join("env_red.png")).expect("read the screenshot").to_rgba8();
+    let (_, render) = layout(&stdout);
+    let px = pixels(&img, render);
+    // Red after tone mapping: red well above green and blue (the default sky is blue-grey).
+    let red =
+        px.iter().filter(|p| i32::from(p[0]) > i32::from(p[1]) + 80 && i32::from(p[0]) > i32::from(p[2]) + 80).count();
+    assert!(red * 10 > px.len(), "the red sky is not in the render: {red} of {}", px.len());
+}

@@ -4,6 +4,7 @@ mod bake;
 mod bench;
 mod chart;
 mod crowd;
+mod env_args;
 mod farm;
 mod frame_row;
 mod info;
@@ -17,6 +18,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub use crowd::CrowdArgs;
+pub use env_args::EnvArgs;
 pub use load::{load_scene, parse_size, select_clip};
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.

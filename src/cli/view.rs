@@ -36,6 +36,8 @@ pub struct ViewArgs {
     /// rebuilt:blend|side, only:N, skeleton, nolegend); the panel's BVH section changes it.
     #[arg(long)]
     pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
+    #[command(flatten)]
+    pub env: crate::cli::EnvArgs,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
@@ -71,6 +73,9 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         spp: args.spp,
         policy: args.policy,
         overlay: args.overlay,
+        env: args.env.env.clone(),
+        env_rotation: args.env.env_rotation,
+        env_intensity: args.env.env_intensity,
         open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };

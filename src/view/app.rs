@@ -84,7 +84,10 @@ impl App {
         if let Some(overlay) = opts.overlay {
             session.overlay = overlay;
         }
-        App {
+        session.render.env_rotation_deg = opts.env_rotation;
+        session.render.env_intensity = opts.env_intensity;
+        let env_error = opts.env.as_deref().and_then(|p| session.load_environment(p).err());
+        let mut app = App {
             opts,
             session,
             gui: Gui::default(),
@@ -96,7 +99,12 @@ impl App {
             error: None,
             proxy: None,
             responsiveness: Responsiveness::default(),
+        };
+        if let Some(e) = env_error {
+            eprintln!("kinema view: {} (the default sky lights the scene)", crate::cli::error_chain(&e));
+            app.gui.error = Some(crate::cli::error_chain(&e));
         }
+        app
     }
 
     /// Lets the render thread wake the event loop (through `proxy`) when a frame is ready.
@@ -334,6 +342,8 @@ impl App {
             Ok(mut session) => {
                 session.render = self.session.render;
                 session.bvh = self.session.bvh;
+                session.overlay = self.session.overlay;
+                session.set_environment(self.session.env.clone());
                 if let Some(proxy) = &self.proxy {
                     session.set_waker(waker(proxy));
                 }
@@ -347,6 +357,21 @@ impl App {
             }
             Err(e) => {
                 eprintln!("kinema view: {} (the current scene stays open)", crate::cli::error_chain(&e));
+                self.gui.error = Some(crate::cli::error_chain(&e));
+            }
+        }
+    }
+
+    /// Lights the scene with the environment map at `path`; a bad file is an error in the
+    /// panel and the lighting stays as it was.
+    pub fn load_environment(&mut self, path: &Path) {
+        match self.session.load_environment(path) {
+            Ok(()) => {
+                self.gui.error = None;
+                self.gui.notice = Some(format!("lighting with {}", path.display()));
+            }
+            Err(e) => {
+                eprintln!("kinema view: {} (the lighting stays as it was)", crate::cli::error_chain(&e));
                 self.gui.error = Some(crate::cli::error_chain(&e));
             }
         }
@@ -405,6 +430,7 @@ impl ApplicationHandler for App {
                 gfx.framework.resize(size.width, size.height);
             }
             WindowEvent::ScaleFactorChanged { scale_factor, .. } => gfx.framework.set_scale_factor(scale_factor),
+            WindowEvent::DroppedFile(path) if is_environment(&path) => self.load_environment(&path),
             WindowEvent::DroppedFile(path) => self.open(Some(&path), None),
             WindowEvent::HoveredFile(path) => self.gui.notice = Some(format!("drop to open {}", path.display())),
             WindowEvent::HoveredFileCancelled => self.gui.notice = None,
@@ -433,6 +459,13 @@ impl ApplicationHandler for App {
 }
 
 /// True for a path ending in `.gltf` or `.glb` (any case).
+/// An environment image by its extension (.hdr or .exr): dropping one lights the scene.
+fn is_environment(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || e.eq_ignore_ascii_case("exr"))
+}
+
 fn is_gltf(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())

@@ -48,6 +48,12 @@ pub struct ViewOptions {
     pub policy: Option<kinema_trace::UpdatePolicy>,
     /// Initial overlay.
     pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
+    /// Environment map to light the scene with.
+    pub env: Option<PathBuf>,
+    /// Its turn about +Y, degrees.
+    pub env_rotation: f32,
+    /// Its radiance scale.
+    pub env_intensity: f32,
     /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
     /// too; a dropped file opens its default scene).
     pub open: session::OpenWith,

@@ -63,6 +63,10 @@ pub struct Session {
     pub overlay_stats: Option<OverlayStats>,
     /// The render area in physical pixels (an overlay is drawn at this size).
     pub display_size: (u32, u32),
+    /// The loaded environment map and its file name (shown when `render.environment`).
+    pub env: Option<(String, Arc<kinema_trace::envmap::EnvMap>)>,
+    /// The panel's environment-map path field.
+    pub env_input: String,
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
@@ -132,6 +136,8 @@ impl Session {
             overlay: OverlaySpec::default(),
             overlay_stats: None,
             display_size: (0, 0),
+            env: None,
+            env_input: String::new(),
             history: History::default(),
             last_update: UpdateStats::default(),
             topology: None,
@@ -145,6 +151,25 @@ impl Session {
             sharing,
             crowd,
         })
+    }
+
+    /// Lights the scene with `env` from now on (`None`: the default sky).
+    pub fn set_environment(&mut self, env: Option<(String, Arc<kinema_trace::envmap::EnvMap>)>) {
+        self.tracer.set_environment(env.as_ref().map(|e| Arc::clone(&e.1)));
+        self.render.environment = env.is_some();
+        self.env = env;
+    }
+
+    /// Loads the equirectangular map at `path` (.hdr, .exr or an 8-bit image) and lights
+    /// the scene with it.
+    ///
+    /// # Errors
+    /// The file cannot be read or decoded, or is too large; the current lighting stays.
+    pub fn load_environment(&mut self, path: &Path) -> anyhow::Result<()> {
+        let image = kinema_scene::environment::load_equirect(path)?;
+        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        self.set_environment(Some((name, Arc::new(kinema_trace::envmap::EnvMap::new(&image)))));
+        Ok(())
     }
 
     /// A short name for the title bar and panel.

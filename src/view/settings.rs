@@ -27,6 +27,12 @@ pub struct RenderControls {
     pub triangle_test: TriangleTest,
     /// Statistics mode: count BVH nodes and primitives per closest-hit ray (slower).
     pub count_traversal: bool,
+    /// Light with the loaded environment map (else the default sky).
+    pub environment: bool,
+    /// The environment map's turn about +Y, degrees.
+    pub env_rotation_deg: f32,
+    /// The environment map's radiance scale.
+    pub env_intensity: f32,
 }
 
 impl Default for RenderControls {
@@ -41,6 +47,9 @@ impl Default for RenderControls {
             heatmap_scale: RenderSettings::default().heatmap_scale,
             triangle_test: TriangleTest::Watertight,
             count_traversal: false,
+            environment: false,
+            env_rotation_deg: 0.0,
+            env_intensity: 1.0,
         }
     }
 }
@@ -55,6 +64,14 @@ impl RenderControls {
             max_depth: self.max_depth,
             heatmap_scale: self.heatmap_scale.max(1.0),
             count_traversal: self.count_traversal,
+            environment: if self.environment {
+                kinema_trace::Environment::Map {
+                    rotation: self.env_rotation_deg.to_radians(),
+                    intensity: self.env_intensity.max(0.0),
+                }
+            } else {
+                kinema_trace::Environment::Sky
+            },
             ..RenderSettings::default()
         }
     }

@@ -13,6 +13,7 @@ use super::camera::OrbitCamera;
 use super::settings::{BvhControls, RenderControls};
 use kinema_anim::Skeleton;
 use kinema_scene::guard::catch_panic;
+use kinema_trace::envmap::EnvMap;
 use kinema_trace::overlay::{draw_overlay, OverlayLines, OverlaySpec, OverlayStats};
 use kinema_trace::{
     prepare_policy, render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset,
@@ -96,6 +97,8 @@ pub struct Finished {
 /// What the UI thread sends.
 enum Command {
     Frame(FrameRequest),
+    /// The environment map every world of this tracer shows (`None`: the default sky).
+    Env(Option<Arc<EnvMap>>),
     Clip(ClipSelection, Sender<Result<(), String>>),
 }
 
@@ -164,6 +167,7 @@ impl Tracer {
             topology_news: None,
             pose_id: 0,
             overlay_lines: None,
+            env_map: None,
         };
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -189,6 +193,14 @@ impl Tracer {
         }
         self.last_sent = Some(request);
         self.send(Command::Frame(request));
+    }
+
+    /// Lights every frame from now on with `map` (`None`: the default sky), cancelling the
+    /// frame in flight.
+    pub fn set_environment(&mut self, map: Option<Arc<EnvMap>>) {
+        self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        self.send(Command::Env(map));
+        self.last_sent = None;
     }
 
     /// Switches the tracer to `clip` (new plan and world), cancelling the frame in flight;
@@ -305,6 +317,8 @@ struct Worker {
     /// The overlay's world-space lines for `(pose_id, spec)`, reused by every published pass
     /// of one pose.
     overlay_lines: Option<(u64, OverlaySpec, OverlayLines)>,
+    /// The environment map given to every world this thread makes.
+    env_map: Option<Arc<EnvMap>>,
 }
 
 impl Worker {
@@ -361,6 +375,12 @@ impl Worker {
     fn apply(&mut self, command: Command, want: &mut Option<FrameRequest>) {
         match command {
             Command::Frame(r) => *want = Some(r),
+            Command::Env(map) => {
+                self.world.set_environment_map(map.clone());
+                self.env_map = map;
+                self.film_key = None;
+                self.published = None;
+            }
             Command::Clip(clip, reply) => {
                 let _ = reply.send(self.set_clip(clip));
             }
@@ -373,9 +393,10 @@ impl Worker {
             .set_clip(clip)
             .map_err(|e| format!("cannot switch clips: {}", crate::cli::error_chain(&anyhow::Error::new(e))))?;
         let config = config_of(self.applied);
-        let world = World::new(animator.scene(), animator.plan(), &config).map_err(|e| {
+        let mut world = World::new(animator.scene(), animator.plan(), &config).map_err(|e| {
             format!("cannot prepare the clip for tracing: {}", crate::cli::error_chain(&anyhow::Error::new(e)))
         })?;
+        world.set_environment_map(self.env_map.clone());
         (self.animator, self.world) = (animator, world);
         self.reset();
         Ok(())
@@ -415,7 +436,8 @@ impl Worker {
             return None;
         }
         match World::new(self.animator.scene(), self.animator.plan(), &r.bvh.config(wanted.1)) {
-            Ok(world) => {
+            Ok(mut world) => {
+                world.set_environment_map(self.env_map.clone());
                 self.world = world;
                 self.applied = wanted;
                 self.reset();

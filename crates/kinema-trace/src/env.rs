@@ -15,6 +15,15 @@ pub enum Environment {
     Axes,
     /// No light from outside.
     Black,
+    /// The world's environment map ([`crate::World::set_environment_map`]), turned by
+    /// `rotation` radians about +Y and scaled by `intensity`; the path tracer samples it by
+    /// importance. A world without a map shows [`Environment::Sky`] instead.
+    Map {
+        /// Radians about +Y (what was at azimuth φ is seen at φ + rotation).
+        rotation: f32,
+        /// Radiance scale (1: the file's values).
+        intensity: f32,
+    },
 }
 
 const ZENITH: Vec3 = Vec3::new(0.12, 0.24, 0.55);
@@ -38,6 +47,27 @@ impl Environment {
             Environment::Uniform(c) => c,
             Environment::Axes => Vec3::splat(0.5) + dir * 0.5,
             Environment::Black => Vec3::ZERO,
+            Environment::Map { .. } => Environment::Sky.radiance(dir),
+        }
+    }
+
+    /// [`Environment::radiance`] with `map` for [`Environment::Map`].
+    #[inline]
+    #[must_use]
+    pub fn radiance_with(&self, map: Option<&crate::envmap::EnvMap>, dir: Vec3) -> Vec3 {
+        match (*self, map) {
+            (Environment::Map { rotation, intensity }, Some(m)) => m.radiance(dir, rotation) * intensity,
+            _ => self.radiance(dir),
+        }
+    }
+
+    /// [`Environment::ambient`] with `map` for [`Environment::Map`].
+    #[inline]
+    #[must_use]
+    pub fn ambient_with(&self, map: Option<&crate::envmap::EnvMap>, n: Vec3) -> Vec3 {
+        match (*self, map) {
+            (Environment::Map { rotation, intensity }, Some(m)) => m.ambient(n, rotation) * intensity,
+            _ => self.ambient(n),
         }
     }
 
@@ -56,6 +86,7 @@ impl Environment {
             // The cosine-weighted mean of 0.5 + 0.5 d over the hemisphere about n.
             Environment::Axes => Vec3::splat(0.5) + n * (0.5 * 2.0 / 3.0),
             Environment::Black => Vec3::ZERO,
+            Environment::Map { .. } => Environment::Sky.ambient(n),
         }
     }
 }

@@ -37,6 +37,7 @@
 pub mod bsdf;
 mod camera;
 mod env;
+pub mod envmap;
 mod error;
 mod film;
 mod frame;

@@ -104,6 +104,10 @@ pub struct RenderSettings {
     pub seed: u64,
     /// Radiance of rays that escape.
     pub environment: Environment,
+    /// Path tracing with an environment map: sample the map by importance (next-event
+    /// estimation, MIS with the BSDF). Off: rays find it by BSDF sampling alone (the
+    /// reference the importance-sampled render converges to).
+    pub env_importance: bool,
     /// Whitted only: scale of the unoccluded environment ambient term (0 disables it).
     pub ambient: f32,
     /// Jitter sample positions inside the pixel (anti-aliasing); off samples pixel centres.
@@ -124,6 +128,7 @@ impl Default for RenderSettings {
             max_depth: 6,
             seed: 0,
             environment: Environment::Sky,
+            env_importance: true,
             ambient: 0.5,
             jitter: true,
             count_traversal: false,

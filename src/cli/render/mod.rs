@@ -101,6 +101,8 @@ pub struct RenderArgs {
     pub resume: bool,
     #[command(flatten)]
     pub crowd: crate::cli::crowd::CrowdArgs,
+    #[command(flatten)]
+    pub env: crate::cli::EnvArgs,
 }
 
 /// Refuses values no render can use: non-finite time or exposure, zero samples, a depth over
@@ -165,8 +167,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         kinema_trace::prepare_policy(&mut world, &mut animator, &args.policy);
         Ok((animator, world))
     };
-    let (animator, world) = prepare().with_context(|| format!("{name}: cannot prepare the scene"))?;
+    let (animator, mut world) = prepare().with_context(|| format!("{name}: cannot prepare the scene"))?;
+    let env = args.env.load()?;
+    world.set_environment_map(env.as_ref().map(|e| std::sync::Arc::clone(&e.0)));
     let mut r = Renderer::new(args, animator, world, (w, h));
+    if let Some((_, environment)) = env {
+        r.settings.environment = environment;
+    }
     let Some(range) = range else {
         r.start_progress(1);
         let (stats, picture) = r.frame(args.time)?;
@@ -234,6 +241,7 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         policy: args.policy.to_string(),
         builder: args.builder.to_string(),
         overlay: (!args.overlay.is_empty()).then(|| args.overlay.to_string()),
+        env: args.env.describe()?,
         crowd: args.crowd.crowd.map(|n| {
             let clip = args.crowd.crowd_clip.as_deref().unwrap_or("-");
             format!("{n} clip={clip} phases={}", args.crowd.crowd_phases.map_or("-".into(), |k| k.to_string()))

@@ -27,6 +27,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
             ui.selectable_value(&mut r.triangle_test, t, test_label(t));
         }
     });
+    environment(ui, session);
     let shown = session.shown();
     let cap = shown.render.map_or(1, |r| r.sample_cap());
     let state = if session.tracing() {
@@ -37,4 +38,30 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
         "refining"
     };
     ui.label(format!("shown: {}×{} · {} spp ({state})", shown.width, shown.height, shown.samples));
+}
+
+/// The environment map: load one (.hdr, .exr; or drop it on the window), switch it on and
+/// off, turn it and scale it.
+fn environment(ui: &mut egui::Ui, session: &mut Session) {
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut session.env_input).hint_text("sky.hdr / .exr").desired_width(150.0));
+        if ui.button("Load env").clicked() && !session.env_input.trim().is_empty() {
+            let path = std::path::PathBuf::from(session.env_input.trim());
+            if let Err(e) = session.load_environment(&path) {
+                session.warning = Some(crate::cli::error_chain(&e));
+            }
+        }
+    });
+    let Some((name, map)) = &session.env else {
+        ui.small("no environment map: the default sky lights the scene");
+        return;
+    };
+    let (w, h) = map.size();
+    let label = format!("environment map {name} ({w}×{h})");
+    let r = &mut session.render;
+    ui.checkbox(&mut r.environment, label);
+    if r.environment {
+        ui.add(egui::Slider::new(&mut r.env_rotation_deg, -180.0..=180.0).text("map rotation (°)"));
+        ui.add(egui::Slider::new(&mut r.env_intensity, 0.01..=100.0).logarithmic(true).text("map intensity"));
+    }
 }

@@ -50,6 +50,28 @@ impl<'a> Tracer<'a> {
         hit
     }
 
+    /// Radiance from the environment along unit direction `dir`.
+    #[inline]
+    pub fn env_radiance(&self, dir: Vec3) -> Vec3 {
+        self.settings.environment.radiance_with(self.world.environment_map(), dir)
+    }
+
+    /// The environment's unoccluded ambient term for unit normal `n` (irradiance / π).
+    #[inline]
+    pub fn env_ambient(&self, n: Vec3) -> Vec3 {
+        self.settings.environment.ambient_with(self.world.environment_map(), n)
+    }
+
+    /// The environment map the path tracer samples by importance, with its rotation and
+    /// intensity (`None`: no map, or importance sampling is off).
+    #[inline]
+    pub fn sampled_env(&self) -> Option<(&'a crate::envmap::EnvMap, f32, f32)> {
+        let crate::Environment::Map { rotation, intensity } = self.settings.environment else { return None };
+        let world: &'a World = self.world;
+        (self.settings.env_importance).then_some(())?;
+        world.environment_map().map(|m| (m, rotation, intensity))
+    }
+
     /// True when `ray` is blocked within its range.
     #[inline]
     pub fn occluded(&mut self, ray: &Ray) -> bool {

@@ -1,8 +1,8 @@
 //! Progressive path tracing: the layered BSDF (Lambert + GGX metallic-roughness + smooth or
 //! rough dielectric), next-event estimation for punctual lights (soft shadows for lights with
-//! a radius) and emissive triangles chosen by power (MIS with BSDF sampling, power
-//! heuristic), through rough transmission too, Beer absorption inside dielectrics, Russian
-//! roulette after three bounces.
+//! a radius), emissive triangles chosen by power and an environment map sampled by
+//! importance (both MIS with BSDF sampling, power heuristic), through rough transmission
+//! too, Beer absorption inside dielectrics, Russian roulette after three bounces.
 //!
 //! Not modelled: Beer absorption along a shadow ray that runs inside a volume (a light inside
 //! glass lit through its wall); the camera-side segment's absorption is applied as usual.
@@ -26,7 +26,7 @@ pub(crate) fn radiance(tr: &mut Tracer, ray: &Ray, rng: &mut Rng) -> Vec3 {
     let mut prev_pdf = 0.0f32;
     for depth in 0..=tr.settings.max_depth {
         let Some(hit) = tr.closest(&ray, depth == 0) else {
-            l += beta * tr.settings.environment.radiance(ray.dir);
+            l += beta * tr.env_radiance(ray.dir) * env_weight(tr, ray.dir, prev_pdf);
             break;
         };
         let s = tr.world.surface(&ray, &hit);
@@ -77,6 +77,15 @@ fn emission_weight(tr: &Tracer, ray: &Ray, hit: &WorldHit, s: &Surface, prev_pdf
     power(prev_pdf, light_pdf)
 }
 
+/// MIS weight of the environment found by BSDF sampling when next-event estimation samples
+/// the map too (1 for camera rays, delta bounces and environments it does not sample).
+fn env_weight(tr: &Tracer, dir: Vec3, prev_pdf: f32) -> f32 {
+    match tr.sampled_env() {
+        Some((map, rotation, _)) if prev_pdf > 0.0 => power(prev_pdf, map.pdf(dir, rotation)),
+        _ => 1.0,
+    }
+}
+
 fn power(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);
     if a2 + b2 > 0.0 {
@@ -110,7 +119,27 @@ fn direct(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, rng: &mut Rng) ->
             l += f * ls.irradiance;
         }
     }
-    l + emissive(tr, s, bsdf, wo, ng, rng)
+    l + emissive(tr, s, bsdf, wo, ng, rng) + environment(tr, s, bsdf, wo, ng, rng)
+}
+
+/// One importance sample of the environment map, MIS-weighted against BSDF sampling; zero
+/// without a sampled map.
+fn environment(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, ng: Vec3, rng: &mut Rng) -> Vec3 {
+    let Some((map, rotation, intensity)) = tr.sampled_env() else { return Vec3::ZERO };
+    let u = rng.next_vec2();
+    let Some(es) = map.sample(u, rotation) else { return Vec3::ZERO };
+    if !lightable(bsdf, ng, es.wi) {
+        return Vec3::ZERO;
+    }
+    let (f, pdf_b) = bsdf.eval(wo, es.wi);
+    if f.max_element() <= 0.0 || es.radiance.max_element() <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let shadow = Ray::new(s.spawn(es.wi), es.wi);
+    if tr.occluded(&shadow) {
+        return Vec3::ZERO;
+    }
+    f * es.radiance * (intensity * power(es.pdf, pdf_b) / es.pdf)
 }
 
 fn visible(tr: &mut Tracer, s: &Surface, wi: Vec3, dist: f32) -> bool {

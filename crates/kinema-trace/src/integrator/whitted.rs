@@ -24,7 +24,7 @@ pub(crate) fn radiance(tr: &mut Tracer, ray: &Ray) -> Vec3 {
 /// by (for the cut-off).
 fn trace(tr: &mut Tracer, ray: &Ray, depth: u32, weight: Vec3) -> Vec3 {
     let Some(hit) = tr.closest(ray, depth == 0) else {
-        return tr.settings.environment.radiance(ray.dir);
+        return tr.env_radiance(ray.dir);
     };
     let s = tr.world.surface(ray, &hit);
     let sh = shade(tr.world, &s);
@@ -105,9 +105,8 @@ fn opaque(tr: &mut Tracer, s: &Surface, sh: &Shading, wo: Vec3, depth: u32, weig
             }
         }
     }
-    let env = &tr.settings.environment;
     let diffuse = sh.base * (1.0 - sh.metallic) * opaque;
-    l += diffuse * env.ambient(n) * tr.settings.ambient;
+    l += diffuse * tr.env_ambient(n) * tr.settings.ambient;
     // Schlick with glTF's F0 (the base colour blended in by metalness); no reflection at all
     // for an index-matched dielectric (ior 1, metallic 0), whose F0 is exactly 0.
     let f0 = lobe.f0;
@@ -120,7 +119,7 @@ fn opaque(tr: &mut Tracer, s: &Surface, sh: &Shading, wo: Vec3, depth: u32, weig
         l += w * secondary(tr, s, r, depth, weight * w);
     }
     let unresolved = if traced { spec * (1.0 - gloss) } else { spec };
-    l + unresolved * env.ambient(r) * tr.settings.ambient
+    l + unresolved * tr.env_ambient(r) * tr.settings.ambient
 }
 
 /// Traces the secondary ray leaving `s` in unit direction `dir`.

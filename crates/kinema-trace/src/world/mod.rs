@@ -151,6 +151,8 @@ pub struct World {
     pub(crate) lost_weight: Vec<f64>,
     /// `async`: the background rebuild of each mesh BLAS in flight.
     pub(crate) background: background::Background,
+    /// What [`crate::Environment::Map`] shows (shared: a world clone keeps the same map).
+    pub(crate) env_map: Option<std::sync::Arc<crate::envmap::EnvMap>>,
 }
 
 fn affine(m: &Mat4) -> Affine3A {
@@ -194,6 +196,7 @@ impl World {
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
             lost_weight: Vec::new(),
             background: background::Background::default(),
+            env_map: None,
         };
         let rest = scene.rest_world_matrices();
         let crowd = plan.crowd.as_ref();
@@ -364,6 +367,17 @@ impl World {
     #[must_use]
     pub fn config(&self) -> &WorldConfig {
         &self.config
+    }
+
+    /// Sets the map [`crate::Environment::Map`] shows (`None`: it shows the default sky).
+    pub fn set_environment_map(&mut self, map: Option<std::sync::Arc<crate::envmap::EnvMap>>) {
+        self.env_map = map;
+    }
+
+    /// The environment map, if one is set.
+    #[must_use]
+    pub fn environment_map(&self) -> Option<&crate::envmap::EnvMap> {
+        self.env_map.as_deref()
     }
 
     /// World-space box of everything but the planes (empty for a scene of planes only).
