@@ -242,3 +242,22 @@ fn viewer_lights_with_an_env_map_and_survives_a_bad_one() {
         px.iter().filter(|p| i32::from(p[0]) > i32::from(p[1]) + 80 && i32::from(p[0]) > i32::from(p[2]) + 80).count();
     assert!(red * 10 > px.len(), "the red sky is not in the render: {red} of {}", px.len());
 }
+
+/// `--morph`: weights set by hand reach the render thread (the static morphed mesh is
+/// deformed and the picture changes); a bad node is reported and the viewer keeps running.
+#[test]
+fn viewer_applies_hand_set_morph_weights() {
+    let asset = data::gltf_sample("MorphPrimitivesTest/MorphPrimitivesTest.gltf");
+    let Some((stdout, _)) = view_and_check("morph_file", Some(&asset), &[]) else { return };
+    let args: Vec<&std::ffi::OsStr> = ["--morph", "1=1"].iter().map(|s| s.as_ref()).collect();
+    let Some((stdout_set, _)) = view_and_check("morph_set", Some(&asset), &args) else { return };
+    let (_, render) = layout(&stdout);
+    assert_eq!(layout(&stdout_set).1, render);
+    let shot = |n: &str| image::open(out_dir().join(n)).expect("read the screenshot").to_rgba8();
+    let (a, b) = (pixels(&shot("morph_file.png"), render), pixels(&shot("morph_set.png"), render));
+    let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert!(differ * 50 > a.len(), "weight 1 should change the mesh: {differ} of {} pixels differ", a.len());
+    let args: Vec<&std::ffi::OsStr> = ["--morph", "0=1"].iter().map(|s| s.as_ref()).collect();
+    let Some((_, stderr)) = view_and_check("morph_bad", Some(&asset), &args) else { return };
+    assert!(stderr.contains("node 0 has no mesh with morph targets"), "{stderr}");
+}

@@ -9,6 +9,7 @@ mod farm;
 mod frame_row;
 mod info;
 mod load;
+mod morph_args;
 mod raybench;
 mod render;
 mod verify;
@@ -20,6 +21,7 @@ use std::process::ExitCode;
 pub use crowd::CrowdArgs;
 pub use env_args::EnvArgs;
 pub use load::{load_scene, parse_size, select_clip};
+pub use morph_args::MorphArgs;
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.
 #[derive(Parser, Debug)]

@@ -38,6 +38,8 @@ pub struct ViewArgs {
     pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
     #[command(flatten)]
     pub env: crate::cli::EnvArgs,
+    #[command(flatten)]
+    pub morph: crate::cli::MorphArgs,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
@@ -76,6 +78,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         env: args.env.env.clone(),
         env_rotation: args.env.env_rotation,
         env_intensity: args.env.env_intensity,
+        morph: args.morph.clone(),
         open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };

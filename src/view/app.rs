@@ -86,7 +86,21 @@ impl App {
         }
         session.render.env_rotation_deg = opts.env_rotation;
         session.render.env_intensity = opts.env_intensity;
-        let env_error = opts.env.as_deref().and_then(|p| session.load_environment(p).err());
+        let mut problems = Vec::new();
+        if let Some(e) = opts.env.as_deref().and_then(|p| session.load_environment(p).err()) {
+            problems.push(format!("{} (the default sky lights the scene)", crate::cli::error_chain(&e)));
+        }
+        match opts.morph.resolve(session.scene()) {
+            Ok(set) => {
+                for (node, mut weights) in set {
+                    let targets = session.morph_nodes.iter().find(|n| n.node == node).map_or(0, |n| n.defaults.len());
+                    weights.resize(targets.max(weights.len()), 0.0);
+                    session.morph.selected = Some(node);
+                    session.morph.overrides.insert(node, weights);
+                }
+            }
+            Err(e) => problems.push(format!("{} (no weights are set by hand)", crate::cli::error_chain(&e))),
+        }
         let mut app = App {
             opts,
             session,
@@ -100,9 +114,11 @@ impl App {
             proxy: None,
             responsiveness: Responsiveness::default(),
         };
-        if let Some(e) = env_error {
-            eprintln!("kinema view: {} (the default sky lights the scene)", crate::cli::error_chain(&e));
-            app.gui.error = Some(crate::cli::error_chain(&e));
+        if !problems.is_empty() {
+            for p in &problems {
+                eprintln!("kinema view: {p}");
+            }
+            app.gui.error = Some(problems.join("; "));
         }
         app
     }

@@ -15,6 +15,7 @@ mod capture;
 mod framework;
 mod gui;
 mod history;
+mod morph;
 mod session;
 mod settings;
 mod tracer;
@@ -54,6 +55,8 @@ pub struct ViewOptions {
     pub env_rotation: f32,
     /// Its radiance scale.
     pub env_intensity: f32,
+    /// Morph weights set by hand at start.
+    pub morph: crate::cli::MorphArgs,
     /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
     /// too; a dropped file opens its default scene).
     pub open: session::OpenWith,

@@ -67,6 +67,10 @@ pub struct Session {
     pub env: Option<(String, Arc<kinema_trace::envmap::EnvMap>)>,
     /// The panel's environment-map path field.
     pub env_input: String,
+    /// Morph weights set by hand in the panel.
+    pub morph: super::morph::MorphControls,
+    /// The nodes whose meshes have morph targets (what the morph sliders can set).
+    pub morph_nodes: Vec<super::morph::MorphNode>,
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
@@ -125,6 +129,7 @@ impl Session {
         };
         let crowd = animator.plan().crowd.as_ref().map(|c| (c.members.len(), c.groups.len()));
         let tracer = Tracer::start(animator, world, (bvh.preset, render.triangle_test));
+        let morph_nodes = super::morph::morph_nodes(&scene);
         Ok(Session {
             scene,
             clips,
@@ -138,6 +143,8 @@ impl Session {
             display_size: (0, 0),
             env: None,
             env_input: String::new(),
+            morph: super::morph::MorphControls::default(),
+            morph_nodes,
             history: History::default(),
             last_update: UpdateStats::default(),
             topology: None,
@@ -292,6 +299,7 @@ impl Session {
     /// its record, with the world update's per-BLAS records moved into
     /// [`Session::last_update`]. Never waits for the tracer.
     pub fn frame(&mut self, dt: f32, width: u32, height: u32) -> Option<FrameRecord> {
+        self.send_morph_weights();
         let request = self.next_request(dt, width, height);
         self.tracer.request(request);
         self.tracer.take_finished().map(|f| self.take(f))
@@ -300,9 +308,17 @@ impl Session {
     /// As [`Session::frame`], but waits up to `timeout` for the frame of this very request
     /// (scripted screenshots).
     pub fn frame_blocking(&mut self, dt: f32, width: u32, height: u32, timeout: Duration) -> Option<FrameRecord> {
+        self.send_morph_weights();
         let request = self.next_request(dt, width, height);
         self.tracer.request(request);
         self.tracer.wait_current(timeout).map(|f| self.take(f))
+    }
+
+    /// Tells the render thread about morph weights changed in the panel since the last frame.
+    fn send_morph_weights(&mut self) {
+        for (node, weights) in self.morph.changes() {
+            self.tracer.set_morph_weights(node, weights);
+        }
     }
 
     fn next_request(&mut self, dt: f32, width: u32, height: u32) -> FrameRequest {

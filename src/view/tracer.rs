@@ -99,6 +99,8 @@ enum Command {
     Frame(FrameRequest),
     /// The environment map every world of this tracer shows (`None`: the default sky).
     Env(Option<Arc<EnvMap>>),
+    /// Morph weights set by hand for a node (`None`: the clip's again).
+    Morph(usize, Option<Vec<f32>>),
     Clip(ClipSelection, Sender<Result<(), String>>),
 }
 
@@ -168,6 +170,7 @@ impl Tracer {
             pose_id: 0,
             overlay_lines: None,
             env_map: None,
+            pending_warning: None,
         };
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
@@ -200,6 +203,14 @@ impl Tracer {
     pub fn set_environment(&mut self, map: Option<Arc<EnvMap>>) {
         self.shared.generation.fetch_add(1, Ordering::AcqRel);
         self.send(Command::Env(map));
+        self.last_sent = None;
+    }
+
+    /// Sets `node`'s morph weights by hand (`None`: back to the clip's), cancelling the
+    /// frame in flight; a mesh that starts or stops deforming gets a new world.
+    pub fn set_morph_weights(&mut self, node: usize, weights: Option<Vec<f32>>) {
+        self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        self.send(Command::Morph(node, weights));
         self.last_sent = None;
     }
 
@@ -319,6 +330,8 @@ struct Worker {
     overlay_lines: Option<(u64, OverlaySpec, OverlayLines)>,
     /// The environment map given to every world this thread makes.
     env_map: Option<Arc<EnvMap>>,
+    /// A problem from a command, shown with the next frame.
+    pending_warning: Option<String>,
 }
 
 impl Worker {
@@ -375,6 +388,7 @@ impl Worker {
     fn apply(&mut self, command: Command, want: &mut Option<FrameRequest>) {
         match command {
             Command::Frame(r) => *want = Some(r),
+            Command::Morph(node, weights) => self.set_morph(node, weights),
             Command::Env(map) => {
                 self.world.set_environment_map(map.clone());
                 self.env_map = map;
@@ -384,6 +398,37 @@ impl Worker {
             Command::Clip(clip, reply) => {
                 let _ = reply.send(self.set_clip(clip));
             }
+        }
+    }
+
+    /// Applies hand-set morph weights: a new pose, and a new world when the plan changed (a
+    /// static mesh starts deforming, or stops). A failure is shown with the next frame.
+    fn set_morph(&mut self, node: usize, weights: Option<Vec<f32>>) {
+        let mut animator = self.animator.clone();
+        let replanned = match animator.set_morph_weights(node, weights) {
+            Ok(r) => r,
+            Err(e) => {
+                self.pending_warning = Some(format!("cannot set the morph weights: {e}"));
+                return;
+            }
+        };
+        if replanned {
+            let config = config_of(self.applied);
+            match World::new(animator.scene(), animator.plan(), &config) {
+                Ok(mut world) => {
+                    world.set_environment_map(self.env_map.clone());
+                    self.world = world;
+                }
+                Err(e) => {
+                    self.pending_warning = Some(format!("cannot prepare the morphed mesh for tracing: {e}"));
+                    return;
+                }
+            }
+            self.animator = animator;
+            self.reset();
+        } else {
+            self.animator = animator;
+            self.posed = None;
         }
     }
 
@@ -450,7 +495,7 @@ impl Worker {
     /// Poses (when the time or policy changed), traces one pass into the film and publishes
     /// the image.
     fn step(&mut self, r: &FrameRequest, stop: &(dyn Fn() -> bool + Sync), shared: &Shared) -> Step {
-        let warning = self.sync_config(r);
+        let warning = self.sync_config(r).or_else(|| self.pending_warning.take());
         let policy = r.bvh.policy();
         if let Some(t) = self.prepare(&policy) {
             self.topology_news = Some(t);

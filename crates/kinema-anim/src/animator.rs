@@ -41,6 +41,8 @@ pub struct Animator {
     /// One per group, like `poses`.
     deformed: Vec<Deformed>,
     time: f32,
+    /// Morph weights set by hand per node, replacing the clip's (sorted by node).
+    morph_overrides: Vec<(usize, Vec<f32>)>,
 }
 
 /// The plan, crowd layout and per-group buffers for one clip choice.
@@ -51,9 +53,13 @@ fn prepare(
     anims: &AnimationSet,
     clip: ClipSelection,
     crowd: Option<CrowdSpec>,
+    overridden: &[(usize, Vec<f32>)],
 ) -> Result<Prepared, AnimError> {
     kinema_scene::guard::catch_panic(|| {
         let mut plan = MotionPlan::new(scene, anims, clip);
+        for (node, _) in overridden {
+            plan.mark_morph_override(scene, *node);
+        }
         if let Some(spec) = crowd {
             plan.crowd = Some(Crowd::new(scene, anims, &plan, spec)?);
         }
@@ -81,8 +87,8 @@ impl Animator {
     /// returned as [`AnimError::Internal`].
     pub fn new(scene: Arc<Scene>, clip: ClipSelection) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
-        let (plan, poses, deformed) = prepare(&scene, &anims, clip, None)?;
-        Ok(Animator { scene, anims, clip, crowd: None, plan, poses, deformed, time: 0.0 })
+        let (plan, poses, deformed) = prepare(&scene, &anims, clip, None, &[])?;
+        Ok(Animator { scene, anims, clip, crowd: None, plan, poses, deformed, time: 0.0, morph_overrides: Vec::new() })
     }
 
     /// Prepares `scene` to play as the crowd `spec` (see [`Crowd::new`]): the plan carries the
@@ -93,8 +99,18 @@ impl Animator {
     pub fn with_crowd(scene: Arc<Scene>, spec: CrowdSpec) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
         let clip = crowd_selection(&spec);
-        let (plan, poses, deformed) = prepare(&scene, &anims, clip, Some(spec))?;
-        Ok(Animator { scene, anims, clip, crowd: Some(spec), plan, poses, deformed, time: 0.0 })
+        let (plan, poses, deformed) = prepare(&scene, &anims, clip, Some(spec), &[])?;
+        Ok(Animator {
+            scene,
+            anims,
+            clip,
+            crowd: Some(spec),
+            plan,
+            poses,
+            deformed,
+            time: 0.0,
+            morph_overrides: Vec::new(),
+        })
     }
 
     /// [`Animator::with_crowd`] when `crowd` is given, else [`Animator::new`] for `clip`.
@@ -123,10 +139,59 @@ impl Animator {
             },
             ..spec
         });
-        let (plan, poses, deformed) = prepare(&self.scene, &self.anims, clip, crowd)?;
+        let (plan, poses, deformed) = prepare(&self.scene, &self.anims, clip, crowd, &self.morph_overrides)?;
         (self.clip, self.crowd, self.plan, self.poses, self.deformed) = (clip, crowd, plan, poses, deformed);
         self.time = 0.0;
         Ok(())
+    }
+
+    /// Sets the morph weights of `node`'s mesh by hand (one per target; missing ones are 0,
+    /// extra ones ignored), replacing what the clip gives from the next
+    /// [`Animator::pose_at`] on; `None` hands them back to the clip. Returns true when the
+    /// motion plan changed (the node's mesh starts or stops deforming): worlds made for the
+    /// old plan must be made again. Non-finite weights are read as 0.
+    ///
+    /// # Errors
+    /// [`AnimError::Internal`] for a panic below (a bug); then nothing changes.
+    pub fn set_morph_weights(&mut self, node: usize, weights: Option<Vec<f32>>) -> Result<bool, AnimError> {
+        let mut overrides = self.morph_overrides.clone();
+        let had = overrides.iter().position(|(n, _)| *n == node);
+        let replan = match (had, weights) {
+            (Some(i), Some(w)) => {
+                overrides[i].1 = w;
+                false
+            }
+            (None, Some(w)) => {
+                overrides.push((node, w));
+                overrides.sort_by_key(|(n, _)| *n);
+                true
+            }
+            (Some(i), None) => {
+                overrides.remove(i);
+                true
+            }
+            (None, None) => false,
+        };
+        for (_, w) in &mut overrides {
+            w.iter_mut().filter(|x| !x.is_finite()).for_each(|x| *x = 0.0);
+        }
+        if replan {
+            let (plan, poses, deformed) = prepare(&self.scene, &self.anims, self.clip, self.crowd, &overrides)?;
+            // Only a change of class makes worlds stale (the reasons mention the override).
+            let class = |p: &MotionPlan| p.instances.iter().map(|i| (i.motion, i.posed_once)).collect::<Vec<_>>();
+            let changed = class(&plan) != class(&self.plan) || plan.crowd != self.plan.crowd;
+            (self.plan, self.poses, self.deformed) = (plan, poses, deformed);
+            self.morph_overrides = overrides;
+            return Ok(changed);
+        }
+        self.morph_overrides = overrides;
+        Ok(false)
+    }
+
+    /// The morph weights set by hand for `node`, if any.
+    #[must_use]
+    pub fn morph_weights_set(&self, node: usize) -> Option<&[f32]> {
+        self.morph_overrides.iter().find(|(n, _)| *n == node).map(|(_, w)| w.as_slice())
     }
 
     /// Poses the scene at clip time `t` (seconds; each clip clamps it to its own range) and
@@ -143,6 +208,15 @@ impl Animator {
                 self.poses.par_iter_mut().zip(&crowd.groups).for_each(|(pose, g)| {
                     evaluate(scene, anims, ClipSelection::One(g.clip), g.time(anims, t), pose);
                 });
+            }
+        }
+        for pose in &mut self.poses {
+            for (node, w) in &self.morph_overrides {
+                if let Some(dst) = pose.morph_weights.get_mut(*node) {
+                    for (i, d) in dst.iter_mut().enumerate() {
+                        *d = w.get(i).copied().unwrap_or(0.0);
+                    }
+                }
             }
         }
         let t1 = Instant::now();

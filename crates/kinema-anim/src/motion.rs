@@ -239,6 +239,27 @@ impl MotionPlan {
         MotionPlan { instances, clip, moving_nodes: a.moving, crowd: None }
     }
 
+    /// Marks every instance placed by `node` whose mesh has morph targets as morphed (its
+    /// weights are set from outside the clip, frame by frame): Static and Rigid become
+    /// Morphed, Skinned becomes SkinnedMorphed. Returns how many instances changed class.
+    pub fn mark_morph_override(&mut self, scene: &Scene, node: usize) -> usize {
+        let mut changed = 0;
+        for inst in self.instances.iter_mut().filter(|i| i.node == node) {
+            let targets = scene.meshes.get(inst.mesh).is_some_and(|m| m.morph_target_count() > 0);
+            let motion = match inst.motion {
+                _ if !targets => continue,
+                Motion::Static | Motion::Rigid | Motion::Morphed => Motion::Morphed,
+                Motion::Skinned | Motion::SkinnedMorphed => Motion::SkinnedMorphed,
+            };
+            changed += usize::from(motion != inst.motion);
+            inst.motion = motion;
+            inst.morphed = true;
+            inst.posed_once = false;
+            inst.reason = format!("{}; morph weights set by hand", inst.reason);
+        }
+        changed
+    }
+
     /// Instance counts per class (Skinned+Morphed counts in both).
     #[must_use]
     pub fn counts(&self) -> MotionCounts {

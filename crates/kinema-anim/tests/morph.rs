@@ -118,3 +118,51 @@ fn static_nonzero_weights_are_posed_once() {
     deform(&scene, &pose, &plan, &mut out);
     assert_eq!(first, out);
 }
+
+/// Positions of instance `i`'s first primitive after posing: base + Σ w_k · target_k.
+fn expected_positions(scene: &kinema_scene::Scene, mesh: usize, w: &[f32]) -> Vec<glam::Vec3> {
+    let p = &scene.meshes[mesh].primitives[0];
+    (0..p.positions.len())
+        .map(|v| {
+            p.targets
+                .iter()
+                .zip(w)
+                .fold(p.positions[v], |acc, (t, &wk)| acc + t.positions.get(v).copied().unwrap_or_default() * wk)
+        })
+        .collect()
+}
+
+#[test]
+fn weights_set_by_hand_replace_the_clip_and_make_a_static_mesh_deform() {
+    use kinema_anim::Animator;
+    let scene = std::sync::Arc::new(common::load("MorphPrimitivesTest/MorphPrimitivesTest.gltf"));
+    let mut a = Animator::new(std::sync::Arc::clone(&scene), ClipSelection::One(0)).unwrap();
+    let i = a.plan().instances.iter().position(|i| scene.meshes[i.mesh].morph_target_count() > 0).unwrap();
+    let (node, mesh) = (a.plan().instances[i].node, a.plan().instances[i].mesh);
+    let targets = scene.meshes[mesh].morph_target_count();
+    assert!(!a.plan().is_deforming(i));
+    // Setting weights makes the static mesh deform: the plan changes (worlds are remade).
+    assert!(a.set_morph_weights(node, Some(vec![1.0; targets])).unwrap());
+    assert_eq!(a.plan().instances[i].motion, Motion::Morphed);
+    for w in [1.0, 0.25] {
+        if w != 1.0 {
+            assert!(!a.set_morph_weights(node, Some(vec![w; targets])).unwrap(), "new values keep the plan");
+        }
+        a.pose_at(0.0);
+        let got = &a.deformed().meshes[i].as_ref().unwrap().primitives[0].positions;
+        let want = expected_positions(&scene, mesh, &vec![w; targets]);
+        assert!(got.iter().zip(&want).all(|(g, e)| (*g - *e).length() < 1e-5), "weight {w}");
+        assert_eq!(a.morph_weights_set(node), Some(&vec![w; targets][..]));
+    }
+    // Handing them back restores the file's static classification.
+    assert!(a.set_morph_weights(node, None).unwrap());
+    assert_eq!(a.plan().instances[i].motion, Motion::Static);
+    assert!(a.morph_weights_set(node).is_none());
+    // On an animated morph the plan stays and the hand-set weights win over the clip.
+    let simple = std::sync::Arc::new(common::load("SimpleMorph/SimpleMorph.gltf"));
+    let mut b = Animator::new(std::sync::Arc::clone(&simple), ClipSelection::One(0)).unwrap();
+    let node = b.plan().instances[0].node;
+    assert!(!b.set_morph_weights(node, Some(vec![0.7, f32::NAN])).unwrap());
+    b.pose_at(1.5);
+    close(&b.pose().morph_weights[node], &[0.7, 0.0]);
+}

@@ -103,6 +103,8 @@ pub struct RenderArgs {
     pub crowd: crate::cli::crowd::CrowdArgs,
     #[command(flatten)]
     pub env: crate::cli::EnvArgs,
+    #[command(flatten)]
+    pub morph: crate::cli::MorphArgs,
 }
 
 /// Refuses values no render can use: non-finite time or exposure, zero samples, a depth over
@@ -162,6 +164,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let config = WorldConfig::with_preset(args.builder);
     let prepare = || -> anyhow::Result<(Animator, World)> {
         let mut animator = args.crowd.animator(scene, clip, args.seed)?;
+        for (node, weights) in args.morph.resolve(animator.scene())? {
+            animator.set_morph_weights(node, Some(weights))?;
+        }
         let mut world = World::new(animator.scene(), animator.plan(), &config)?;
         // `tsah:K` builds its clip topology once, before the first frame (every shard alike).
         kinema_trace::prepare_policy(&mut world, &mut animator, &args.policy);
@@ -242,6 +247,7 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         builder: args.builder.to_string(),
         overlay: (!args.overlay.is_empty()).then(|| args.overlay.to_string()),
         env: args.env.describe()?,
+        morph: (!args.morph.morph.is_empty()).then(|| args.morph.morph.join(" ")),
         crowd: args.crowd.crowd.map(|n| {
             let clip = args.crowd.crowd_clip.as_deref().unwrap_or("-");
             format!("{n} clip={clip} phases={}", args.crowd.crowd_phases.map_or("-".into(), |k| k.to_string()))

@@ -54,6 +54,9 @@ pub struct Job {
     /// The `--env` map (file, CRC-32, rotation, intensity; absent without one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub env: Option<String>,
+    /// The `--morph` weights set by hand (absent without any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub morph: Option<String>,
 }
 
 impl Job {

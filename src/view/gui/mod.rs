@@ -5,6 +5,7 @@
 
 mod bvh;
 mod camera;
+mod morph;
 mod overlay;
 mod playback;
 mod plot;
@@ -98,6 +99,7 @@ impl Gui {
         egui::CollapsingHeader::new("Render").default_open(true).show(ui, |ui| render::show(ui, session));
         egui::CollapsingHeader::new("BVH").default_open(true).show(ui, |ui| bvh::show(ui, session));
         egui::CollapsingHeader::new("Overlay").default_open(true).show(ui, |ui| overlay::show(ui, session));
+        egui::CollapsingHeader::new("Morph weights").default_open(false).show(ui, |ui| morph::show(ui, session));
         ui.separator();
         ui.small(
             "H: hide panel · Space: play/pause · Enter: next clip · C: next camera · F: frame · P: screenshot · \
