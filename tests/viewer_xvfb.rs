@@ -261,3 +261,17 @@ fn viewer_applies_hand_set_morph_weights() {
     let Some((_, stderr)) = view_and_check("morph_bad", Some(&asset), &args) else { return };
     assert!(stderr.contains("node 0 has no mesh with morph targets"), "{stderr}");
 }
+
+/// `--clip A,B --clip-offset`: the viewer opens on a mix of Fox's clips with one shifted, and
+/// names a clip it does not have while it keeps playing the first.
+#[test]
+fn viewer_opens_on_a_clip_mix() {
+    let asset = data::gltf_sample("Fox/Fox.glb");
+    let args: Vec<&std::ffi::OsStr> =
+        ["--clip", "Walk,Run", "--clip-offset", "Run=0.4"].iter().map(|s| s.as_ref()).collect();
+    let Some((_, stderr)) = view_and_check("clip_mix", Some(&asset), &args) else { return };
+    assert!(!stderr.contains("kinema view:"), "no problem is reported: {stderr}");
+    let args: Vec<&std::ffi::OsStr> = ["--clip", "Walk,Fly"].iter().map(|s| s.as_ref()).collect();
+    let Some((_, stderr)) = view_and_check("clip_bad", Some(&asset), &args) else { return };
+    assert!(stderr.contains("no clip \"Fly\"") && stderr.contains("the first clip plays"), "{stderr}");
+}

@@ -37,7 +37,8 @@ impl CrowdArgs {
         };
         let clip = match clip {
             ClipSelection::One(c) => CrowdClip::One(c),
-            ClipSelection::All => CrowdClip::Each,
+            // A crowd mixes no clips: each member plays one of them.
+            ClipSelection::All | ClipSelection::Mix(_) => CrowdClip::Each,
         };
         Ok(Some(CrowdSpec { count, clip, phases: self.crowd_phases, seed }))
     }

@@ -31,11 +31,52 @@ pub fn select_clip(scene: &Scene, clip: Option<&str>, default: ClipSelection) ->
     match clip {
         None => Ok(default),
         Some(c) if c.eq_ignore_ascii_case("all") => Ok(ClipSelection::All),
-        Some(c) => scene.find_clip(c).map(ClipSelection::One).with_context(|| {
-            let names: Vec<_> = scene.clips.iter().map(|c| c.name.as_str()).collect();
-            format!("{}: no clip {c:?} (clips: {names:?})", scene.name)
-        }),
+        Some(c) => match scene.find_clip(c) {
+            Some(i) => Ok(ClipSelection::One(i)),
+            // `A,B,...`: those clips mixed, each by name or index.
+            None if c.contains(',') => {
+                let clips = c.split(',').map(|one| find_clip(scene, one.trim())).collect::<anyhow::Result<Vec<_>>>()?;
+                if let Some(&k) = clips.iter().find(|&&k| k >= kinema_anim::MAX_MIX_CLIPS) {
+                    anyhow::bail!(
+                        "{}: clip {k} cannot be mixed (only the first {} can)",
+                        scene.name,
+                        kinema_anim::MAX_MIX_CLIPS
+                    );
+                }
+                Ok(ClipSelection::mix(clips))
+            }
+            None => find_clip(scene, c).map(ClipSelection::One),
+        },
     }
+}
+
+/// `--clip-offset CLIP=SECONDS` values as `(clip index, seconds)`.
+///
+/// # Errors
+/// A malformed value, an unknown clip (the message lists them) or a non-finite shift.
+pub fn parse_clip_offsets(scene: &Scene, values: &[String]) -> anyhow::Result<Vec<(usize, f32)>> {
+    values
+        .iter()
+        .map(|v| {
+            let (clip, secs) =
+                v.split_once('=').with_context(|| format!("--clip-offset {v}: expected CLIP=SECONDS"))?;
+            let secs: f32 = secs
+                .trim()
+                .parse()
+                .ok()
+                .filter(|s: &f32| s.is_finite())
+                .with_context(|| format!("--clip-offset {v}: {secs:?} is not a finite number of seconds"))?;
+            Ok((find_clip(scene, clip.trim())?, secs))
+        })
+        .collect()
+}
+
+/// Clip `c` by name or index, or an error listing the clips.
+fn find_clip(scene: &Scene, c: &str) -> anyhow::Result<usize> {
+    scene.find_clip(c).with_context(|| {
+        let names: Vec<_> = scene.clips.iter().map(|c| c.name.as_str()).collect();
+        format!("{}: no clip {c:?} (clips: {names:?})", scene.name)
+    })
 }
 
 /// The most memory a render's film may take: f32 RGB sums plus the RGBA8 image, 16 bytes a

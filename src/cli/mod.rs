@@ -20,7 +20,7 @@ use std::process::ExitCode;
 
 pub use crowd::CrowdArgs;
 pub use env_args::EnvArgs;
-pub use load::{load_scene, parse_size, select_clip};
+pub use load::{load_scene, parse_clip_offsets, parse_size, select_clip};
 pub use morph_args::MorphArgs;
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.

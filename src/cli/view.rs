@@ -40,6 +40,13 @@ pub struct ViewArgs {
     pub env: crate::cli::EnvArgs,
     #[command(flatten)]
     pub morph: crate::cli::MorphArgs,
+    /// Clip to open on: a name or index, `all`, or several mixed as `A,B,...` (the panel's
+    /// clip menu and mixer change it).
+    #[arg(long)]
+    pub clip: Option<String>,
+    /// Shift clip CLIP by SECONDS against the playback time (its time cursor in a mix).
+    #[arg(long, value_name = "CLIP=SECONDS", allow_hyphen_values = true)]
+    pub clip_offset: Vec<String>,
     /// For tests: open PATH after half of --frames, as if dropped on the window.
     #[arg(long, value_name = "PATH", hide = true)]
     pub drop: Option<PathBuf>,
@@ -79,6 +86,8 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         env_rotation: args.env.env_rotation,
         env_intensity: args.env.env_intensity,
         morph: args.morph.clone(),
+        clip: args.clip.clone(),
+        clip_offset: args.clip_offset.clone(),
         open: crate::view::OpenWith { crowd: args.crowd.clone(), seed: args.seed, scene: args.scene },
         camera_from: args.camera_from.clone(),
     };

@@ -90,6 +90,23 @@ impl App {
         if let Some(e) = opts.env.as_deref().and_then(|p| session.load_environment(p).err()) {
             problems.push(format!("{} (the default sky lights the scene)", crate::cli::error_chain(&e)));
         }
+        let clip = crate::cli::select_clip(session.scene(), opts.clip.as_deref(), kinema_anim::ClipSelection::One(0))
+            .map(|c| match c {
+                // Shifts apply to mixed clips: one clip with a shift is a mix of one.
+                kinema_anim::ClipSelection::One(k) if !opts.clip_offset.is_empty() => {
+                    kinema_anim::ClipSelection::mix([k])
+                }
+                c => c,
+            });
+        let chosen = opts.clip.is_some() || !opts.clip_offset.is_empty();
+        match clip.and_then(|c| if chosen { session.set_clip(c) } else { Ok(()) }) {
+            Ok(()) => {}
+            Err(e) => problems.push(format!("{} (the first clip plays)", crate::cli::error_chain(&e))),
+        }
+        match crate::cli::parse_clip_offsets(session.scene(), &opts.clip_offset) {
+            Ok(set) => set.into_iter().for_each(|(clip, s)| session.set_clip_offset(clip, s)),
+            Err(e) => problems.push(format!("{} (no clip is shifted)", crate::cli::error_chain(&e))),
+        }
         match opts.morph.resolve(session.scene()) {
             Ok(set) => {
                 for (node, mut weights) in set {

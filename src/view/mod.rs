@@ -57,6 +57,10 @@ pub struct ViewOptions {
     pub env_intensity: f32,
     /// Morph weights set by hand at start.
     pub morph: crate::cli::MorphArgs,
+    /// The clip (or mix) to open on.
+    pub clip: Option<String>,
+    /// Clip shifts, `CLIP=SECONDS`.
+    pub clip_offset: Vec<String>,
     /// The scene index, crowd flags and seed, applied to every scene opened (dropped files
     /// too; a dropped file opens its default scene).
     pub open: session::OpenWith,

@@ -71,6 +71,8 @@ pub struct Session {
     pub morph: super::morph::MorphControls,
     /// The nodes whose meshes have morph targets (what the morph sliders can set).
     pub morph_nodes: Vec<super::morph::MorphNode>,
+    /// Per clip: its shift against the playback time, seconds (the mixer's time cursors).
+    clip_offsets: Vec<f32>,
     pub history: History,
     /// The last world update (per-BLAS records).
     pub last_update: UpdateStats,
@@ -145,6 +147,7 @@ impl Session {
             env_input: String::new(),
             morph: super::morph::MorphControls::default(),
             morph_nodes,
+            clip_offsets: Vec::new(),
             history: History::default(),
             last_update: UpdateStats::default(),
             topology: None,
@@ -207,6 +210,10 @@ impl Session {
         match self.player.clip {
             ClipSelection::One(i) => longest(&mut self.clips.get(i).into_iter()),
             ClipSelection::All => longest(&mut self.clips.iter()),
+            sel @ ClipSelection::Mix(_) => {
+                let n = self.clips.len();
+                longest(&mut self.clips.iter().enumerate().filter(|(k, _)| sel.includes(*k, n)).map(|(_, c)| c))
+            }
         }
     }
 
@@ -217,9 +224,28 @@ impl Session {
     /// When the world cannot be built for the clip.
     pub fn set_clip(&mut self, clip: ClipSelection) -> anyhow::Result<()> {
         self.tracer.set_clip(clip).map_err(anyhow::Error::msg)?;
+        // A mix keeps the playback time, so adding a clip does not restart the others.
+        if !matches!((self.player.clip, clip), (ClipSelection::Mix(_), ClipSelection::Mix(_))) {
+            self.player.scrub(0.0);
+        }
         self.player.clip = clip;
-        self.player.scrub(0.0);
         Ok(())
+    }
+
+    /// Shifts clip `clip` by `seconds` against the playback time (its own time cursor in a
+    /// mix); the render thread samples it there from the next frame.
+    pub fn set_clip_offset(&mut self, clip: usize, seconds: f32) {
+        if self.clip_offsets.len() <= clip {
+            self.clip_offsets.resize(clip + 1, 0.0);
+        }
+        self.clip_offsets[clip] = seconds;
+        self.tracer.set_clip_offset(clip, seconds);
+    }
+
+    /// The shift of clip `clip`, seconds.
+    #[must_use]
+    pub fn clip_offset(&self, clip: usize) -> f32 {
+        self.clip_offsets.get(clip).copied().unwrap_or(0.0)
     }
 
     /// Moves playback by `frames` steps of [`STEP_SECONDS`] and pauses.

@@ -101,6 +101,8 @@ enum Command {
     Env(Option<Arc<EnvMap>>),
     /// Morph weights set by hand for a node (`None`: the clip's again).
     Morph(usize, Option<Vec<f32>>),
+    /// A clip's shift against the playback time, seconds.
+    ClipOffset(usize, f32),
     Clip(ClipSelection, Sender<Result<(), String>>),
 }
 
@@ -211,6 +213,13 @@ impl Tracer {
     pub fn set_morph_weights(&mut self, node: usize, weights: Option<Vec<f32>>) {
         self.shared.generation.fetch_add(1, Ordering::AcqRel);
         self.send(Command::Morph(node, weights));
+        self.last_sent = None;
+    }
+
+    /// Shifts clip `clip` by `seconds` against the playback time from the next frame on.
+    pub fn set_clip_offset(&mut self, clip: usize, seconds: f32) {
+        self.shared.generation.fetch_add(1, Ordering::AcqRel);
+        self.send(Command::ClipOffset(clip, seconds));
         self.last_sent = None;
     }
 
@@ -389,6 +398,10 @@ impl Worker {
         match command {
             Command::Frame(r) => *want = Some(r),
             Command::Morph(node, weights) => self.set_morph(node, weights),
+            Command::ClipOffset(clip, seconds) => {
+                self.animator.set_clip_offset(clip, seconds);
+                self.posed = None;
+            }
             Command::Env(map) => {
                 self.world.set_environment_map(map.clone());
                 self.env_map = map;

@@ -6,6 +6,7 @@
 //! [`Animator::deformed`] to as many worlds as they trace. It stores nothing for anyone
 //! else: its outputs are read through `&self` after [`Animator::pose_at`].
 
+use crate::pose::evaluate_shifted;
 use crate::{deform, evaluate, AnimError, AnimationSet, ClipSelection, Crowd, CrowdClip, CrowdSpec, Deformed};
 use crate::{MotionPlan, Pose};
 use kinema_scene::Scene;
@@ -43,6 +44,8 @@ pub struct Animator {
     time: f32,
     /// Morph weights set by hand per node, replacing the clip's (sorted by node).
     morph_overrides: Vec<(usize, Vec<f32>)>,
+    /// Per clip: seconds added to the playback time when it is sampled (empty: none).
+    clip_offsets: Vec<f32>,
 }
 
 /// The plan, crowd layout and per-group buffers for one clip choice.
@@ -88,7 +91,18 @@ impl Animator {
     pub fn new(scene: Arc<Scene>, clip: ClipSelection) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
         let (plan, poses, deformed) = prepare(&scene, &anims, clip, None, &[])?;
-        Ok(Animator { scene, anims, clip, crowd: None, plan, poses, deformed, time: 0.0, morph_overrides: Vec::new() })
+        Ok(Animator {
+            scene,
+            anims,
+            clip,
+            crowd: None,
+            plan,
+            poses,
+            deformed,
+            time: 0.0,
+            morph_overrides: Vec::new(),
+            clip_offsets: Vec::new(),
+        })
     }
 
     /// Prepares `scene` to play as the crowd `spec` (see [`Crowd::new`]): the plan carries the
@@ -110,6 +124,7 @@ impl Animator {
             deformed,
             time: 0.0,
             morph_overrides: Vec::new(),
+            clip_offsets: Vec::new(),
         })
     }
 
@@ -135,7 +150,7 @@ impl Animator {
         let crowd = self.crowd.map(|spec| CrowdSpec {
             clip: match clip {
                 ClipSelection::One(c) => CrowdClip::One(c),
-                ClipSelection::All => CrowdClip::Each,
+                ClipSelection::All | ClipSelection::Mix(_) => CrowdClip::Each,
             },
             ..spec
         });
@@ -188,6 +203,27 @@ impl Animator {
         Ok(false)
     }
 
+    /// Shifts clip `clip` in time while it plays in a [`ClipSelection::Mix`]: it is sampled at
+    /// the playback time plus `seconds` (its own time cursor). Takes effect at the next
+    /// [`Animator::pose_at`]; `One` and `All` ignore it (it is kept for the next mix), and a
+    /// crowd's groups keep their own phases. A non-finite shift is read as 0. The plan does
+    /// not change.
+    pub fn set_clip_offset(&mut self, clip: usize, seconds: f32) {
+        if clip >= self.anims.clips.len() {
+            return;
+        }
+        if self.clip_offsets.len() <= clip {
+            self.clip_offsets.resize(clip + 1, 0.0);
+        }
+        self.clip_offsets[clip] = if seconds.is_finite() { seconds } else { 0.0 };
+    }
+
+    /// The shift of clip `clip`, seconds (0 unless set).
+    #[must_use]
+    pub fn clip_offset(&self, clip: usize) -> f32 {
+        self.clip_offsets.get(clip).copied().unwrap_or(0.0)
+    }
+
     /// The morph weights set by hand for `node`, if any.
     #[must_use]
     pub fn morph_weights_set(&self, node: usize) -> Option<&[f32]> {
@@ -202,7 +238,7 @@ impl Animator {
         let (scene, anims, plan) = (&*self.scene, &self.anims, &self.plan);
         match plan.crowd.as_ref() {
             None => {
-                evaluate(scene, anims, self.clip, t, &mut self.poses[0]);
+                evaluate_shifted(scene, anims, self.clip, t, &self.clip_offsets, &mut self.poses[0]);
             }
             Some(crowd) => {
                 self.poses.par_iter_mut().zip(&crowd.groups).for_each(|(pose, g)| {

@@ -163,12 +163,13 @@ impl AnimationSet {
 
     /// The clips a selection plays (none for an index out of range).
     pub fn selected(&self, clip: crate::ClipSelection) -> impl Iterator<Item = &ClipCurves> {
-        let range = match clip {
-            crate::ClipSelection::One(i) if i < self.clips.len() => i..i + 1,
-            crate::ClipSelection::One(_) => 0..0,
-            crate::ClipSelection::All => 0..self.clips.len(),
-        };
-        self.clips[range].iter()
+        self.selected_indexed(clip).map(|(_, c)| c)
+    }
+
+    /// [`AnimationSet::selected`] with each clip's index.
+    pub fn selected_indexed(&self, clip: crate::ClipSelection) -> impl Iterator<Item = (usize, &ClipCurves)> {
+        let n = self.clips.len();
+        self.clips.iter().enumerate().filter(move |(k, _)| clip.includes(*k, n))
     }
 
     /// Seconds: the selected clip's duration, or the longest for `All`;

@@ -47,6 +47,6 @@ pub use crowd_scene::{crowd_asset, crowd_scene};
 pub use curve::{slerp_shortest, Animatable, Curve, CurveError};
 pub use deform::{deform, deform_primitive, Deformed, DeformedMesh, DeformedPrimitive};
 pub use motion::{InstanceMotion, Motion, MotionCounts, MotionPlan, Space};
-pub use player::{ClipSelection, Player, Repeat};
-pub use pose::{evaluate, Pose};
+pub use player::{ClipSelection, Player, Repeat, MAX_MIX_CLIPS};
+pub use pose::{evaluate, evaluate_shifted, Pose};
 pub use skeleton::Skeleton;

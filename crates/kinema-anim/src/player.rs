@@ -22,6 +22,31 @@ pub enum ClipSelection {
     /// motion across clips). Where two clips drive the same property, the
     /// later clip wins.
     All,
+    /// The clips whose bits are set (bit k: clip k; only the first [`MAX_MIX_CLIPS`] can be
+    /// mixed), all at once as [`ClipSelection::All`] plays them; each can be shifted in time
+    /// ([`crate::Animator::set_clip_offset`]). An empty mask plays nothing.
+    Mix(u64),
+}
+
+/// Clips a [`ClipSelection::Mix`] can name.
+pub const MAX_MIX_CLIPS: usize = 64;
+
+impl ClipSelection {
+    /// True when clip `k` is among the selected clips of a file with `count` clips.
+    #[must_use]
+    pub fn includes(self, k: usize, count: usize) -> bool {
+        match self {
+            ClipSelection::One(i) => i == k && k < count,
+            ClipSelection::All => k < count,
+            ClipSelection::Mix(mask) => k < count && k < MAX_MIX_CLIPS && mask & (1 << k) != 0,
+        }
+    }
+
+    /// A [`ClipSelection::Mix`] of `clips` (indices past [`MAX_MIX_CLIPS`] are left out).
+    #[must_use]
+    pub fn mix(clips: impl IntoIterator<Item = usize>) -> ClipSelection {
+        ClipSelection::Mix(clips.into_iter().filter(|&k| k < MAX_MIX_CLIPS).fold(0, |m, k| m | 1 << k))
+    }
 }
 
 impl Default for ClipSelection {

@@ -108,15 +108,33 @@ fn parents_first(scene: &Scene) -> Vec<usize> {
 /// When a node's `parent` is not a node index of `scene`, which neither import nor
 /// [`SceneBuilder`](kinema_scene::procedural::SceneBuilder) produces.
 pub fn evaluate(scene: &Scene, anims: &AnimationSet, clip: ClipSelection, t: f32, pose: &mut Pose) {
+    evaluate_shifted(scene, anims, clip, t, &[], pose);
+}
+
+/// [`evaluate`] for a [`ClipSelection::Mix`] with clip `k` sampled at `t + offsets[k]`
+/// seconds (clips past the end of `offsets` at `t`), looping over its own duration (a short
+/// clip mixed with a long one repeats): several clips, each at its own time cursor. `One`
+/// and `All` ignore `offsets` and clamp to each clip's range, as [`evaluate`] does.
+pub fn evaluate_shifted(
+    scene: &Scene,
+    anims: &AnimationSet,
+    clip: ClipSelection,
+    t: f32,
+    offsets: &[f32],
+    pose: &mut Pose,
+) {
     if !pose.fits(scene) {
         *pose = Pose::rest(scene);
     }
     pose.local.copy_from_slice(&pose.rest_local);
     pose.animated.fill(false);
     rest_weights(scene, pose);
-    for clip in anims.selected(clip) {
+    let looping = matches!(clip, ClipSelection::Mix(_));
+    for (k, clip) in anims.selected_indexed(clip) {
+        let shift = if looping { offsets.get(k).copied().filter(|o| o.is_finite()).unwrap_or(0.0) } else { 0.0 };
+        let tk = if looping && clip.duration > 0.0 { (t + shift).rem_euclid(clip.duration) } else { t };
         for nt in &clip.tracks {
-            apply_track(&nt.track, nt.node, t, pose);
+            apply_track(&nt.track, nt.node, tk, pose);
         }
     }
     update_world(scene, pose);

@@ -60,9 +60,14 @@ pub struct RenderArgs {
     /// Image seed (same seed, same image, on any number of threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Clip name or index, or `all`; the first clip when omitted.
+    /// Clip name or index, `all`, or several clips mixed as `A,B,...` (names or indices);
+    /// the first clip when omitted.
     #[arg(long)]
     pub clip: Option<String>,
+    /// Sample clip CLIP (name or index) at the frame's time plus SECONDS: each mixed clip at
+    /// its own time cursor. Repeat for several clips.
+    #[arg(long, value_name = "CLIP=SECONDS", allow_hyphen_values = true)]
+    pub clip_offset: Vec<String>,
     /// Which of the file's scenes to read (default: the file's `scene`, else the first).
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
@@ -160,12 +165,20 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let scene = load_scene(args.file.as_deref(), args.scene)?;
     let clip = super::select_clip(&scene, args.clip.as_deref(), ClipSelection::One(0))?;
+    // Shifts apply to mixed clips: one clip with a shift is a mix of one.
+    let clip = match clip {
+        ClipSelection::One(k) if !args.clip_offset.is_empty() => ClipSelection::mix([k]),
+        c => c,
+    };
     let name = scene.name.clone();
     let config = WorldConfig::with_preset(args.builder);
     let prepare = || -> anyhow::Result<(Animator, World)> {
         let mut animator = args.crowd.animator(scene, clip, args.seed)?;
         for (node, weights) in args.morph.resolve(animator.scene())? {
             animator.set_morph_weights(node, Some(weights))?;
+        }
+        for (clip, seconds) in crate::cli::parse_clip_offsets(animator.scene(), &args.clip_offset)? {
+            animator.set_clip_offset(clip, seconds);
         }
         let mut world = World::new(animator.scene(), animator.plan(), &config)?;
         // `tsah:K` builds its clip topology once, before the first frame (every shard alike).
@@ -248,6 +261,7 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         overlay: (!args.overlay.is_empty()).then(|| args.overlay.to_string()),
         env: args.env.describe()?,
         morph: (!args.morph.morph.is_empty()).then(|| args.morph.morph.join(" ")),
+        clip_offset: (!args.clip_offset.is_empty()).then(|| args.clip_offset.join(" ")),
         crowd: args.crowd.crowd.map(|n| {
             let clip = args.crowd.crowd_clip.as_deref().unwrap_or("-");
             format!("{n} clip={clip} phases={}", args.crowd.crowd_phases.map_or("-".into(), |k| k.to_string()))

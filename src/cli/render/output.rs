@@ -57,6 +57,9 @@ pub struct Job {
     /// The `--morph` weights set by hand (absent without any).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub morph: Option<String>,
+    /// The `--clip-offset` shifts (absent without any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clip_offset: Option<String>,
 }
 
 impl Job {
