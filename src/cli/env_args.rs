@@ -21,6 +21,29 @@ pub struct EnvArgs {
     /// Scale the map's radiance.
     #[arg(long, value_name = "X", default_value_t = 1.0, allow_hyphen_values = true)]
     pub env_intensity: f32,
+    /// How the path tracer samples the map: importance (by its brightness), uniform (over
+    /// the sphere) or bsdf (not at all: BSDF sampling alone). All converge to one image.
+    #[arg(long, value_enum, default_value_t = EnvSamplingArg::Importance)]
+    pub env_sampling: EnvSamplingArg,
+}
+
+/// `--env-sampling` values.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum EnvSamplingArg {
+    #[default]
+    Importance,
+    Uniform,
+    Bsdf,
+}
+
+impl From<EnvSamplingArg> for kinema_trace::EnvSampling {
+    fn from(a: EnvSamplingArg) -> Self {
+        match a {
+            EnvSamplingArg::Importance => kinema_trace::EnvSampling::Importance,
+            EnvSamplingArg::Uniform => kinema_trace::EnvSampling::Uniform,
+            EnvSamplingArg::Bsdf => kinema_trace::EnvSampling::Bsdf,
+        }
+    }
 }
 
 impl EnvArgs {
@@ -47,11 +70,12 @@ impl EnvArgs {
         let Some(path) = &self.env else { return Ok(None) };
         let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
         Ok(Some(format!(
-            "{} crc32={:08x} rotation={} intensity={}",
+            "{} crc32={:08x} rotation={} intensity={} sampling={:?}",
             path.display(),
             crc32fast::hash(&bytes),
             self.env_rotation,
-            self.env_intensity
+            self.env_intensity,
+            self.env_sampling
         )))
     }
 }

@@ -85,6 +85,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         env: args.env.env.clone(),
         env_rotation: args.env.env_rotation,
         env_intensity: args.env.env_intensity,
+        env_sampling: args.env.env_sampling.into(),
         morph: args.morph.clone(),
         clip: args.clip.clone(),
         clip_offset: args.clip_offset.clone(),

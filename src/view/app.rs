@@ -86,6 +86,7 @@ impl App {
         }
         session.render.env_rotation_deg = opts.env_rotation;
         session.render.env_intensity = opts.env_intensity;
+        session.render.env_sampling = opts.env_sampling;
         let mut problems = Vec::new();
         if let Some(e) = opts.env.as_deref().and_then(|p| session.load_environment(p).err()) {
             problems.push(format!("{} (the default sky lights the scene)", crate::cli::error_chain(&e)));

@@ -55,6 +55,8 @@ pub struct ViewOptions {
     pub env_rotation: f32,
     /// Its radiance scale.
     pub env_intensity: f32,
+    /// How the path tracer samples it.
+    pub env_sampling: kinema_trace::EnvSampling,
     /// Morph weights set by hand at start.
     pub morph: crate::cli::MorphArgs,
     /// The clip (or mix) to open on.

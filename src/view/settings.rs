@@ -33,6 +33,8 @@ pub struct RenderControls {
     pub env_rotation_deg: f32,
     /// The environment map's radiance scale.
     pub env_intensity: f32,
+    /// How the path tracer samples the map.
+    pub env_sampling: kinema_trace::EnvSampling,
 }
 
 impl Default for RenderControls {
@@ -50,6 +52,7 @@ impl Default for RenderControls {
             environment: false,
             env_rotation_deg: 0.0,
             env_intensity: 1.0,
+            env_sampling: kinema_trace::EnvSampling::Importance,
         }
     }
 }
@@ -64,6 +67,7 @@ impl RenderControls {
             max_depth: self.max_depth,
             heatmap_scale: self.heatmap_scale.max(1.0),
             count_traversal: self.count_traversal,
+            env_sampling: self.env_sampling,
             environment: if self.environment {
                 kinema_trace::Environment::Map {
                     rotation: self.env_rotation_deg.to_radians(),

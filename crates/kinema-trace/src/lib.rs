@@ -57,7 +57,7 @@ pub use error::TraceError;
 pub use film::{Display, Film, ToneMap};
 pub use frame::{ms_since, update_world, FrameRecord, FrameTotals};
 pub use lights::{LightSample, PunctualLight};
-pub use render::{render, render_interruptible, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
+pub use render::{render, render_interruptible, EnvSampling, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
     clip_pose_samples, prepare_policy, BlasAction, BlasRecord, BlasSharing, PolicyParseError, Reason, Surface, Target,
     TopologyStats, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK, TLAS_REFIT_LIMIT,

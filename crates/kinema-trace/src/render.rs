@@ -104,10 +104,8 @@ pub struct RenderSettings {
     pub seed: u64,
     /// Radiance of rays that escape.
     pub environment: Environment,
-    /// Path tracing with an environment map: sample the map by importance (next-event
-    /// estimation, MIS with the BSDF). Off: rays find it by BSDF sampling alone (the
-    /// reference the importance-sampled render converges to).
-    pub env_importance: bool,
+    /// Path tracing with an environment map: how next-event estimation samples it.
+    pub env_sampling: EnvSampling,
     /// Whitted only: scale of the unoccluded environment ambient term (0 disables it).
     pub ambient: f32,
     /// Jitter sample positions inside the pixel (anti-aliasing); off samples pixel centres.
@@ -128,7 +126,7 @@ impl Default for RenderSettings {
             max_depth: 6,
             seed: 0,
             environment: Environment::Sky,
-            env_importance: true,
+            env_sampling: EnvSampling::Importance,
             ambient: 0.5,
             jitter: true,
             count_traversal: false,
@@ -189,6 +187,20 @@ impl RenderStats {
         self.traversal.prims_tested += o.traversal.prims_tested;
         self.traversal.rays += o.traversal.rays;
     }
+}
+
+/// How the path tracer's next-event estimation samples an environment map (MIS with the
+/// BSDF in both sampled modes). All three converge to the same image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EnvSampling {
+    /// By the map's 2D distribution (luminance times solid angle): the default.
+    #[default]
+    Importance,
+    /// Directions uniform over the sphere (pdf 1 / 4π): the unbiased baseline importance
+    /// sampling is measured against.
+    Uniform,
+    /// None: rays find the map by BSDF sampling alone.
+    Bsdf,
 }
 
 /// Camera samples generated ahead of tracing, per run of pixels along a tile row: the

@@ -1,13 +1,15 @@
 //! Image-based lighting: a constant map is a white furnace (a diffuse sphere of albedo a
 //! shows a * L, as under the uniform environment), and the importance-sampled path tracer
-//! converges to the image BSDF sampling alone gives, with less noise.
+//! converges to the uniformly sampled one (and to BSDF sampling alone), with less noise.
 
 use glam::{Vec2, Vec3};
 use kinema_scene::environment::EquirectImage;
 use kinema_scene::procedural::SceneBuilder;
 use kinema_scene::{Material, Sphere};
 use kinema_trace::envmap::EnvMap;
-use kinema_trace::{render, Camera, ClipSelection, Environment, Film, RenderMode, RenderSettings, World, WorldConfig};
+use kinema_trace::{
+    render, Camera, ClipSelection, EnvSampling, Environment, Film, RenderMode, RenderSettings, World, WorldConfig,
+};
 use std::sync::Arc;
 
 const SIZE: u32 = 24;
@@ -27,13 +29,13 @@ fn map(w: u32, h: u32, f: impl Fn(u32, u32) -> [f32; 3]) -> EnvMap {
     EnvMap::new(&EquirectImage { width: w, height: h, texels, replaced: 0 })
 }
 
-fn image(world: &World, env: Environment, mode: RenderMode, spp: u32, importance: bool) -> Vec<Vec3> {
+fn image(world: &World, env: Environment, mode: RenderMode, spp: u32, sampling: EnvSampling) -> Vec<Vec3> {
     let settings = RenderSettings {
         mode,
         spp,
         max_depth: 4,
         environment: env,
-        env_importance: importance,
+        env_sampling: sampling,
         jitter: false,
         seed: 7,
         ..Default::default()
@@ -62,21 +64,21 @@ fn a_constant_map_is_a_white_furnace() {
     let env = Environment::Map { rotation: 0.7, intensity: 2.0 };
     let px = on_sphere();
     assert!(px.len() > 100);
-    for importance in [true, false] {
-        let img = image(&world, env, RenderMode::Path, 64, importance);
+    for sampling in [EnvSampling::Importance, EnvSampling::Uniform, EnvSampling::Bsdf] {
+        let img = image(&world, env, RenderMode::Path, 64, sampling);
         let mean = px.iter().map(|&i| img[i]).sum::<Vec3>() / px.len() as f32;
         // Albedo 0.5 under radiance 2: every reflected ray escapes a convex sphere.
-        assert!((mean - Vec3::ONE).abs().max_element() < 0.02, "importance {importance}: {mean}");
+        assert!((mean - Vec3::ONE).abs().max_element() < 0.02, "{sampling:?}: {mean}");
     }
-    let uniform = image(&world, Environment::Uniform(Vec3::splat(2.0)), RenderMode::Whitted, 1, true);
-    let mapped = image(&world, env, RenderMode::Whitted, 1, true);
+    let uniform = image(&world, Environment::Uniform(Vec3::splat(2.0)), RenderMode::Whitted, 1, EnvSampling::default());
+    let mapped = image(&world, env, RenderMode::Whitted, 1, EnvSampling::default());
     for (a, b) in uniform.iter().zip(&mapped) {
         assert!((*a - *b).abs().max_element() < 0.02, "Whitted ambient: uniform {a} vs constant map {b}");
     }
 }
 
 #[test]
-fn importance_sampling_converges_to_bsdf_sampling_with_less_noise() {
+fn importance_sampling_converges_to_uniform_sampling_with_less_noise() {
     // A dim blue sky with a small bright sun up and to the right.
     let world = sphere_world(map(64, 32, |x, y| {
         if (40..42).contains(&x) && (8..10).contains(&y) {
@@ -86,16 +88,23 @@ fn importance_sampling_converges_to_bsdf_sampling_with_less_noise() {
         }
     }));
     let env = Environment::Map { rotation: 0.0, intensity: 1.0 };
-    let reference = image(&world, env, RenderMode::Path, 2048, false);
+    // The reference: directions uniform over the sphere (MIS with the BSDF), many samples.
+    let reference = image(&world, env, RenderMode::Path, 4096, EnvSampling::Uniform);
     let px = on_sphere();
     let mean = |img: &[Vec3]| px.iter().map(|&i| img[i]).sum::<Vec3>() / px.len() as f32;
     let rmse = |img: &[Vec3]| {
         (px.iter().map(|&i| (img[i] - reference[i]).length_squared()).sum::<f32>() / px.len() as f32).sqrt()
     };
-    let sampled = image(&world, env, RenderMode::Path, 256, true);
+    let sampled = image(&world, env, RenderMode::Path, 256, EnvSampling::Importance);
     let (m_ref, m_is) = (mean(&reference), mean(&sampled));
-    assert!(((m_is - m_ref) / m_ref).abs().max_element() < 0.04, "importance sampled {m_is} vs reference {m_ref}");
-    let plain = image(&world, env, RenderMode::Path, 256, false);
-    let (e_is, e_plain) = (rmse(&sampled), rmse(&plain));
-    assert!(e_is * 2.0 < e_plain, "importance sampling should cut the error: rmse {e_is} vs {e_plain}");
+    assert!(((m_is - m_ref) / m_ref).abs().max_element() < 0.04, "importance sampled {m_is} vs uniform {m_ref}");
+    let bsdf = mean(&image(&world, env, RenderMode::Path, 2048, EnvSampling::Bsdf));
+    assert!(((bsdf - m_ref) / m_ref).abs().max_element() < 0.04, "BSDF sampling alone {bsdf} vs uniform {m_ref}");
+    let uniform = image(&world, env, RenderMode::Path, 256, EnvSampling::Uniform);
+    let plain = image(&world, env, RenderMode::Path, 256, EnvSampling::Bsdf);
+    let (e_is, e_uniform, e_bsdf) = (rmse(&sampled), rmse(&uniform), rmse(&plain));
+    eprintln!("rmse at 256 spp: importance {e_is}, uniform {e_uniform}, BSDF alone {e_bsdf}");
+    // The reference's own noise is in every figure, so the ratios understate the gain.
+    assert!(e_is * 1.4 < e_uniform, "importance vs uniform sampling: rmse {e_is} vs {e_uniform}");
+    assert!(e_is * 2.0 < e_bsdf, "importance vs BSDF sampling alone: rmse {e_is} vs {e_bsdf}");
 }

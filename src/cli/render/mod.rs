@@ -192,6 +192,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some((_, environment)) = env {
         r.settings.environment = environment;
     }
+    r.settings.env_sampling = args.env.env_sampling.into();
     let Some(range) = range else {
         r.start_progress(1);
         let (stats, picture) = r.frame(args.time)?;

@@ -63,5 +63,15 @@ fn environment(ui: &mut egui::Ui, session: &mut Session) {
     if r.environment {
         ui.add(egui::Slider::new(&mut r.env_rotation_deg, -180.0..=180.0).text("map rotation (°)"));
         ui.add(egui::Slider::new(&mut r.env_intensity, 0.01..=100.0).logarithmic(true).text("map intensity"));
+        ui.horizontal(|ui| {
+            ui.label("path tracer samples it");
+            for (s, label) in [
+                (kinema_trace::EnvSampling::Importance, "by importance"),
+                (kinema_trace::EnvSampling::Uniform, "uniformly"),
+                (kinema_trace::EnvSampling::Bsdf, "not (BSDF only)"),
+            ] {
+                ui.selectable_value(&mut r.env_sampling, s, label);
+            }
+        });
     }
 }

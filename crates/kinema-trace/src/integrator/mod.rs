@@ -13,6 +13,40 @@ use debug::DebugView;
 use glam::Vec3;
 use kinema_bvh::{Ray, TraversalStats};
 
+/// An environment map as next-event estimation samples it.
+#[derive(Clone, Copy)]
+pub(crate) struct SampledEnv<'a> {
+    pub map: &'a crate::envmap::EnvMap,
+    pub rotation: f32,
+    pub intensity: f32,
+    /// Directions uniform over the sphere instead of by the map's distribution.
+    pub uniform: bool,
+}
+
+impl SampledEnv<'_> {
+    /// The solid-angle pdf of sampling unit direction `d`.
+    pub fn pdf(&self, d: Vec3) -> f32 {
+        if self.uniform {
+            0.25 * std::f32::consts::FRAC_1_PI
+        } else {
+            self.map.pdf(d, self.rotation)
+        }
+    }
+
+    /// A direction, its radiance (intensity applied) and pdf; `None` for a black map.
+    pub fn sample(&self, u: glam::Vec2) -> Option<(Vec3, Vec3, f32)> {
+        if self.uniform {
+            let z = 1.0 - 2.0 * u.x;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = std::f32::consts::TAU * u.y;
+            let d = Vec3::new(r * phi.cos(), z, r * phi.sin());
+            return Some((d, self.map.radiance(d, self.rotation) * self.intensity, self.pdf(d)));
+        }
+        let s = self.map.sample(u, self.rotation)?;
+        Some((s.wi, s.radiance * self.intensity, s.pdf))
+    }
+}
+
 /// One thread's view of the world while tracing: counts rays as it casts them.
 pub(crate) struct Tracer<'a> {
     pub world: &'a World,
@@ -62,14 +96,18 @@ impl<'a> Tracer<'a> {
         self.settings.environment.ambient_with(self.world.environment_map(), n)
     }
 
-    /// The environment map the path tracer samples by importance, with its rotation and
-    /// intensity (`None`: no map, or importance sampling is off).
+    /// The environment map next-event estimation samples, how, with its rotation and
+    /// intensity (`None`: no map, or [`crate::EnvSampling::Bsdf`]).
     #[inline]
-    pub fn sampled_env(&self) -> Option<(&'a crate::envmap::EnvMap, f32, f32)> {
+    pub fn sampled_env(&self) -> Option<SampledEnv<'a>> {
         let crate::Environment::Map { rotation, intensity } = self.settings.environment else { return None };
         let world: &'a World = self.world;
-        (self.settings.env_importance).then_some(())?;
-        world.environment_map().map(|m| (m, rotation, intensity))
+        let uniform = match self.settings.env_sampling {
+            crate::EnvSampling::Importance => false,
+            crate::EnvSampling::Uniform => true,
+            crate::EnvSampling::Bsdf => return None,
+        };
+        world.environment_map().map(|map| SampledEnv { map, rotation, intensity, uniform })
     }
 
     /// True when `ray` is blocked within its range.

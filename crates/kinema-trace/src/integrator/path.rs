@@ -81,7 +81,7 @@ fn emission_weight(tr: &Tracer, ray: &Ray, hit: &WorldHit, s: &Surface, prev_pdf
 /// the map too (1 for camera rays, delta bounces and environments it does not sample).
 fn env_weight(tr: &Tracer, dir: Vec3, prev_pdf: f32) -> f32 {
     match tr.sampled_env() {
-        Some((map, rotation, _)) if prev_pdf > 0.0 => power(prev_pdf, map.pdf(dir, rotation)),
+        Some(env) if prev_pdf > 0.0 => power(prev_pdf, env.pdf(dir)),
         _ => 1.0,
     }
 }
@@ -125,21 +125,21 @@ fn direct(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, rng: &mut Rng) ->
 /// One importance sample of the environment map, MIS-weighted against BSDF sampling; zero
 /// without a sampled map.
 fn environment(tr: &mut Tracer, s: &Surface, bsdf: &Bsdf, wo: Vec3, ng: Vec3, rng: &mut Rng) -> Vec3 {
-    let Some((map, rotation, intensity)) = tr.sampled_env() else { return Vec3::ZERO };
+    let Some(env) = tr.sampled_env() else { return Vec3::ZERO };
     let u = rng.next_vec2();
-    let Some(es) = map.sample(u, rotation) else { return Vec3::ZERO };
-    if !lightable(bsdf, ng, es.wi) {
+    let Some((wi, radiance, pdf)) = env.sample(u) else { return Vec3::ZERO };
+    if pdf <= 0.0 || !lightable(bsdf, ng, wi) {
         return Vec3::ZERO;
     }
-    let (f, pdf_b) = bsdf.eval(wo, es.wi);
-    if f.max_element() <= 0.0 || es.radiance.max_element() <= 0.0 {
+    let (f, pdf_b) = bsdf.eval(wo, wi);
+    if f.max_element() <= 0.0 || radiance.max_element() <= 0.0 {
         return Vec3::ZERO;
     }
-    let shadow = Ray::new(s.spawn(es.wi), es.wi);
+    let shadow = Ray::new(s.spawn(wi), wi);
     if tr.occluded(&shadow) {
         return Vec3::ZERO;
     }
-    f * es.radiance * (intensity * power(es.pdf, pdf_b) / es.pdf)
+    f * radiance * (power(pdf, pdf_b) / pdf)
 }
 
 fn visible(tr: &mut Tracer, s: &Surface, wi: Vec3, dist: f32) -> bool {
