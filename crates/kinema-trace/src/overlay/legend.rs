@@ -58,7 +58,7 @@ pub(crate) fn draw_legend(c: &mut Canvas, items: &LegendItems) {
         rows.push((Some(NO_REFERENCE_COLOUR), "no reference (rotated)".into()));
     }
     if items.rebuilt {
-        rows.push((Some(REBUILT_COLOUR), "fresh rebuild".into()));
+        rows.push((Some(REBUILT_COLOUR), "rebuilt at this pose".into()));
     }
     if items.bones {
         rows.push((Some(super::gather::BONE_COLOUR), "bones / joints".into()));
