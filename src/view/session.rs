@@ -19,6 +19,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
+#[path = "session_extras.rs"]
+mod extras;
+
 /// Seconds moved by one press of "step".
 pub const STEP_SECONDS: f32 = 1.0 / 30.0;
 
@@ -163,25 +166,6 @@ impl Session {
         })
     }
 
-    /// Lights the scene with `env` from now on (`None`: the default sky).
-    pub fn set_environment(&mut self, env: Option<(String, Arc<kinema_trace::envmap::EnvMap>)>) {
-        self.tracer.set_environment(env.as_ref().map(|e| Arc::clone(&e.1)));
-        self.render.environment = env.is_some();
-        self.env = env;
-    }
-
-    /// Loads the equirectangular map at `path` (.hdr, .exr or an 8-bit image) and lights
-    /// the scene with it.
-    ///
-    /// # Errors
-    /// The file cannot be read or decoded, or is too large; the current lighting stays.
-    pub fn load_environment(&mut self, path: &Path) -> anyhow::Result<()> {
-        let image = kinema_scene::environment::load_equirect(path)?;
-        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
-        self.set_environment(Some((name, Arc::new(kinema_trace::envmap::EnvMap::new(&image)))));
-        Ok(())
-    }
-
     /// A short name for the title bar and panel.
     #[must_use]
     pub fn name(&self) -> String {
@@ -230,22 +214,6 @@ impl Session {
         }
         self.player.clip = clip;
         Ok(())
-    }
-
-    /// Shifts clip `clip` by `seconds` against the playback time (its own time cursor in a
-    /// mix); the render thread samples it there from the next frame.
-    pub fn set_clip_offset(&mut self, clip: usize, seconds: f32) {
-        if self.clip_offsets.len() <= clip {
-            self.clip_offsets.resize(clip + 1, 0.0);
-        }
-        self.clip_offsets[clip] = seconds;
-        self.tracer.set_clip_offset(clip, seconds);
-    }
-
-    /// The shift of clip `clip`, seconds.
-    #[must_use]
-    pub fn clip_offset(&self, clip: usize) -> f32 {
-        self.clip_offsets.get(clip).copied().unwrap_or(0.0)
     }
 
     /// Moves playback by `frames` steps of [`STEP_SECONDS`] and pauses.
@@ -338,13 +306,6 @@ impl Session {
         let request = self.next_request(dt, width, height);
         self.tracer.request(request);
         self.tracer.wait_current(timeout).map(|f| self.take(f))
-    }
-
-    /// Tells the render thread about morph weights changed in the panel since the last frame.
-    fn send_morph_weights(&mut self) {
-        for (node, weights) in self.morph.changes() {
-            self.tracer.set_morph_weights(node, weights);
-        }
     }
 
     fn next_request(&mut self, dt: f32, width: u32, height: u32) -> FrameRequest {

@@ -11,10 +11,9 @@
 
 use super::camera::OrbitCamera;
 use super::settings::{BvhControls, RenderControls};
-use kinema_anim::Skeleton;
 use kinema_scene::guard::catch_panic;
 use kinema_trace::envmap::EnvMap;
-use kinema_trace::overlay::{draw_overlay, OverlayLines, OverlaySpec, OverlayStats};
+use kinema_trace::overlay::{OverlayLines, OverlaySpec, OverlayStats};
 use kinema_trace::{
     prepare_policy, render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset,
     TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
@@ -24,6 +23,9 @@ use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::Duration;
+
+#[path = "tracer_extras.rs"]
+mod extras;
 
 /// Where the camera of a frame comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -414,37 +416,6 @@ impl Worker {
         }
     }
 
-    /// Applies hand-set morph weights: a new pose, and a new world when the plan changed (a
-    /// static mesh starts deforming, or stops). A failure is shown with the next frame.
-    fn set_morph(&mut self, node: usize, weights: Option<Vec<f32>>) {
-        let mut animator = self.animator.clone();
-        let replanned = match animator.set_morph_weights(node, weights) {
-            Ok(r) => r,
-            Err(e) => {
-                self.pending_warning = Some(format!("cannot set the morph weights: {e}"));
-                return;
-            }
-        };
-        if replanned {
-            let config = config_of(self.applied);
-            match World::new(animator.scene(), animator.plan(), &config) {
-                Ok(mut world) => {
-                    world.set_environment_map(self.env_map.clone());
-                    self.world = world;
-                }
-                Err(e) => {
-                    self.pending_warning = Some(format!("cannot prepare the morphed mesh for tracing: {e}"));
-                    return;
-                }
-            }
-            self.animator = animator;
-            self.reset();
-        } else {
-            self.animator = animator;
-            self.posed = None;
-        }
-    }
-
     fn set_clip(&mut self, clip: ClipSelection) -> Result<(), String> {
         let mut animator = self.animator.clone();
         animator
@@ -562,29 +533,6 @@ impl Worker {
         shared.traced.fetch_add(1, Ordering::Relaxed);
         publish(shared, finished);
         Step::Published
-    }
-
-    /// The film as display pixels with `spec` drawn over them: (RGBA8, width, what it drew).
-    fn image(
-        &mut self,
-        render: &RenderControls,
-        spec: &OverlaySpec,
-        camera: &Camera,
-        display: (u32, u32),
-    ) -> (Vec<u8>, (u32, u32), Option<OverlayStats>) {
-        let rgba = self.film.to_rgba8(&render.display());
-        let size = (self.film.width(), self.film.height());
-        if spec.is_empty() {
-            return (rgba, size, None);
-        }
-        let current = self.overlay_lines.as_ref().is_some_and(|(id, s, _)| *id == self.pose_id && s == spec);
-        if !current {
-            let skeleton = if spec.skeleton { Skeleton::of_animator(&self.animator) } else { Skeleton::default() };
-            self.overlay_lines = Some((self.pose_id, *spec, OverlayLines::gather(&self.world, &skeleton, spec)));
-        }
-        let Some((_, _, lines)) = &self.overlay_lines else { return (rgba, size, None) };
-        let (rgba, out, stats) = draw_overlay(lines, spec, &self.world, camera, rgba, size, spec.traced_size(display));
-        (rgba, out, Some(stats))
     }
 
     /// The camera of `view` at the current pose.
