@@ -49,5 +49,8 @@ pub(crate) fn describe(spec: &OverlaySpec, s: &OverlayStats) -> String {
     if s.joints > 0 || spec.skeleton {
         line += &format!(", {} joints, {} bones", s.joints, s.bones);
     }
-    line + &format!(", {} pixels drawn", s.pixels)
+    line + &format!(
+        ", {} pixels drawn, {} depth rays; {:.2} ms gathering, {:.2} ms drawing",
+        s.pixels, s.depth_rays, s.gather_ms, s.draw_ms
+    )
 }

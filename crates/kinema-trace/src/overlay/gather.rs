@@ -42,6 +42,12 @@ pub struct OverlayStats {
     pub bones: usize,
     /// Pixels written (solid or dimmed; a pixel two lines cross counts twice). Set by the draw.
     pub pixels: usize,
+    /// Depth rays the draw traced (one per traced pixel a line or joint lands on).
+    pub depth_rays: usize,
+    /// Wall time of [`OverlayLines::gather`] (boxes, fresh rebuilds, bones), ms.
+    pub gather_ms: f64,
+    /// Wall time of [`crate::overlay::draw_overlay`] (depth rays, lines, legend), ms.
+    pub draw_ms: f64,
 }
 
 impl OverlayStats {
@@ -75,6 +81,7 @@ impl OverlayLines {
     /// deforming mesh.
     #[must_use]
     pub fn gather(world: &World, skeleton: &Skeleton, spec: &OverlaySpec) -> OverlayLines {
+        let start = std::time::Instant::now();
         let mut out = OverlayLines::default();
         if let Some(boxes) = &spec.boxes {
             out.side_by_side = boxes.compare == Compare::Side;
@@ -90,6 +97,7 @@ impl OverlayLines {
             out.stats.bones = skeleton.bones.len();
         }
         out.stats.growth.sort_by(f32::total_cmp);
+        out.stats.gather_ms = kinema_anim::ms_since(start);
         out
     }
 

@@ -18,7 +18,7 @@ pub use legend::{growth_colour, LEGEND_MIN_SIZE, RED_GROWTH};
 use crate::{Camera, World};
 use kinema_bvh::NodeLevel;
 use legend::{draw_legend, LegendItems};
-use raster::{depth_map, Canvas};
+use raster::{depth_index, depth_map, dot_centre, walk_line, Canvas};
 use std::fmt;
 use std::str::FromStr;
 
@@ -239,6 +239,7 @@ pub fn draw_overlay(
     traced: (u32, u32),
     panel: (u32, u32),
 ) -> (Vec<u8>, (u32, u32), OverlayStats) {
+    let start = std::time::Instant::now();
     let mut stats = lines.stats.clone();
     let (tw, th) = traced;
     if tw == 0 || th == 0 || rgba.len() < tw as usize * th as usize * 4 || spec.is_empty() {
@@ -249,7 +250,25 @@ pub fn draw_overlay(
     let panels = if lines.side_by_side { 2 } else { 1 };
     let mut out = upscale(&rgba, traced, (width, height), panels);
     let rays = camera.rays(tw as f32 / th as f32);
-    let depth = depth_map(world, &rays, tw, th);
+    // Trace the depth only where a line or joint lands (often a small part of the image).
+    let mut wanted = vec![false; tw as usize * th as usize];
+    let mut want = |x: i64, y: i64| {
+        if let Some(w) = wanted.get_mut(depth_index(x, y, (width, height), traced)) {
+            *w = true;
+        }
+    };
+    for segments in lines.panels.iter().take(panels) {
+        for s in segments {
+            walk_line(&rays, (width, height), s.a, s.b, |x, y, _| want(x, y));
+        }
+    }
+    for &j in &lines.joints {
+        if let Some((x, y)) = dot_centre(&rays, (width, height), j) {
+            want(x, y);
+        }
+    }
+    stats.depth_rays = wanted.iter().filter(|&&w| w).count();
+    let depth = depth_map(world, &rays, traced, &wanted);
     for (p, segments) in lines.panels.iter().enumerate().take(panels) {
         let mut canvas = Canvas {
             rgba: &mut out,
@@ -283,6 +302,7 @@ pub fn draw_overlay(
             draw_legend(&mut canvas, &items);
         }
     }
+    stats.draw_ms = kinema_anim::ms_since(start);
     (out, (width * panels as u32, height), stats)
 }
 

@@ -13,18 +13,65 @@ pub(crate) const HIDDEN_ALPHA: f32 = 0.3;
 /// edges lie on or outside the surface they bound, and round to either side of it.
 const DEPTH_SLACK: f32 = 1.0 + 2e-3;
 
-/// Per pixel of a `width x height` image: the distance to the first hit of the pinhole ray
-/// through the pixel's centre, [`f32::INFINITY`] where it leaves the scene. Row-major.
-pub(crate) fn depth_map(world: &World, rays: &CameraRays, width: u32, height: u32) -> Vec<f32> {
+/// Per pixel of a `width x height` image where `wanted` is set: the distance to the first hit
+/// of the pinhole ray through the pixel's centre, [`f32::INFINITY`] where it leaves the scene
+/// (and where no line needs it). Row-major; rows in parallel.
+pub(crate) fn depth_map(world: &World, rays: &CameraRays, (width, height): (u32, u32), wanted: &[bool]) -> Vec<f32> {
     let inv = Vec2::new(1.0 / width as f32, 1.0 / height as f32);
-    let mut depth = vec![f32::INFINITY; width as usize * height as usize];
-    depth.par_chunks_mut(width.max(1) as usize).enumerate().for_each(|(y, row)| {
-        for (x, d) in row.iter_mut().enumerate() {
+    let w = width.max(1) as usize;
+    let mut depth = vec![f32::INFINITY; w * height as usize];
+    depth.par_chunks_mut(w).zip(wanted.par_chunks(w)).enumerate().for_each(|(y, (row, want))| {
+        for (x, (d, _)) in row.iter_mut().zip(want).enumerate().filter(|(_, (_, &w))| w) {
             let ndc = (Vec2::new(x as f32, y as f32) + 0.5) * inv;
             *d = world.intersect(&rays.pinhole_ray(ndc)).map_or(f32::INFINITY, |h| h.t);
         }
     });
     depth
+}
+
+/// The depth-map pixel under panel pixel `(x, y)` of a `panel` sized panel over a `depth`
+/// sized trace.
+pub(crate) fn depth_index(x: i64, y: i64, panel: (u32, u32), depth: (u32, u32)) -> usize {
+    let dx = (x.max(0) as u64 * u64::from(depth.0) / u64::from(panel.0.max(1))) as usize;
+    let dy = (y.max(0) as u64 * u64::from(depth.1) / u64::from(panel.1.max(1))) as usize;
+    dy * depth.0 as usize + dx
+}
+
+/// Calls `f(x, y, p)` for every pixel of a `size` panel the segment `a`-`b` (world space)
+/// covers, one per step along its longer screen axis, with the world point `p` drawn there;
+/// clipped to the near plane and the panel.
+pub(crate) fn walk_line(rays: &CameraRays, size: (u32, u32), a: Vec3, b: Vec3, mut f: impl FnMut(i64, i64, Vec3)) {
+    let Some((a, b)) = clip_near(rays, a, b) else { return };
+    let fsize = Vec2::new(size.0 as f32, size.1 as f32);
+    let (Some((na, za)), Some((nb, zb))) = (rays.project(a, 0.0), rays.project(b, 0.0)) else { return };
+    let (pa, pb) = (na * fsize, nb * fsize);
+    let Some((s0, s1)) = clip_to_rect(pa, pb, fsize) else { return };
+    let steps = ((pb - pa) * (s1 - s0)).abs().max_element().ceil().clamp(1.0, 1e5) as u32;
+    let perspective = !rays.is_orthographic();
+    for i in 0..=steps {
+        let s = s0 + (s1 - s0) * i as f32 / steps as f32;
+        let px = pa.lerp(pb, s);
+        let (x, y) = (px.x.floor() as i64, px.y.floor() as i64);
+        if x < 0 || y < 0 || x >= i64::from(size.0) || y >= i64::from(size.1) {
+            continue;
+        }
+        // Screen-space `s` to the world point: 1/depth is linear on the screen.
+        let p = if perspective {
+            let w = (1.0 - s) / za + s / zb;
+            (a * ((1.0 - s) / za) + b * (s / zb)) / w
+        } else {
+            a.lerp(b, s)
+        };
+        f(x, y, p);
+    }
+}
+
+/// The panel pixel a joint dot of world point `p` is centred on, if it is in view.
+pub(crate) fn dot_centre(rays: &CameraRays, size: (u32, u32), p: Vec3) -> Option<(i64, i64)> {
+    let (ndc, _) = rays.project(p, near_of(rays, p))?;
+    let c = ndc * Vec2::new(size.0 as f32, size.1 as f32);
+    let (cx, cy) = (c.x.floor() as i64, c.y.floor() as i64);
+    (cx >= 0 && cy >= 0 && cx < i64::from(size.0) && cy < i64::from(size.1)).then_some((cx, cy))
 }
 
 /// One panel of an image to draw on: `width x height` pixels starting at column `x0` of an
@@ -61,10 +108,8 @@ impl Canvas<'_> {
     /// The opacity of world point `p` drawn at pixel `(x, y)`: solid unless the surface seen
     /// through the pixel is in front of it.
     fn alpha_at(&self, x: i64, y: i64, p: Vec3) -> f32 {
-        let (dw, dh) = self.depth_size;
-        let dx = (x as u64 * u64::from(dw) / u64::from(self.width.max(1))) as usize;
-        let dy = (y as u64 * u64::from(dh) / u64::from(self.height.max(1))) as usize;
-        let hit = self.depth.get(dy * dw as usize + dx).copied().unwrap_or(f32::INFINITY);
+        let i = depth_index(x, y, (self.width, self.height), self.depth_size);
+        let hit = self.depth.get(i).copied().unwrap_or(f32::INFINITY);
         if self.rays.ray_distance(p) <= hit * DEPTH_SLACK {
             1.0
         } else {
@@ -74,42 +119,16 @@ impl Canvas<'_> {
 
     /// Draws the segment `a`-`b` (world space), one pixel wide, clipped to the view.
     pub fn line(&mut self, a: Vec3, b: Vec3, colour: [u8; 3]) {
-        let Some((a, b)) = clip_near(self.rays, a, b) else { return };
-        let size = Vec2::new(self.width as f32, self.height as f32);
-        let (Some((na, za)), Some((nb, zb))) = (self.rays.project(a, 0.0), self.rays.project(b, 0.0)) else {
-            return;
-        };
-        let (pa, pb) = (na * size, nb * size);
-        let Some((s0, s1)) = clip_to_rect(pa, pb, size) else { return };
-        let steps = ((pb - pa) * (s1 - s0)).abs().max_element().ceil().clamp(1.0, 1e5) as u32;
-        let perspective = !self.rays.is_orthographic();
-        for i in 0..=steps {
-            let s = s0 + (s1 - s0) * i as f32 / steps as f32;
-            let px = pa.lerp(pb, s);
-            let (x, y) = (px.x.floor() as i64, px.y.floor() as i64);
-            if x < 0 || y < 0 || x >= i64::from(self.width) || y >= i64::from(self.height) {
-                continue;
-            }
-            // Screen-space `s` to the world point: 1/depth is linear on the screen.
-            let p = if perspective {
-                let w = (1.0 - s) / za + s / zb;
-                (a * ((1.0 - s) / za) + b * (s / zb)) / w
-            } else {
-                a.lerp(b, s)
-            };
+        let (rays, size) = (self.rays, (self.width, self.height));
+        walk_line(rays, size, a, b, |x, y, p| {
             let alpha = self.alpha_at(x, y, p);
             self.blend(x, y, colour, alpha);
-        }
+        });
     }
 
     /// Draws a `size x size` pixel square centred on world point `p` with a dark rim.
     pub fn dot(&mut self, p: Vec3, size: i64, colour: [u8; 3]) {
-        let Some((ndc, _)) = self.rays.project(p, near_of(self.rays, p)) else { return };
-        let c = ndc * Vec2::new(self.width as f32, self.height as f32);
-        let (cx, cy) = (c.x.floor() as i64, c.y.floor() as i64);
-        if cx < 0 || cy < 0 || cx >= i64::from(self.width) || cy >= i64::from(self.height) {
-            return;
-        }
+        let Some((cx, cy)) = dot_centre(self.rays, (self.width, self.height), p) else { return };
         let alpha = self.alpha_at(cx, cy, p);
         let r = size / 2;
         for dy in -r - 1..=r + 1 {
