@@ -65,6 +65,7 @@ run_target() {
   case $target in
     import_gltf) opts+=(-dict=dict/gltf.dict) ;;
     import_structured) opts+=(-max_len=16384) ;;
+    env_map) opts+=(-dict=dict/env.dict -max_len=65536) ;;
   esac
   marker=$(mktemp)
   echo "== $target for ${secs}s"
