@@ -1,19 +1,11 @@
 //! `--env`: an equirectangular map lights `kinema render`; bad maps are refused naming the
 //! file, and the viewer reports them and keeps running on the default sky.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+#[path = "support/cli.rs"]
+mod cli;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn kinema(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
-}
+use cli::{kinema, scratch};
+use std::path::Path;
 
 /// A 64x32 Radiance map: red sky above, green ground below.
 fn write_hdr(path: &Path) {

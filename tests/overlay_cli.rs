@@ -1,18 +1,16 @@
 //! `kinema render --overlay`: node boxes coloured by growth (a refitted exploding clip is
 //! red where a rebuilt one is green), side-by-side comparison sizes, bad specs refused.
 
-use std::path::{Path, PathBuf};
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::scratch;
+use std::path::Path;
 use std::process::Command;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
+/// `kinema ARGS...`, which must succeed.
 fn kinema(args: &[&str]) -> std::process::Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema");
+    let o = cli::kinema(args);
     assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     o
 }

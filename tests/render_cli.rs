@@ -3,19 +3,11 @@
 #[path = "support/data.rs"]
 mod data;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+#[path = "support/cli.rs"]
+mod cli;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn kinema(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
-}
+use cli::{kinema, scratch};
+use std::path::Path;
 
 fn not_black(path: &Path) -> bool {
     let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgba8();

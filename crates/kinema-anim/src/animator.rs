@@ -90,19 +90,7 @@ impl Animator {
     /// returned as [`AnimError::Internal`].
     pub fn new(scene: Arc<Scene>, clip: ClipSelection) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
-        let (plan, poses, deformed) = prepare(&scene, &anims, clip, None, &[])?;
-        Ok(Animator {
-            scene,
-            anims,
-            clip,
-            crowd: None,
-            plan,
-            poses,
-            deformed,
-            time: 0.0,
-            morph_overrides: Vec::new(),
-            clip_offsets: Vec::new(),
-        })
+        Self::start(scene, anims, clip, None)
     }
 
     /// Prepares `scene` to play as the crowd `spec` (see [`Crowd::new`]): the plan carries the
@@ -113,19 +101,20 @@ impl Animator {
     pub fn with_crowd(scene: Arc<Scene>, spec: CrowdSpec) -> Result<Self, AnimError> {
         let anims = AnimationSet::new(&scene)?;
         let clip = crowd_selection(&spec);
-        let (plan, poses, deformed) = prepare(&scene, &anims, clip, Some(spec), &[])?;
-        Ok(Animator {
-            scene,
-            anims,
-            clip,
-            crowd: Some(spec),
-            plan,
-            poses,
-            deformed,
-            time: 0.0,
-            morph_overrides: Vec::new(),
-            clip_offsets: Vec::new(),
-        })
+        Self::start(scene, anims, clip, Some(spec))
+    }
+
+    /// The animator of a new scene: plan and buffers for `clip` (and `crowd`), at rest, with
+    /// nothing set by hand.
+    fn start(
+        scene: Arc<Scene>,
+        anims: AnimationSet,
+        clip: ClipSelection,
+        crowd: Option<CrowdSpec>,
+    ) -> Result<Self, AnimError> {
+        let (plan, poses, deformed) = prepare(&scene, &anims, clip, crowd, &[])?;
+        let (morph_overrides, clip_offsets) = (Vec::new(), Vec::new());
+        Ok(Animator { scene, anims, clip, crowd, plan, poses, deformed, time: 0.0, morph_overrides, clip_offsets })
     }
 
     /// [`Animator::with_crowd`] when `crowd` is given, else [`Animator::new`] for `clip`.
