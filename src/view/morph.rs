@@ -63,7 +63,9 @@ impl MorphControls {
                 out.push((*node, None));
             }
         }
-        self.sent.clone_from(&self.overrides);
+        if !out.is_empty() {
+            self.sent.clone_from(&self.overrides);
+        }
         out
     }
 }

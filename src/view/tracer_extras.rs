@@ -11,6 +11,16 @@ impl Worker {
     /// Applies hand-set morph weights: a new pose, and a new world when the plan changed (a
     /// static mesh starts deforming, or stops). A failure is shown with the next frame.
     pub(super) fn set_morph(&mut self, node: usize, weights: Option<Vec<f32>>) {
+        // New values for weights already set by hand keep the plan: no copy, no new world
+        // (a slider drag sends many).
+        if weights.is_some() && self.animator.morph_weights_set(node).is_some() {
+            match self.animator.set_morph_weights(node, weights) {
+                Ok(_) => self.posed = None,
+                Err(e) => self.pending_warning = Some(format!("cannot set the morph weights: {e}")),
+            }
+            return;
+        }
+        // Otherwise the plan may change: on a copy, kept only with a world made for it.
         let mut animator = self.animator.clone();
         let replanned = match animator.set_morph_weights(node, weights) {
             Ok(r) => r,
