@@ -129,8 +129,11 @@ fn to_linear(img: image::DynamicImage) -> EquirectImage {
     EquirectImage { width, height, texels, replaced: replaced.min(width as usize * height as usize) }
 }
 
-/// The sRGB electro-optical transfer function (IEC 61966-2-1).
-fn srgb_to_linear(c: f32) -> f32 {
+/// The sRGB electro-optical transfer function (IEC 61966-2-1): an encoded value in `[0, 1]`
+/// to linear. The one copy in the project (kinema-trace's textures re-export it).
+#[inline]
+#[must_use]
+pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.040_45 {
         c / 12.92
     } else {

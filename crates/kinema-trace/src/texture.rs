@@ -10,16 +10,8 @@ fn srgb_table() -> &'static [f32; 256] {
     TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)))
 }
 
-/// sRGB-encoded value in `[0, 1]` to linear.
-#[inline]
-#[must_use]
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
+/// sRGB-encoded value in `[0, 1]` to linear (the one copy, shared with environment maps).
+pub use kinema_scene::environment::srgb_to_linear;
 
 /// Linear value to sRGB-encoded, clamped to `[0, 1]`.
 #[inline]
