@@ -5,7 +5,7 @@ use crate::deform::{deform_primitive, DeformedPrimitive};
 use crate::motion::MotionPlan;
 use crate::pose::{evaluate, Pose};
 use crate::ClipSelection;
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4};
 use kinema_scene::{LocalTransform, Mesh, Node, Primitive, Scene};
 
 /// `scene` posed at `t` seconds of `clip`, as a static scene.
@@ -80,11 +80,8 @@ fn push_root(scene: &mut Scene, node: Node) {
 fn posed_primitive(p: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, world: Mat4) -> Primitive {
     let mut d = DeformedPrimitive {
         positions: p.positions.clone(),
-        normals: if p.normals.len() == p.positions.len() {
-            p.normals.clone()
-        } else {
-            vec![Vec3::Y; p.positions.len()]
-        },
+        // A primitive without NORMAL stays without (shaded flat, glTF 2.0 §3.7.2.1).
+        normals: if p.normals.len() == p.positions.len() { p.normals.clone() } else { Vec::new() },
     };
     deform_primitive(p, weights, joints, &mut d);
     if world != Mat4::IDENTITY {

@@ -32,7 +32,8 @@ pub const PARALLEL_MIN: usize = 16_384;
 pub struct DeformedPrimitive {
     /// Posed positions, metres (world or object space as [`DeformedMesh::space`] says).
     pub positions: Vec<Vec3>,
-    /// Unit normals.
+    /// Unit normals; empty when the primitive has no NORMAL (it is shaded flat, from the
+    /// posed triangles), and then none are computed.
     pub normals: Vec<Vec3>,
 }
 
@@ -89,7 +90,7 @@ impl Deformed {
 
 fn buffers_for(p: &Primitive) -> DeformedPrimitive {
     let n = p.positions.len();
-    let normals = if p.normals.len() == n { p.normals.clone() } else { vec![Vec3::Y; n] };
+    let normals = if p.normals.len() == n { p.normals.clone() } else { Vec::new() };
     DeformedPrimitive { positions: p.positions.clone(), normals }
 }
 
@@ -151,22 +152,32 @@ struct Job<'a> {
 /// by those joint matrices (world_from_bind, so the result is in world space; a vertex whose
 /// weights are all 0 keeps its unskinned position and normal). Weights
 /// beyond `weights.len()` count as 0; with no joints the result stays in
-/// object space. Vertex order is kept. Never panics: when `out` is not
-/// sized like the primitive it is left untouched. Runs in parallel chunks
+/// object space. Vertex order is kept. With `out.normals` empty only positions are posed
+/// (for a primitive without NORMAL, or a caller that needs none). Never panics: when `out`
+/// is not sized like the primitive it is left untouched. Runs in parallel chunks
 /// for at least [`PARALLEL_MIN`] vertices; allocates nothing.
 pub fn deform_primitive(prim: &Primitive, weights: &[f32], joints: Option<&[Mat4]>, out: &mut DeformedPrimitive) {
     let n = prim.positions.len();
-    if out.positions.len() != n || out.normals.len() != n {
+    if out.positions.len() != n || !(out.normals.len() == n || out.normals.is_empty()) {
         return;
     }
     let skinned = !prim.joints.is_empty() && prim.influence_sets().all(|(j, w)| j.len() == n && w.len() == n);
     let job = Job { prim, weights, joints: joints.filter(|_| skinned) };
     let (pos, nrm) = (&mut out.positions[..], &mut out.normals[..]);
+    // Without normals every chunk gets an empty normal slice.
     if n >= PARALLEL_MIN {
-        pos.par_chunks_mut(CHUNK)
-            .zip(nrm.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(c, (p, nm))| job.run(c * CHUNK, p, nm));
+        if nrm.is_empty() {
+            pos.par_chunks_mut(CHUNK).enumerate().for_each(|(c, p)| job.run(c * CHUNK, p, &mut []));
+        } else {
+            pos.par_chunks_mut(CHUNK)
+                .zip(nrm.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, (p, nm))| job.run(c * CHUNK, p, nm));
+        }
+    } else if nrm.is_empty() {
+        for (c, p) in pos.chunks_mut(CHUNK).enumerate() {
+            job.run(c * CHUNK, p, &mut []);
+        }
     } else {
         for (c, (p, nm)) in pos.chunks_mut(CHUNK).zip(nrm.chunks_mut(CHUNK)).enumerate() {
             job.run(c * CHUNK, p, nm);
@@ -185,10 +196,14 @@ impl Job<'_> {
         let prim = self.prim;
         let src_n = prim.normals.get(r.clone());
         let four = prim.extra_influences.is_empty();
+        let normals = !nrm.is_empty();
         match (self.joints, self.morphing(), src_n) {
-            // The hot path: at most four influences, skinned straight from the stored attributes.
-            (Some(m), false, Some(sn)) if four => {
+            // The hot paths: at most four influences, skinned straight from the stored attributes.
+            (Some(m), false, Some(sn)) if four && normals => {
                 skin(m, (&prim.positions[r.clone()], sn), (&prim.joints[r.clone()], &prim.weights[r]), pos, nrm)
+            }
+            (Some(m), false, _) if four && !normals => {
+                skin_points(m, &prim.positions[r.clone()], (&prim.joints[r.clone()], &prim.weights[r]), pos)
             }
             (Some(m), morph, _) if four => {
                 self.base(start, pos, nrm, morph);
@@ -212,9 +227,11 @@ impl Job<'_> {
     fn base(&self, start: usize, pos: &mut [Vec3], nrm: &mut [Vec3], morph: bool) {
         let end = start + pos.len();
         pos.copy_from_slice(&self.prim.positions[start..end]);
-        match self.prim.normals.get(start..end) {
-            Some(src) => nrm.copy_from_slice(src),
-            None => nrm.fill(Vec3::Y),
+        if !nrm.is_empty() {
+            match self.prim.normals.get(start..end) {
+                Some(src) => nrm.copy_from_slice(src),
+                None => nrm.fill(Vec3::Y),
+            }
         }
         if !morph {
             return;
@@ -269,16 +286,21 @@ fn skin_vertex(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     (pos, finish_normal(nn, len2, len2.sqrt().recip(), n))
 }
 
+/// The point through the blended matrix.
+#[inline(always)]
+fn skin_point(cols: &[Vec4; 4], p: Vec3) -> Vec3 {
+    let (x, y, z) = (Vec3A::from_vec4(cols[0]), Vec3A::from_vec4(cols[1]), Vec3A::from_vec4(cols[2]));
+    Vec3::from(x * p.x + y * p.y + z * p.z + Vec3A::from_vec4(cols[3]))
+}
+
 /// The skinned point and the skinned normal before renormalisation.
 #[inline(always)]
 fn skin_unnormalised(cols: &[Vec4; 4], p: Vec3, n: Vec3) -> (Vec3, Vec3A) {
     let (x, y, z) = (Vec3A::from_vec4(cols[0]), Vec3A::from_vec4(cols[1]), Vec3A::from_vec4(cols[2]));
-    let t = Vec3A::from_vec4(cols[3]);
-    let pos = x * p.x + y * p.y + z * p.z + t;
     let (yz, zx, xy) = (y.cross(z), z.cross(x), x.cross(y));
     let det = x.dot(yz);
     let nn = (yz * n.x + zx * n.y + xy * n.z) * det.signum();
-    (Vec3::from(pos), nn)
+    (skin_point(cols, p), nn)
 }
 
 /// `nn` scaled by `inv_len` (`1 / sqrt(len2)`), or the unskinned normal `n` when its length
@@ -334,21 +356,38 @@ fn skin(mats: &[Mat4], src: (&[Vec3], &[Vec3]), attrs: (&[[u16; 4]], &[[f32; 4]]
     }
 }
 
-/// Skins the (morphed) values already in `pos`/`nrm` in place (an unweighted vertex is kept).
+/// Skins positions only, from `src` into `pos` (an unweighted vertex is copied).
+fn skin_points(mats: &[Mat4], src: &[Vec3], attrs: (&[[u16; 4]], &[[f32; 4]]), pos: &mut [Vec3]) {
+    for (((p, &s), &j), &w) in pos.iter_mut().zip(src).zip(attrs.0).zip(attrs.1) {
+        *p = if w == [0.0; 4] { s } else { skin_point(&blend(mats, j, w), s) };
+    }
+}
+
+/// Skins the (morphed) values already in `pos`/`nrm` in place (an unweighted vertex is kept);
+/// positions only when `nrm` is empty.
 fn skin_in_place(mats: &[Mat4], joints: &[[u16; 4]], weights: &[[f32; 4]], pos: &mut [Vec3], nrm: &mut [Vec3]) {
-    for (((p, n), &j), &w) in pos.iter_mut().zip(nrm.iter_mut()).zip(joints).zip(weights) {
+    for (i, ((p, &j), &w)) in pos.iter_mut().zip(joints).zip(weights).enumerate() {
         if w == [0.0; 4] {
             continue;
         }
-        let cols = blend(mats, j, w);
-        (*p, *n) = skin_vertex(&cols, *p, *n);
+        skin_one(&blend(mats, j, w), p, nrm.get_mut(i));
+    }
+}
+
+/// One vertex through the blended matrix in place: the point, and the normal when given.
+#[inline(always)]
+fn skin_one(cols: &[Vec4; 4], p: &mut Vec3, n: Option<&mut Vec3>) {
+    match n {
+        Some(n) => (*p, *n) = skin_vertex(cols, *p, *n),
+        None => *p = skin_point(cols, *p),
     }
 }
 
 /// [`skin_in_place`] over every influence set of `prim` (vertices `start..`): the blended
 /// matrix sums the sets in order, so a set split in two blends exactly as the original.
+/// Positions only when `nrm` is empty.
 fn skin_sets_in_place(mats: &[Mat4], prim: &Primitive, start: usize, pos: &mut [Vec3], nrm: &mut [Vec3]) {
-    for (i, (p, n)) in pos.iter_mut().zip(nrm.iter_mut()).enumerate() {
+    for (i, p) in pos.iter_mut().enumerate() {
         let v = start + i;
         let mut cols = [Vec4::ZERO; 4];
         let mut weighted = false;
@@ -361,7 +400,7 @@ fn skin_sets_in_place(mats: &[Mat4], prim: &Primitive, start: usize, pos: &mut [
             blend_into(&mut cols, mats, j, w);
         }
         if weighted {
-            (*p, *n) = skin_vertex(&cols, *p, *n);
+            skin_one(&cols, p, nrm.get_mut(i));
         }
     }
 }
@@ -404,5 +443,60 @@ mod tests {
             assert_eq!(nrm[v].to_array().map(f32::to_bits), want.1.to_array().map(f32::to_bits), "normal {v}");
         }
         assert!(j.iter().zip(&w).any(|(j, w)| j[0] == 6 && w[0] == 1.0), "a vertex on the zero matrix");
+    }
+
+    /// Deforming with an empty normal buffer (a primitive without NORMAL) poses every vertex
+    /// exactly where the normal-carrying paths put it: four influences straight from the
+    /// attributes, morphed then skinned, two influence sets, and morph only. The normals stay
+    /// empty.
+    #[test]
+    fn positions_only_match_the_paths_with_normals() {
+        use kinema_scene::{Influences, MorphTarget, Primitive};
+        let h = |i: u32| ((i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1 << 24) as f32) - 0.5;
+        let mats: Vec<Mat4> = (0..5)
+            .map(|j| {
+                let q = Quat::from_euler(glam::EulerRot::XYZ, h(j * 3), h(j * 3 + 1), h(j * 3 + 2));
+                Mat4::from_scale_rotation_translation(Vec3::splat(1.0 + h(j)), q.normalize(), Vec3::splat(h(j + 9)))
+            })
+            .collect();
+        let n = PARALLEL_MIN as u32 + 7; // parallel chunks, and a tail past the four-at-a-time quads
+        let positions: Vec<Vec3> = (0..n).map(|i| Vec3::new(h(i * 3), h(i * 3 + 1), h(i * 3 + 2)) * 3.0).collect();
+        let normals: Vec<Vec3> = (0..n).map(|i| Vec3::new(h(i * 7), 0.5, h(i * 7 + 1)).normalize()).collect();
+        let joints: Vec<[u16; 4]> = (0..n).map(|i| [(i % 5) as u16, ((i + 1) % 5) as u16, 2, 3]).collect();
+        let weights: Vec<[f32; 4]> =
+            (0..n).map(|i| if i % 9 == 0 { [0.0; 4] } else { [0.5, 0.25 + h(i) * 0.1, 0.15, 0.1] }).collect();
+        let target = MorphTarget {
+            positions: positions.iter().map(|p| Vec3::new(p.y, p.z, p.x) * 0.1).collect(),
+            normals: Vec::new(),
+        };
+        let four = Primitive { positions, normals, joints, weights, ..Default::default() };
+        let mut split = four.clone();
+        split.weights.iter_mut().for_each(|w| w[2..].fill(0.0));
+        split.extra_influences = vec![Influences {
+            joints: four.joints.clone(),
+            weights: four.weights.iter().map(|w| [0.0, 0.0, w[2], w[3]]).collect(),
+        }];
+        let mut morphed = four.clone();
+        morphed.targets = vec![target];
+        let cases = [
+            (&four, &[][..], true),
+            (&morphed, &[0.7][..], true),
+            (&split, &[][..], true),
+            (&morphed, &[0.7][..], false),
+        ];
+        for (k, (prim, w, skinned)) in cases.into_iter().enumerate() {
+            let joints = skinned.then_some(&mats[..]);
+            let mut full =
+                DeformedPrimitive { positions: vec![Vec3::ZERO; n as usize], normals: vec![Vec3::ZERO; n as usize] };
+            let mut bare = DeformedPrimitive { positions: vec![Vec3::ZERO; n as usize], normals: Vec::new() };
+            deform_primitive(prim, w, joints, &mut full);
+            deform_primitive(prim, w, joints, &mut bare);
+            assert!(bare.normals.is_empty());
+            let bits = |v: &[Vec3]| v.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+            assert_eq!(bits(&bare.positions), bits(&full.positions), "case {k}");
+            assert_ne!(bits(&bare.positions), bits(&prim.positions), "case {k} moved nothing");
+        }
+        let flat = Primitive { normals: Vec::new(), ..four };
+        assert!(buffers_for(&flat).normals.is_empty());
     }
 }

@@ -94,6 +94,11 @@ fn bake_error(rel: &str, clip: usize, t: f32) -> f64 {
         }
     }
     let instances = scene.mesh_instances();
+    // A primitive without NORMAL is baked without (still shaded flat); one with keeps them.
+    let source = instances.iter().flat_map(|i| &scene.meshes[i.mesh].primitives);
+    for (s, b) in source.zip(baked.meshes.iter().flat_map(|m| &m.primitives)) {
+        assert_eq!(b.normals.len(), if s.normals.is_empty() { 0 } else { b.positions.len() }, "{rel}");
+    }
     assert_eq!(baked.meshes.len(), instances.len());
     let locals = common::locals(&scene, &[clip], f64::from(t));
     let mut reference: Vec<Vec<[f64; 3]>> = Vec::new();

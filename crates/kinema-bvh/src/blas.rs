@@ -12,8 +12,10 @@ use rayon::prelude::*;
 /// The primitives of a BLAS, in BVH order.
 #[derive(Clone, Debug)]
 pub(crate) enum Prims {
-    /// Triangle packets in BVH order, and the caller's index buffer (caller's order).
-    Triangles { packets: Vec<Tri4>, indices: Vec<[u32; 3]>, vertex_count: usize },
+    /// Triangle packets in BVH order, and the caller's index buffer in the same slot order
+    /// (`slot_indices[4 * packet + lane]`, zeros for padding lanes): a refit reads it in one
+    /// sequential pass. [`Blas::caller_indices`] gives it back in the caller's order.
+    Triangles { packets: Vec<Tri4>, slot_indices: Vec<[u32; 3]>, vertex_count: usize },
     /// Spheres as `(centre, radius)`.
     Spheres(Vec<Vec4>),
 }
@@ -34,9 +36,21 @@ pub struct Blas {
     /// ranges), kept between its calls; `None` until the first (a refit keeps
     /// its topology, so it stays valid; a rebuild drops it).
     pub(crate) bin: Option<Vec<Node2>>,
+    /// Each triangle packet's box at the last [`Blas::move_vertices`] (the refit sweep's
+    /// leaf input); empty until the first move, then reused, so a refit allocates nothing.
+    pub(crate) packet_boxes: Vec<Aabb>,
 }
 
 pub(crate) fn check_finite(positions: &[Vec3]) -> Result<(), BvhError> {
+    // Largest magnitude bits over every coordinate, without branches (so it vectorises): an
+    // exponent of all ones is an infinity or NaN. Only then is the first one looked for.
+    const MAGNITUDE: u32 = 0x7fff_ffff;
+    let bits = |x: f32| x.to_bits() & MAGNITUDE;
+    let flat: &[f32] = bytemuck::cast_slice(positions);
+    let widest = flat.iter().fold(0, |m: u32, &x| m.max(bits(x)));
+    if widest < f32::INFINITY.to_bits() {
+        return Ok(());
+    }
     match positions.iter().position(|p| !p.is_finite()) {
         Some(index) => Err(BvhError::NonFinite { index }),
         None => Ok(()),
@@ -63,6 +77,11 @@ pub(crate) fn gather(positions: &[Vec3], idx: &[u32; 3]) -> [Vec3; 3] {
     idx.map(|i| positions[i as usize])
 }
 
+/// The caller's triangles `indices` in BVH slot order (`prim_ids[slot]`; zeros for padding).
+pub(crate) fn slot_order(indices: &[[u32; 3]], prim_ids: &[u32]) -> Vec<[u32; 3]> {
+    prim_ids.iter().map(|&id| indices.get(id as usize).copied().unwrap_or([0; 3])).collect()
+}
+
 impl Blas {
     /// Builds a BLAS over triangles `indices` into `positions` (any units).
     ///
@@ -80,9 +99,18 @@ impl Blas {
         let mut refs = prim_refs(boxes);
         let mut bin = build_binary(&mut refs, config, 4);
         let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
-        let prim_ids = packets.iter().flat_map(|p| p.ids).collect();
-        let prims = Prims::Triangles { packets, indices: indices.to_vec(), vertex_count: positions.len() };
-        Ok(Blas { wide: collapse(&bin), prims, prim_ids, count: indices.len(), config: *config, bin: None })
+        let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
+        let slot_indices = slot_order(indices, &prim_ids);
+        let prims = Prims::Triangles { packets, slot_indices, vertex_count: positions.len() };
+        Ok(Blas {
+            wide: collapse(&bin),
+            prims,
+            prim_ids,
+            count: indices.len(),
+            config: *config,
+            bin: None,
+            packet_boxes: Vec::new(),
+        })
     }
 
     /// Builds a BLAS over spheres `(centre, radius)`; a zero radius is allowed (never hit
@@ -94,7 +122,15 @@ impl Blas {
         let s = check_spheres(spheres)?;
         let (wide, prim_ids) = build_tree(s.iter().map(|&s| sphere_box(s)).collect(), config);
         let sorted = prim_ids.iter().map(|&i| s[i as usize]).collect();
-        Ok(Blas { wide, prims: Prims::Spheres(sorted), prim_ids, count: s.len(), config: *config, bin: None })
+        Ok(Blas {
+            wide,
+            prims: Prims::Spheres(sorted),
+            prim_ids,
+            count: s.len(),
+            config: *config,
+            bin: None,
+            packet_boxes: Vec::new(),
+        })
     }
 
     /// Moves the vertices to `positions` (same length and index buffer as at build) and
@@ -106,38 +142,31 @@ impl Blas {
     /// [`BvhError::WrongPrimitiveKind`] on a sphere BLAS. On error the BLAS is unchanged.
     pub fn refit(&mut self, positions: &[Vec3]) -> Result<(), BvhError> {
         let par = self.move_vertices(positions)?;
-        let Prims::Triangles { packets, .. } = &self.prims else {
-            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
-        };
-        refit(&mut self.wide, |i| packets[i].bounds(), par);
+        let boxes = &self.packet_boxes;
+        refit(&mut self.wide, |i| boxes[i], par);
         Ok(())
     }
 
-    /// Copies `positions` into the triangle packets (same length as at build); returns
-    /// whether the mesh is large enough to be worked on in parallel. On error nothing changed.
+    /// Copies `positions` into the triangle packets (same length as at build) and records each
+    /// packet's new box in `packet_boxes`, in the same pass; returns whether the mesh is large
+    /// enough to be worked on in parallel. On error nothing changed.
     pub(crate) fn move_vertices(&mut self, positions: &[Vec3]) -> Result<bool, BvhError> {
         let par = self.prim_count() >= self.config.parallel_threshold.max(1) && self.config.parallel_threshold > 0;
-        let Prims::Triangles { packets, indices, vertex_count } = &mut self.prims else {
+        let Prims::Triangles { packets, slot_indices, vertex_count } = &mut self.prims else {
             return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
         };
         if positions.len() != *vertex_count {
             return Err(BvhError::CountMismatch { expected: *vertex_count, got: positions.len() });
         }
         check_finite(positions)?;
-        let scatter = |p: &mut Tri4| {
-            let ids = p.ids;
-            let mut tris = [[Vec3::ZERO; 3]; 4];
-            for (t, &id) in tris.iter_mut().zip(&ids) {
-                if let Some(idx) = indices.get(id as usize) {
-                    *t = gather(positions, idx);
-                }
-            }
-            p.set_all(&tris, ids);
-        };
+        let boxes = &mut self.packet_boxes;
+        boxes.resize(packets.len(), Aabb::EMPTY);
+        let scatter = |((p, idx), b): ((&mut Tri4, &[[u32; 3]]), &mut Aabb)| *b = p.move_to(positions, idx);
         if par {
-            packets.par_iter_mut().with_min_len(256).for_each(scatter);
+            let work = packets.par_iter_mut().zip(slot_indices.par_chunks(4)).zip(boxes.par_iter_mut());
+            work.with_min_len(256).for_each(scatter);
         } else {
-            packets.iter_mut().for_each(scatter);
+            packets.iter_mut().zip(slot_indices.chunks(4)).zip(boxes.iter_mut()).for_each(scatter);
         }
         Ok(par)
     }
@@ -169,14 +198,27 @@ impl Blas {
     /// # Errors
     /// As [`Blas::refit`]; on error the BLAS is unchanged.
     pub fn rebuild(&mut self, positions: &[Vec3], config: &BuildConfig) -> Result<(), BvhError> {
-        let Prims::Triangles { indices, vertex_count, .. } = &self.prims else {
+        let Prims::Triangles { vertex_count, .. } = &self.prims else {
             return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
         };
         if positions.len() != *vertex_count {
             return Err(BvhError::CountMismatch { expected: *vertex_count, got: positions.len() });
         }
-        *self = Blas::build(positions, indices, config)?;
+        *self = Blas::build(positions, &self.caller_indices(), config)?;
         Ok(())
+    }
+
+    /// The index buffer given at build, in the caller's triangle order (empty for spheres).
+    #[must_use]
+    pub fn caller_indices(&self) -> Vec<[u32; 3]> {
+        let Prims::Triangles { slot_indices, .. } = &self.prims else { return Vec::new() };
+        let mut out = vec![[0; 3]; self.count];
+        for (&id, &t) in self.prim_ids.iter().zip(slot_indices) {
+            if let Some(o) = out.get_mut(id as usize) {
+                *o = t;
+            }
+        }
+        out
     }
 
     /// The box of everything in the BLAS (object space); [`Aabb::EMPTY`] when empty.
@@ -218,7 +260,9 @@ impl Blas {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
         let prims = match &self.prims {
-            Prims::Triangles { packets, indices, .. } => size_of_val(&packets[..]) + size_of_val(&indices[..]),
+            Prims::Triangles { packets, slot_indices, .. } => {
+                size_of_val(&packets[..]) + size_of_val(&slot_indices[..])
+            }
             Prims::Spheres(s) => size_of_val(&s[..]),
         };
         let bin = self.bin.as_deref().map_or(0, size_of_val);

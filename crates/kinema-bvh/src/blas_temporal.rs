@@ -44,8 +44,17 @@ impl Blas {
         let ctx = Ctx::new(config, 4);
         let (mut bin, refs) = build_temporal(&PoseBoxes { boxes: &boxes, k }, &ctx);
         let packets = packetize(&mut bin, &refs, |id| gather(first, &indices[id as usize]));
-        let prim_ids = packets.iter().flat_map(|p| p.ids).collect();
-        let prims = Prims::Triangles { packets, indices: indices.to_vec(), vertex_count: first.len() };
-        Ok(Blas { wide: collapse(&bin), prims, prim_ids, count: indices.len(), config: *config, bin: None })
+        let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
+        let slot_indices = crate::blas::slot_order(indices, &prim_ids);
+        let prims = Prims::Triangles { packets, slot_indices, vertex_count: first.len() };
+        Ok(Blas {
+            wide: collapse(&bin),
+            prims,
+            prim_ids,
+            count: indices.len(),
+            config: *config,
+            bin: None,
+            packet_boxes: Vec::new(),
+        })
     }
 }

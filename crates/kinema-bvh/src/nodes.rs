@@ -121,8 +121,8 @@ impl Blas {
     /// passed on.
     pub fn fresh_rebuild(&self) -> Result<Blas, BvhError> {
         match &self.prims {
-            crate::blas::Prims::Triangles { packets, indices, vertex_count } => {
-                let mut soup = vec![glam::Vec3::ZERO; indices.len() * 3];
+            crate::blas::Prims::Triangles { packets, vertex_count, .. } => {
+                let mut soup = vec![glam::Vec3::ZERO; self.count * 3];
                 for p in packets {
                     for (lane, &id) in p.ids.iter().enumerate() {
                         if let Some(t) = soup.get_mut(id as usize * 3..id as usize * 3 + 3) {
@@ -131,10 +131,11 @@ impl Blas {
                     }
                 }
                 let soup_indices: Vec<[u32; 3]> =
-                    (0..indices.len() as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+                    (0..self.count as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
                 let mut fresh = Blas::build(&soup, &soup_indices, &self.config)?;
-                if let crate::blas::Prims::Triangles { indices: i, vertex_count: v, .. } = &mut fresh.prims {
-                    i.clone_from(indices);
+                let caller = self.caller_indices();
+                if let crate::blas::Prims::Triangles { slot_indices, vertex_count: v, .. } = &mut fresh.prims {
+                    *slot_indices = crate::blas::slot_order(&caller, &fresh.prim_ids);
                     *v = *vertex_count;
                 }
                 Ok(fresh)

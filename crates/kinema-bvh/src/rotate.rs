@@ -7,7 +7,6 @@
 //! rotations accumulate); it is made from the 8-wide tree the first time, by pairing each
 //! wide node's children greedily by smallest union area.
 
-use crate::blas::Prims;
 use crate::build::Node2;
 use crate::wide::{collapse_into, is_leaf, leaf_range, Wide, EMPTY, W};
 use crate::{Aabb, Blas, BvhError};
@@ -29,11 +28,9 @@ impl Blas {
     /// As [`Blas::refit`]; on error the BLAS is unchanged.
     pub fn refit_rotate(&mut self, positions: &[Vec3]) -> Result<usize, BvhError> {
         self.move_vertices(positions)?;
-        let Prims::Triangles { packets, .. } = &self.prims else {
-            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
-        };
         let mut bin = self.bin.take().unwrap_or_else(|| binary_from_wide(&self.wide));
-        let swaps = refit_rotate(&mut bin, |i| packets[i].bounds());
+        let boxes = &self.packet_boxes;
+        let swaps = refit_rotate(&mut bin, |i| boxes[i]);
         collapse_into(&bin, &mut self.wide);
         self.bin = Some(bin);
         Ok(swaps)

@@ -80,16 +80,31 @@ impl Tri4 {
         Aabb::new(Vec3::new(x0, y0, z0), Vec3::new(x1, y1, z1))
     }
 
-    /// Stores the triangles `tris` (lane by lane) with their ids; lanes whose id is
-    /// [`NO_PRIM`] get zeros, as [`Tri4::empty`] has them.
+    /// Moves every lane's triangle to its vertices in `positions` (`idx[lane]`, the lane's
+    /// vertex indices) and returns the packet's box: the same box [`Tri4::bounds`] gives
+    /// afterwards, made from the gathered vertices instead of a second pass. Padding lanes
+    /// (and lanes past `idx`) get zeros and stay out of the box; an index past `positions`
+    /// reads as the origin.
     #[inline]
-    pub fn set_all(&mut self, tris: &[[Vec3; 3]; 4], ids: [u32; 4]) {
-        for (k, vert) in self.v.iter_mut().enumerate() {
-            for (a, lanes) in vert.iter_mut().enumerate() {
-                *lanes = Vec4::new(tris[0][k][a], tris[1][k][a], tris[2][k][a], tris[3][k][a]);
+    pub fn move_to(&mut self, positions: &[Vec3], idx: &[[u32; 3]]) -> Aabb {
+        let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+        for lane in 0..4 {
+            let id = self.ids[lane];
+            let t = match idx.get(lane).filter(|_| id != NO_PRIM) {
+                Some(ix) => ix.map(|i| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO)),
+                None => [Vec3::ZERO; 3],
+            };
+            if id != NO_PRIM && lane < idx.len() {
+                for v in t {
+                    (lo, hi) = (lo.min(v.into()), hi.max(v.into()));
+                }
             }
+            self.set(lane, t, id);
         }
-        self.ids = ids;
+        if lo.x > hi.x {
+            return Aabb::EMPTY;
+        }
+        Aabb::new(lo.into(), hi.into())
     }
 }
 
@@ -196,5 +211,24 @@ mod tests {
         assert_eq!(q.bounds(), Aabb::new(Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)));
         assert_eq!(q.valid(), 0b100);
         assert_eq!(q.get(2)[1], Vec3::X);
+    }
+
+    /// `move_to` stores every lane's gathered triangle and returns the box `bounds` gives
+    /// afterwards, with padding lanes left out.
+    #[test]
+    fn move_to_returns_the_packets_bounds() {
+        let positions: Vec<Vec3> =
+            (0..12).map(|i| Vec3::new(i as f32 - 4.0, (i * i) as f32 * 0.1, -(i as f32))).collect();
+        let mut p = Tri4::empty();
+        p.ids = [5, NO_PRIM, 2, 1];
+        let idx = [[0, 1, 2], [3, 4, 5], [8, 7, 6], [9, 10, 11]];
+        let b = p.move_to(&positions, &idx);
+        assert_eq!(b, p.bounds());
+        assert_eq!(p.get(0), [positions[0], positions[1], positions[2]]);
+        assert_eq!(p.get(1), [Vec3::ZERO; 3], "padding lane");
+        assert_eq!(p.get(2), [positions[8], positions[7], positions[6]]);
+        let want = [0, 1, 2, 6, 7, 8, 9, 10, 11].iter().fold(Aabb::EMPTY, |a, &i| a.grow(positions[i]));
+        assert_eq!(b, want);
+        assert!(Tri4::empty().move_to(&positions, &idx).is_empty());
     }
 }

@@ -126,3 +126,36 @@ fn sah_degrades_under_scrambling_refit() {
     blas.validate().unwrap();
     assert!(blas.sah_cost() > 1.5 * before, "{} vs {}", blas.sah_cost(), before);
 }
+
+/// The finite check accepts the largest finite values and subnormals, and names the first
+/// non-finite vertex whichever coordinate and kind (NaN with any payload, either infinity).
+#[test]
+fn refit_names_the_first_non_finite_vertex() {
+    let (pos, idx) = icosphere(1);
+    let mut blas = Blas::build(&pos, &idx, &BuildConfig::balanced()).unwrap();
+    let mut extreme = pos.clone();
+    extreme[3] = Vec3::new(f32::MAX, -f32::MAX, f32::MIN_POSITIVE / 4.0);
+    blas.refit(&extreme).unwrap();
+    blas.validate().unwrap();
+    let bad_values = [f32::NAN, -f32::NAN, f32::from_bits(0x7f80_0001), f32::INFINITY, f32::NEG_INFINITY];
+    for (k, &bad) in bad_values.iter().enumerate() {
+        let mut p = pos.clone();
+        p[9 + k][k % 3] = bad;
+        p[20][1] = f32::NAN;
+        assert_eq!(blas.refit(&p), Err(BvhError::NonFinite { index: 9 + k }), "{bad:?}");
+    }
+}
+
+/// The index buffer comes back in the caller's order, whatever order the BVH stores it in.
+#[test]
+fn caller_indices_round_trip() {
+    let (pos, idx) = icosphere(2);
+    for cfg in [BuildConfig::fast(), BuildConfig::balanced()] {
+        let mut blas = Blas::build(&pos, &idx, &cfg).unwrap();
+        assert_eq!(blas.caller_indices(), idx);
+        assert_ne!(blas.primitive_order()[..idx.len()], (0..idx.len() as u32).collect::<Vec<_>>()[..]);
+        blas.rebuild(&pos, &cfg).unwrap();
+        assert_eq!(blas.caller_indices(), idx);
+        assert_eq!(blas.fresh_rebuild().unwrap().caller_indices(), idx);
+    }
+}

@@ -82,15 +82,16 @@ impl MeshGeom {
         if dm.primitives.len() != self.prim_vertex_start.len() {
             return false;
         }
+        let with_normals = self.normals.len() == self.positions.len();
         let fits = dm.primitives.iter().enumerate().all(|(i, p)| {
             let start = self.prim_vertex_start[i];
             let end = self.prim_vertex_start.get(i + 1).copied().unwrap_or(self.positions.len());
-            p.positions.len() == end - start && p.normals.len() == p.positions.len()
+            let normals_fit = p.normals.len() == p.positions.len() || (!with_normals && p.normals.is_empty());
+            p.positions.len() == end - start && normals_fit
         });
         if !fits {
             return false;
         }
-        let with_normals = self.normals.len() == self.positions.len();
         for (i, p) in dm.primitives.iter().enumerate() {
             let start = self.prim_vertex_start[i];
             self.positions[start..start + p.positions.len()].copy_from_slice(&p.positions);
