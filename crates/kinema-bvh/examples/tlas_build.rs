@@ -54,16 +54,21 @@ fn main() {
     }
     // Refit, as a crowd's frames do: every instance moved a little (1% of the spread) and
     // turned, the tree refitted; SAH against a fresh binned build over the moved instances.
+    // As in a world, one instance list is rewritten before each refit (untimed), so the
+    // refit reads instances that were just written, not a cold copy per frame.
     let mut tlas = Tlas::build(&instances, &blases);
-    let moved: Vec<Vec<Instance>> = (1..=repeats.max(1) as u32)
+    let mut moved = instances.clone();
+    let mut ms: Vec<f64> = (1..=repeats.max(1) as u32)
         .map(|f| {
             let step = Affine3A::from_translation(Vec3::new(20.0 * (f as f32 * 0.1).sin(), 0.0, 0.0));
-            instances.iter().map(|i| Instance::new(i.blas, step * i.world_from_object)).collect()
+            for (m, i) in moved.iter_mut().zip(&instances) {
+                *m = Instance::new(i.blas, step * i.world_from_object);
+            }
+            time_ms(|| assert!(tlas.refit(&moved, &blases))).0
         })
         .collect();
-    let mut ms: Vec<f64> = moved.iter().map(|m| time_ms(|| assert!(tlas.refit(m, &blases))).0).collect();
     let mid = median(&mut ms);
-    let fresh = Tlas::build(moved.last().map_or(&instances, |m| m), &blases).sah_cost();
+    let fresh = Tlas::build(&moved, &blases).sah_cost();
     println!(
         "     refit: {n} instances, median {mid:.3} ms, min {:.3} ms, SAH {:.2} (a rebuild: {fresh:.2})",
         ms[0],

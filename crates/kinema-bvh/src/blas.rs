@@ -15,7 +15,8 @@ pub(crate) enum Prims {
     /// Triangle packets in BVH order, and the caller's index buffer in the same slot order
     /// (`slot_indices[4 * packet + lane]`, zeros for padding lanes): a refit reads it in one
     /// sequential pass. [`Blas::caller_indices`] gives it back in the caller's order.
-    Triangles { packets: Vec<Tri4>, slot_indices: Vec<[u32; 3]>, vertex_count: usize },
+    /// `slots[prim]` is the slot of the caller's triangle `prim` (the inverse of `prim_ids`).
+    Triangles { packets: Vec<Tri4>, slot_indices: Vec<[u32; 3]>, slots: Vec<u32>, vertex_count: usize },
     /// Spheres as `(centre, radius)`.
     Spheres(Vec<Vec4>),
 }
@@ -82,6 +83,17 @@ pub(crate) fn slot_order(indices: &[[u32; 3]], prim_ids: &[u32]) -> Vec<[u32; 3]
     prim_ids.iter().map(|&id| indices.get(id as usize).copied().unwrap_or([0; 3])).collect()
 }
 
+/// The slot of each of `count` caller primitives: the inverse of `prim_ids` (padding skipped).
+pub(crate) fn slots_of(prim_ids: &[u32], count: usize) -> Vec<u32> {
+    let mut slots = vec![u32::MAX; count];
+    for (slot, &id) in prim_ids.iter().enumerate() {
+        if let Some(s) = slots.get_mut(id as usize) {
+            *s = slot as u32;
+        }
+    }
+    slots
+}
+
 impl Blas {
     /// Builds a BLAS over triangles `indices` into `positions` (any units).
     ///
@@ -101,7 +113,8 @@ impl Blas {
         let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
         let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
         let slot_indices = slot_order(indices, &prim_ids);
-        let prims = Prims::Triangles { packets, slot_indices, vertex_count: positions.len() };
+        let slots = slots_of(&prim_ids, indices.len());
+        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count: positions.len() };
         Ok(Blas {
             wide: collapse(&bin),
             prims,
@@ -152,7 +165,7 @@ impl Blas {
     /// enough to be worked on in parallel. On error nothing changed.
     pub(crate) fn move_vertices(&mut self, positions: &[Vec3]) -> Result<bool, BvhError> {
         let par = self.prim_count() >= self.config.parallel_threshold.max(1) && self.config.parallel_threshold > 0;
-        let Prims::Triangles { packets, slot_indices, vertex_count } = &mut self.prims else {
+        let Prims::Triangles { packets, slot_indices, vertex_count, .. } = &mut self.prims else {
             return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
         };
         if positions.len() != *vertex_count {
@@ -208,6 +221,17 @@ impl Blas {
         Ok(())
     }
 
+    /// The vertices of the caller's triangle `prim` as the BLAS holds them now (given at the
+    /// last build, refit or rebuild), bit for bit; `None` for a sphere BLAS or `prim` out of
+    /// range. Shading can read a deforming mesh's posed triangle here instead of keeping its
+    /// own copy of the vertices.
+    #[must_use]
+    pub fn triangle(&self, prim: usize) -> Option<[Vec3; 3]> {
+        let Prims::Triangles { packets, slots, .. } = &self.prims else { return None };
+        let slot = *slots.get(prim)? as usize;
+        Some(packets.get(slot / 4)?.get(slot % 4))
+    }
+
     /// The index buffer given at build, in the caller's triangle order (empty for spheres).
     #[must_use]
     pub fn caller_indices(&self) -> Vec<[u32; 3]> {
@@ -254,8 +278,9 @@ impl Blas {
     }
 
     /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
-    /// copy of the index buffer, the order map, and the binary tree kept for rotations once
-    /// [`Blas::refit_rotate`] has run (capacity not counted).
+    /// copy of the index buffer, the order map and its inverse, the refit's packet boxes, and
+    /// the binary tree kept for rotations once [`Blas::refit_rotate`] has run (capacity not
+    /// counted).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
@@ -271,6 +296,7 @@ impl Blas {
             + self.wide.built.as_ref().map_or(0, crate::nodes::BuiltAreas::bytes)
             + prims
             + size_of_val(&self.prim_ids[..])
+            + size_of_val(&self.packet_boxes[..])
             + bin
     }
 

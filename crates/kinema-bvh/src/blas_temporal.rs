@@ -46,7 +46,8 @@ impl Blas {
         let packets = packetize(&mut bin, &refs, |id| gather(first, &indices[id as usize]));
         let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
         let slot_indices = crate::blas::slot_order(indices, &prim_ids);
-        let prims = Prims::Triangles { packets, slot_indices, vertex_count: first.len() };
+        let slots = crate::blas::slots_of(&prim_ids, indices.len());
+        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count: first.len() };
         Ok(Blas {
             wide: collapse(&bin),
             prims,

@@ -37,6 +37,8 @@ pub struct Tlas {
     /// Buffers a refit fills before it commits (kept between refits: no allocation).
     spare_items: Vec<Item>,
     spare_boxes: Vec<Aabb>,
+    /// Every BLAS's box during a refit (kept between refits: no allocation).
+    spare_blas_boxes: Vec<Aabb>,
 }
 
 /// Instances from which item boxes are computed on rayon's pool.
@@ -47,17 +49,17 @@ fn tlas_config(builder: Builder) -> BuildConfig {
     BuildConfig { builder, max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, parallel_threshold: 4096 }
 }
 
-/// The world box of `inst` (8 transformed corners of its BLAS root), or why it is skipped.
-fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, InstanceProblem> {
-    let Some(blas) = blases.get(inst.blas as usize) else {
-        return Err(InstanceProblem::MissingBlas { blas: inst.blas, count: blases.len() });
+/// The world box of `inst` (its BLAS's box, `blas_boxes[inst.blas]`, through the transform),
+/// or why it is skipped.
+fn world_box(inst: &Instance, blas_boxes: &[Aabb]) -> Result<Option<Aabb>, InstanceProblem> {
+    let Some(&b) = blas_boxes.get(inst.blas as usize) else {
+        return Err(InstanceProblem::MissingBlas { blas: inst.blas, count: blas_boxes.len() });
     };
     let m = inst.world_from_object;
     let det = m.matrix3.determinant();
     if !m.is_finite() || !inst.object_from_world.is_finite() || !det.is_normal() {
         return Err(InstanceProblem::Singular { det });
     }
-    let b = blas.bounds();
     if b.is_empty() {
         return Ok(None);
     }
@@ -66,6 +68,11 @@ fn world_box(inst: &Instance, blases: &[Blas]) -> Result<Option<Aabb>, InstanceP
         return Err(InstanceProblem::Overflow);
     }
     Ok(Some(wb))
+}
+
+/// Every BLAS's box, read once per build or refit rather than once per instance.
+fn blas_boxes(blases: &[Blas]) -> Vec<Aabb> {
+    blases.iter().map(Blas::bounds).collect()
 }
 
 /// World box of the object box `b` under `m`: per axis the smaller and larger of each column's
@@ -107,8 +114,9 @@ impl Tlas {
         let mut boxes = Vec::with_capacity(instances.len());
         let mut kept = Vec::with_capacity(instances.len());
         let mut skipped = Vec::new();
+        let blas_boxes = blas_boxes(blases);
         for (i, inst) in instances.iter().enumerate() {
-            let placed = world_box(inst, blases);
+            let placed = world_box(inst, &blas_boxes);
             if !matches!(placed, Ok(Some(_))) {
                 skipped.push(i as u32);
             }
@@ -139,6 +147,7 @@ impl Tlas {
             built_sah: 0.0,
             spare_items: Vec::new(),
             spare_boxes: Vec::new(),
+            spare_blas_boxes: Vec::new(),
         };
         t.built_sah = t.sah_cost();
         t
@@ -156,27 +165,39 @@ impl Tlas {
         if instances.len() != self.source_len {
             return false;
         }
+        let mut blas_boxes = std::mem::take(&mut self.spare_blas_boxes);
+        blas_boxes.clear();
+        blas_boxes.extend(blases.iter().map(Blas::bounds));
+        let ok = self.refit_to(instances, &blas_boxes);
+        self.spare_blas_boxes = blas_boxes;
+        ok
+    }
+
+    /// [`Tlas::refit`] with every BLAS's box given.
+    fn refit_to(&mut self, instances: &[Instance], blas_boxes: &[Aabb]) -> bool {
         let still_skipped =
-            |&i: &u32| instances.get(i as usize).is_none_or(|inst| !matches!(world_box(inst, blases), Ok(Some(_))));
+            |&i: &u32| instances.get(i as usize).is_none_or(|inst| !matches!(world_box(inst, blas_boxes), Ok(Some(_))));
         if !self.skipped.iter().all(still_skipped) {
             return false;
         }
-        // Into the spare buffers first, so a refused refit leaves the tree as it was.
+        // Into the spare buffers first, so a refused refit leaves the tree as it was. Every
+        // field of every spare item is written, so they are only sized, not copied.
         let (mut items, mut boxes) = (std::mem::take(&mut self.spare_items), std::mem::take(&mut self.spare_boxes));
-        items.clone_from(&self.items);
+        items.resize(self.items.len(), Item { object_from_world: Affine3A::IDENTITY, blas: 0, mask: 0, inst: 0 });
         boxes.resize(self.items.len(), Aabb::EMPTY);
-        let place = |(it, b): (&mut Item, &mut Aabb)| -> bool {
-            let Some(inst) = instances.get(it.inst as usize) else { return false };
-            let Ok(Some(wb)) = world_box(inst, blases) else { return false };
-            *it = Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: it.inst };
+        let place = |((old, it), b): ((&Item, &mut Item), &mut Aabb)| -> bool {
+            let Some(inst) = instances.get(old.inst as usize) else { return false };
+            let Ok(Some(wb)) = world_box(inst, blas_boxes) else { return false };
+            *it = Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: old.inst };
             *b = wb;
             true
         };
         let ok = if items.len() >= PAR_INSTANCES {
             use rayon::prelude::*;
-            items.par_iter_mut().zip(boxes.par_iter_mut()).with_min_len(1024).map(place).all(|ok| ok)
+            let work = self.items.par_iter().zip(items.par_iter_mut()).zip(boxes.par_iter_mut());
+            work.with_min_len(1024).map(place).all(|ok| ok)
         } else {
-            items.iter_mut().zip(boxes.iter_mut()).all(place)
+            self.items.iter().zip(items.iter_mut()).zip(boxes.iter_mut()).all(place)
         };
         if !ok {
             (self.spare_items, self.spare_boxes) = (items, boxes);
@@ -278,7 +299,8 @@ impl Tlas {
                 instance,
                 count: instances.len(),
             })?;
-            let b = world_box(inst, blases).map_err(|problem| ValidateError::BadInstance { instance, problem })?;
+            let b = world_box(inst, &blas_boxes(blases))
+                .map_err(|problem| ValidateError::BadInstance { instance, problem })?;
             boxes.push(b.ok_or(ValidateError::EmptyInstance { instance })?);
         }
         crate::quality::validate_wide(&self.wide, &boxes)

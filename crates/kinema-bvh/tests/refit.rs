@@ -159,3 +159,28 @@ fn caller_indices_round_trip() {
         assert_eq!(blas.fresh_rebuild().unwrap().caller_indices(), idx);
     }
 }
+
+/// `triangle(prim)` gives back the caller's triangle as last given, bit for bit, after the
+/// build, a refit and a rebuild; `None` past the end and for spheres.
+#[test]
+fn triangle_reads_back_the_current_vertices() {
+    let (pos, idx) = icosphere(2);
+    let mut blas = Blas::build(&pos, &idx, &BuildConfig::balanced()).unwrap();
+    let mut rng = Prng(5);
+    let moved = deform(&mut rng, &pos, 0.3);
+    for (step, p) in [&pos, &moved].into_iter().enumerate() {
+        if step == 1 {
+            blas.refit(p).unwrap();
+        }
+        for (t, tri) in idx.iter().enumerate() {
+            let want = tri.map(|i| p[i as usize].to_array().map(f32::to_bits));
+            let got = blas.triangle(t).expect("in range").map(|v| v.to_array().map(f32::to_bits));
+            assert_eq!(got, want, "step {step}, triangle {t}");
+        }
+    }
+    blas.rebuild(&pos, &BuildConfig::fast()).unwrap();
+    assert_eq!(blas.triangle(3), Some(idx[3].map(|i| pos[i as usize])));
+    assert_eq!(blas.triangle(idx.len()), None);
+    let spheres = Blas::build_spheres(&[(Vec3::ZERO, 1.0)], &BuildConfig::balanced()).unwrap();
+    assert_eq!(spheres.triangle(0), None);
+}

@@ -30,6 +30,10 @@ pub(crate) struct MeshGeom {
     pub tri_material: Vec<u32>,
     /// First vertex of each primitive in the concatenated list.
     pub prim_vertex_start: Vec<usize>,
+    /// True once `positions` no longer follows the pose: a deforming mesh of one primitive
+    /// fits its BLAS straight from the deformed buffer ([`MeshGeom::set_deformed`]), and its
+    /// posed triangles are read back from that BLAS (`kinema_bvh::Blas::triangle`).
+    pub posed_in_blas: bool,
 }
 
 impl MeshGeom {
@@ -76,8 +80,12 @@ impl MeshGeom {
         g
     }
 
-    /// Copies deformed positions and normals in; returns false (and changes nothing) when
-    /// the deformed mesh's primitive or vertex counts differ from this mesh's.
+    /// Takes a deformed pose in: copies its normals (where this mesh has them) and, for a mesh
+    /// of several primitives, its positions (concatenated). One primitive's positions are not
+    /// copied: the BLAS is fitted straight from the deformed buffer
+    /// ([`MeshGeom::posed_positions`]) and [`MeshGeom::posed_in_blas`] is set. Returns false
+    /// (and changes nothing) when the deformed mesh's primitive or vertex counts differ from
+    /// this mesh's.
     pub fn set_deformed(&mut self, dm: &DeformedMesh) -> bool {
         if dm.primitives.len() != self.prim_vertex_start.len() {
             return false;
@@ -92,14 +100,27 @@ impl MeshGeom {
         if !fits {
             return false;
         }
+        let single = dm.primitives.len() == 1;
         for (i, p) in dm.primitives.iter().enumerate() {
             let start = self.prim_vertex_start[i];
-            self.positions[start..start + p.positions.len()].copy_from_slice(&p.positions);
+            if !single {
+                self.positions[start..start + p.positions.len()].copy_from_slice(&p.positions);
+            }
             if with_normals {
                 self.normals[start..start + p.normals.len()].copy_from_slice(&p.normals);
             }
         }
+        self.posed_in_blas = single;
         true
+    }
+
+    /// The posed positions after [`MeshGeom::set_deformed`] took `dm` in: `dm`'s own buffer
+    /// for one primitive, else the concatenation in `positions`.
+    pub fn posed_positions<'a>(&'a self, dm: &'a DeformedMesh) -> &'a [Vec3] {
+        match dm.primitives.first() {
+            Some(p) if self.posed_in_blas && dm.primitives.len() == 1 => &p.positions,
+            _ => &self.positions,
+        }
     }
 
     /// Texture coordinates of sets 0 and 1 and the vertex colour at barycentrics `b` of
@@ -123,9 +144,12 @@ impl MeshGeom {
         self.indices.len()
     }
 
-    /// The three vertices of triangle `prim`.
+    /// The three vertices of triangle `prim` as this geometry holds them (the bind pose once
+    /// [`MeshGeom::posed_in_blas`]: ask the BLAS then), `None` out of range.
     #[inline]
-    pub fn triangle(&self, prim: usize) -> [Vec3; 3] {
-        self.indices[prim].map(|i| self.positions[i as usize])
+    pub fn triangle(&self, prim: usize) -> Option<[Vec3; 3]> {
+        let idx = self.indices.get(prim)?;
+        let p = |i: u32| self.positions.get(i as usize).copied();
+        Some([p(idx[0])?, p(idx[1])?, p(idx[2])?])
     }
 }

@@ -443,11 +443,25 @@ impl World {
         out
     }
 
-    /// The world-space vertices of triangle `prim` of instance `inst`.
+    /// The world-space vertices of triangle `prim` of instance `inst` (zeros, a triangle of
+    /// no area, when either is out of range).
     pub(crate) fn world_triangle(&self, inst: usize, prim: usize) -> [glam::Vec3; 3] {
-        let g = &self.geoms[self.slots[inst].geom.unwrap_or(0)];
-        let m = &self.instances[inst].world_from_object;
-        g.triangle(prim).map(|v| m.transform_point3(v))
+        let (Some(v), Some(i)) = (self.object_triangle(inst, prim), self.instances.get(inst)) else {
+            return [glam::Vec3::ZERO; 3];
+        };
+        v.map(|v| i.world_from_object.transform_point3(v))
+    }
+
+    /// The object-space vertices of triangle `prim` of instance `inst` as it is posed now: from
+    /// the mesh's geometry, or from its BLAS where the geometry does not follow the pose
+    /// ([`MeshGeom::posed_in_blas`]); the same bits either way. `None` out of range.
+    pub(crate) fn object_triangle(&self, inst: usize, prim: usize) -> Option<[glam::Vec3; 3]> {
+        let g = self.geoms.get(self.slots.get(inst)?.geom?)?;
+        if g.posed_in_blas {
+            self.blases.get(self.instances.get(inst)?.blas as usize)?.triangle(prim)
+        } else {
+            g.triangle(prim)
+        }
     }
 
     /// The material of index `m` (or the default one for [`DEFAULT_MATERIAL`] / out of range).

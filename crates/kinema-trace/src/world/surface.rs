@@ -131,7 +131,7 @@ impl World {
             return Some((m.mul_vec3(tangent), m.mul_vec3(bitangent)));
         }
         let uvs = if set == 1 && !g.uvs1.is_empty() { &g.uvs1 } else { &g.uvs };
-        let (p, uv) = (idx.map(|i| g.positions[i]), idx.map(|i| uvs[i]));
+        let (p, uv) = (self.object_triangle(inst, prim)?, idx.map(|i| uvs[i]));
         let (e1, e2, d1, d2) = (p[1] - p[0], p[2] - p[0], uv[1] - uv[0], uv[2] - uv[0]);
         let det = d1.x * d2.y - d2.x * d1.y;
         if !det.is_normal() {
@@ -148,7 +148,9 @@ impl World {
         };
         let m = &self.instances[inst];
         let idx = g.indices[prim].map(|i| i as usize);
-        let [v0, v1, v2] = idx.map(|i| g.positions[i]);
+        let Some([v0, v1, v2]) = self.object_triangle(inst, prim) else {
+            return Local::unknown(Vec3::ZERO, Vec2::ZERO);
+        };
         let w = 1.0 - b.x - b.y;
         let p = m.world_from_object.transform_point3(v0 * w + v1 * b.x + v2 * b.y);
         let normal_m = m.object_from_world.matrix3.transpose();

@@ -78,7 +78,7 @@ impl World {
                     if !scratch.set_deformed(dm) {
                         return None;
                     }
-                    poses.push(scratch.positions.clone());
+                    poses.push(scratch.posed_positions(dm).to_vec());
                 }
                 let refs: Vec<&[glam::Vec3]> = poses.iter().map(Vec::as_slice).collect();
                 let built = Blas::build_over_poses(&refs, &geom.indices, &build).ok()?;

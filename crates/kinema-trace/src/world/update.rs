@@ -239,21 +239,22 @@ impl BlasJob<'_> {
         }
         meta.policy.stale_for = 0;
         let dm = self.deformed.get(group).and_then(|d| d.meshes.get(deform)).and_then(Option::as_ref);
-        if !dm.is_some_and(|dm| geom.set_deformed(dm)) {
+        let Some(dm) = dm.filter(|dm| geom.set_deformed(dm)) else {
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, 0.0) };
-        }
+        };
+        let positions = geom.posed_positions(dm);
         let (rebuild, reason) = meta.policy.decide(self.policy, self.calibrated);
         if !rebuild && *self.policy == UpdatePolicy::Async {
-            return self.run_async(blas, meta, geom, pending);
+            return self.run_async(blas, meta, (positions, &geom.indices), pending);
         }
         let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
         let start = Instant::now();
         let (ok, rotations) = if rebuild {
-            (blas.rebuild(&geom.positions, self.build).is_ok(), 0)
+            (blas.rebuild(positions, self.build).is_ok(), 0)
         } else if rotate {
-            blas.refit_rotate(&geom.positions).map_or((false, 0), |n| (true, n))
+            blas.refit_rotate(positions).map_or((false, 0), |n| (true, n))
         } else {
-            (blas.refit(&geom.positions).is_ok(), 0)
+            (blas.refit(positions).is_ok(), 0)
         };
         let ms = ms_since(start);
         if !ok {
@@ -279,14 +280,16 @@ impl BlasJob<'_> {
 
 impl BlasJob<'_> {
     /// `async`, past the first pose: swaps in a finished background rebuild (refitted to
-    /// this pose), else refits, and starts the next rebuild when none is in flight.
+    /// this pose), else refits, and starts the next rebuild when none is in flight. `mesh` is
+    /// the posed positions and the mesh's triangles.
     fn run_async(
         &self,
         blas: &mut Blas,
         meta: &mut BlasMeta,
-        geom: &MeshGeom,
+        mesh: (&[glam::Vec3], &[[u32; 3]]),
         pending: &mut Option<Pending>,
     ) -> BlasRecord {
+        let (positions, indices) = mesh;
         let start = Instant::now();
         let (action, reason) = match poll(pending) {
             Polled::Done(built, frames) => {
@@ -295,11 +298,11 @@ impl BlasJob<'_> {
             }
             Polled::Running(frames) => (BlasAction::Refit, Reason::Background { frames }),
             Polled::Idle => {
-                *pending = self.starter.start(&geom.positions, &geom.indices, self.build);
+                *pending = self.starter.start(positions, indices, self.build);
                 (BlasAction::Refit, Reason::BackgroundStart { started: pending.is_some() })
             }
         };
-        if blas.refit(&geom.positions).is_err() {
+        if blas.refit(positions).is_err() {
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, ms_since(start)) };
         }
         let ms = ms_since(start);
