@@ -18,10 +18,25 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// `(field path, type)` rows of the schema table in docs/bench-schema.md.
+/// The heading of the `--crowd-scaling` section of docs/bench-schema.md.
+const SCALING_HEADING: &str = "## `kinema bench --crowd N --crowd-scaling";
+
+/// `(field path, type)` rows of the bench report's schema table in docs/bench-schema.md.
 fn schema() -> Vec<(String, String)> {
     let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/bench-schema.md"))
         .expect("docs/bench-schema.md");
+    let report = page.split(SCALING_HEADING).next().unwrap_or_default();
+    schema_rows(report)
+}
+
+/// `(field path, type)` rows of the `--crowd-scaling` document's table.
+fn scaling_schema() -> Vec<(String, String)> {
+    let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/bench-schema.md"))
+        .expect("docs/bench-schema.md");
+    schema_rows(page.split(SCALING_HEADING).nth(1).expect("the --crowd-scaling section"))
+}
+
+fn schema_rows(page: &str) -> Vec<(String, String)> {
     page.lines()
         .filter(|l| l.starts_with("| `"))
         .map(|l| {
@@ -207,4 +222,50 @@ fn trade_table_rows_agree_where_they_must() {
     let spp: Vec<f64> = rmse("spp").iter().map(|e| e.parse().unwrap()).collect();
     assert!(spp.windows(2).all(|w| w[1] <= w[0]), "more samples, less error: {spp:?}");
     assert!(text.contains("(watertight: 0)"), "no edge ray slips past the watertight test: {text}");
+}
+
+/// `--crowd-scaling`: one row per size (10, 30 up to N), documented both ways, the medians
+/// adding up, each size's full report inside, and the log-log plot drawn.
+#[test]
+fn crowd_scaling_rows_match_the_documented_schema() {
+    let dir = scratch("bench_scaling");
+    let plot = dir.join("scaling.png");
+    let extra = ["--policies", "refit,rebuild", "--crowd", "40", "--crowd-scaling", "--plot", plot.to_str().unwrap()];
+    let doc = bench(&dir, &extra);
+    let rows = scaling_schema();
+    assert!(rows.len() > 10, "scaling schema parsed: {rows:?}");
+    let mut found = BTreeSet::new();
+    let mut top = doc.clone();
+    top.as_object_mut().unwrap().remove("reports");
+    present(&top, "", &mut found);
+    let documented: BTreeSet<String> = rows.iter().map(|(p, _)| p.clone()).collect();
+    let undocumented: Vec<_> = found.difference(&documented).collect();
+    assert!(undocumented.is_empty(), "fields missing from the scaling section: {undocumented:?}");
+    for (path, ty) in &rows {
+        for v in values(&doc, path) {
+            assert!(has_type(v, ty), "{path} should be {ty}, is {v}");
+        }
+    }
+    assert_eq!((doc["schema"].as_u64(), doc["policy"].as_str()), (Some(1), Some("refit")), "the first policy");
+    let members: Vec<u64> = doc["rows"].as_array().unwrap().iter().map(|r| r["members"].as_u64().unwrap()).collect();
+    assert_eq!(members, [10, 30, 40]);
+    for r in doc["rows"].as_array().unwrap() {
+        let parts: f64 = ["animate_ms", "deform_ms", "blas_ms", "tlas_ms"].iter().map(|k| r[k].as_f64().unwrap()).sum();
+        assert!(r["update_ms"].as_f64().unwrap() > 0.0 && parts > 0.0, "{r}");
+    }
+    assert_eq!(doc["rows"][0]["growth_vs_linear"].as_f64(), Some(1.0));
+    let reports = doc["reports"].as_array().unwrap();
+    assert_eq!(reports.len(), 3);
+    for (rep, n) in reports.iter().zip(members) {
+        assert_eq!(rep["crowd"]["members"].as_u64(), Some(n));
+        let policies: Vec<&str> =
+            rep["policies"].as_array().unwrap().iter().map(|p| p["policy"].as_str().unwrap()).collect();
+        assert_eq!(policies, ["refit"], "only the first policy is run");
+    }
+    let img = image::open(&plot).expect("the plot is a PNG").to_rgb8();
+    let colours: BTreeSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    assert!(colours.len() > 20, "the plot has lines and text, not a blank page");
+    // --crowd-scaling needs --crowd.
+    let out = kinema(&["bench", "--crowd-scaling", "--frames", "2"]);
+    assert!(!out.status.success());
 }

@@ -13,12 +13,14 @@ mod measure;
 pub(crate) mod plot;
 pub mod rays;
 mod report;
+pub mod scaling;
 mod trade;
 
 use anyhow::{bail, Context};
 use args::{frame_times, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use kinema_anim::{ClipSelection, CrowdSpec};
 use kinema_trace::{Animator, Preset, RenderMode, RenderSettings, UpdatePolicy, World, WorldConfig};
 use measure::{run_interleaved, RunSpec};
 use report::{fill_ratios, BenchReport, PolicySummary};
@@ -27,7 +29,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 /// `kinema bench` arguments.
-#[derive(Args, Debug)]
+#[derive(Args, Clone, Debug)]
 pub struct BenchArgs {
     /// A .gltf or .glb file; the embedded default scene when omitted.
     pub file: Option<PathBuf>,
@@ -88,6 +90,11 @@ pub struct BenchArgs {
     /// Seed of the crowd's phases, clips and turns.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// With --crowd N: run the crowd at 10, 30, 100, 300, ... members up to N instead (the
+    /// first policy and builder), and print the stage medians against the size; --json and
+    /// --plot then write those (the plot log-log, beside linear growth and a 20 ms line).
+    #[arg(long, requires = "crowd", conflicts_with = "trade")]
+    pub crowd_scaling: bool,
     #[command(flatten)]
     pub crowd: crate::cli::crowd::CrowdArgs,
 }
@@ -105,31 +112,15 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     let clip = crate::cli::select_clip(&scene, a.clip.as_deref(), kinema_anim::ClipSelection::One(0))?;
     let crowd = a.crowd.spec(&scene, clip, a.seed)?;
     let scene = Arc::new(scene);
-    let probe = Animator::playing(Arc::clone(&scene), clip, crowd)
-        .with_context(|| format!("{name}: cannot prepare the clips"))?;
-    let probe_world = World::new(&scene, probe.plan(), &WorldConfig::default())?;
-    let triangles = probe_world.triangle_count() as u64;
-    let times = frame_times(a.frames, probe.duration());
-    let settings =
-        RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
-    let size = parse_size(&a.size)?;
-    let spec = RunSpec { scene: &scene, clip, crowd, times: &times, size, settings, count_stride: 2 };
+    if a.crowd_scaling {
+        return run_scaling(a, &scene, &name, clip, crowd);
+    }
     if a.trade {
+        let (_, spec_parts) = prepare(a, &scene, &name, clip, crowd)?;
+        let spec = spec_parts.spec(&scene, clip, crowd);
         return run_trade(&name, &spec, a.repeat);
     }
-    let report = BenchReport {
-        schema: report::SCHEMA,
-        scene: name,
-        triangles,
-        frames: a.frames,
-        size: [spec.size.0, spec.size.1],
-        spp: settings.spp,
-        mode: a.mode.to_string(),
-        threads: rayon::current_num_threads(),
-        repeat: a.repeat,
-        crowd: report::CrowdReport::new(&probe, &probe_world),
-        policies: measure_all(a, &spec)?,
-    };
+    let report = bench_report(a, &scene, &name, clip, crowd, a.policies.len())?;
     print!("{}", report::table(&report));
     if let Some(p) = &a.json {
         report::write_json(&report, p)?;
@@ -142,6 +133,99 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// What a run needs besides the scene: frame times, image size and render settings.
+struct SpecParts {
+    times: Vec<f32>,
+    size: (u32, u32),
+    settings: RenderSettings,
+}
+
+impl SpecParts {
+    fn spec<'a>(
+        &'a self,
+        scene: &'a Arc<kinema_scene::Scene>,
+        clip: ClipSelection,
+        crowd: Option<CrowdSpec>,
+    ) -> RunSpec<'a> {
+        RunSpec { scene, clip, crowd, times: &self.times, size: self.size, settings: self.settings, count_stride: 2 }
+    }
+}
+
+/// The probe animator and world for `crowd`, and the run's frame times and settings.
+fn prepare(
+    a: &BenchArgs,
+    scene: &Arc<kinema_scene::Scene>,
+    name: &str,
+    clip: ClipSelection,
+    crowd: Option<CrowdSpec>,
+) -> anyhow::Result<((Animator, World), SpecParts)> {
+    let probe = Animator::playing(Arc::clone(scene), clip, crowd)
+        .with_context(|| format!("{name}: cannot prepare the clips"))?;
+    let probe_world = World::new(scene, probe.plan(), &WorldConfig::default())?;
+    let times = frame_times(a.frames, probe.duration());
+    let settings =
+        RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
+    let size = parse_size(&a.size)?;
+    Ok(((probe, probe_world), SpecParts { times, size, settings }))
+}
+
+/// The bench report of the first `policies` policies (with every builder) for `crowd`.
+fn bench_report(
+    a: &BenchArgs,
+    scene: &Arc<kinema_scene::Scene>,
+    name: &str,
+    clip: ClipSelection,
+    crowd: Option<CrowdSpec>,
+    policies: usize,
+) -> anyhow::Result<BenchReport> {
+    let ((probe, probe_world), parts) = prepare(a, scene, name, clip, crowd)?;
+    let spec = parts.spec(scene, clip, crowd);
+    Ok(BenchReport {
+        schema: report::SCHEMA,
+        scene: name.to_string(),
+        triangles: probe_world.triangle_count() as u64,
+        frames: a.frames,
+        size: [spec.size.0, spec.size.1],
+        spp: parts.settings.spp,
+        mode: a.mode.to_string(),
+        threads: rayon::current_num_threads(),
+        repeat: a.repeat,
+        crowd: report::CrowdReport::new(&probe, &probe_world),
+        policies: measure_all(a, &spec, policies)?,
+    })
+}
+
+/// `--crowd-scaling`: the first policy and builder at every size of [`scaling::sizes`].
+fn run_scaling(
+    a: &BenchArgs,
+    scene: &Arc<kinema_scene::Scene>,
+    name: &str,
+    clip: ClipSelection,
+    crowd: Option<CrowdSpec>,
+) -> anyhow::Result<ExitCode> {
+    let Some(crowd) = crowd else { bail!("--crowd-scaling needs --crowd N") };
+    let one = BenchArgs { builders: a.builders[..a.builders.len().min(1)].to_vec(), ..a.clone() };
+    let mut reports = Vec::new();
+    for n in scaling::sizes(crowd.count) {
+        eprintln!("crowd of {n}");
+        reports.push(bench_report(&one, scene, name, clip, Some(CrowdSpec { count: n, ..crowd }), 1)?);
+    }
+    let r = scaling::ScalingReport::new(reports);
+    print!("{}", r.table());
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&r)?;
+        std::fs::write(p, text).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if let Some(p) = &a.plot {
+        scaling::write_plot(&r, Some(CROWD_TARGET_MS), p)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The per-frame update the crowd issue aims at for 1000 characters on 2 cores, ms (drawn on
+/// the scaling plot for reference).
+const CROWD_TARGET_MS: f64 = 20.0;
 
 /// `--trade`: the knob table as Markdown, with what it was measured against.
 fn run_trade(name: &str, spec: &RunSpec, repeat: u32) -> anyhow::Result<ExitCode> {
@@ -171,9 +255,11 @@ fn run_trade(name: &str, spec: &RunSpec, repeat: u32) -> anyhow::Result<ExitCode
     Ok(ExitCode::SUCCESS)
 }
 
-/// Every (builder, policy) run, interleaved frame by frame, summarised.
-fn measure_all(a: &BenchArgs, spec: &RunSpec) -> anyhow::Result<Vec<PolicySummary>> {
-    let pairs: Vec<_> = a.builders.iter().flat_map(|&b| a.policies.iter().map(move |&p| (b, p))).collect();
+/// Every (builder, policy) run of the first `policies` policies, interleaved frame by
+/// frame, summarised.
+fn measure_all(a: &BenchArgs, spec: &RunSpec, policies: usize) -> anyhow::Result<Vec<PolicySummary>> {
+    let chosen = &a.policies[..policies.min(a.policies.len())];
+    let pairs: Vec<_> = a.builders.iter().flat_map(|&b| chosen.iter().map(move |&p| (b, p))).collect();
     // Two untimed frames first: thread pool, page faults and caches warm up on them.
     let warm = RunSpec { times: &spec.times[..spec.times.len().min(2)], ..spec.clone() };
     run_interleaved(&warm, &pairs[..1], 1, || {})?;
