@@ -111,19 +111,25 @@ impl Blas {
         let mut refs = prim_refs(boxes);
         let mut bin = build_binary(&mut refs, config, 4);
         let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
+        Ok(Blas::from_packets(&bin, packets, indices, positions.len(), config))
+    }
+
+    /// A triangle BLAS from its binary tree and leaf packets (in BVH order) over the caller's
+    /// `indices` into `vertex_count` vertices: the 8-wide tree, the order map and its inverse,
+    /// and the index buffer in slot order.
+    pub(crate) fn from_packets(
+        bin: &[Node2],
+        packets: Vec<Tri4>,
+        indices: &[[u32; 3]],
+        vertex_count: usize,
+        config: &BuildConfig,
+    ) -> Blas {
         let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
         let slot_indices = slot_order(indices, &prim_ids);
         let slots = slots_of(&prim_ids, indices.len());
-        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count: positions.len() };
-        Ok(Blas {
-            wide: collapse(&bin),
-            prims,
-            prim_ids,
-            count: indices.len(),
-            config: *config,
-            bin: None,
-            packet_boxes: Vec::new(),
-        })
+        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count };
+        let wide = collapse(bin);
+        Blas { wide, prims, prim_ids, count: indices.len(), config: *config, bin: None, packet_boxes: Vec::new() }
     }
 
     /// Builds a BLAS over spheres `(centre, radius)`; a zero radius is allowed (never hit

@@ -1,9 +1,8 @@
 //! A BLAS whose topology is chosen for a whole clip: built once over several poses (T-SAH),
 //! then refitted frame by frame.
 
-use crate::blas::{check_count, check_finite, check_indices, gather, packetize, Prims};
+use crate::blas::{check_count, check_finite, check_indices, gather, packetize};
 use crate::build::{build_temporal, Ctx, PoseBoxes};
-use crate::wide::collapse;
 use crate::{Aabb, Blas, BuildConfig, BvhError};
 use glam::Vec3;
 
@@ -44,18 +43,6 @@ impl Blas {
         let ctx = Ctx::new(config, 4);
         let (mut bin, refs) = build_temporal(&PoseBoxes { boxes: &boxes, k }, &ctx);
         let packets = packetize(&mut bin, &refs, |id| gather(first, &indices[id as usize]));
-        let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
-        let slot_indices = crate::blas::slot_order(indices, &prim_ids);
-        let slots = crate::blas::slots_of(&prim_ids, indices.len());
-        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count: first.len() };
-        Ok(Blas {
-            wide: collapse(&bin),
-            prims,
-            prim_ids,
-            count: indices.len(),
-            config: *config,
-            bin: None,
-            packet_boxes: Vec::new(),
-        })
+        Ok(Blas::from_packets(&bin, packets, indices, first.len(), config))
     }
 }
