@@ -168,13 +168,16 @@ impl Tlas {
         let mut blas_boxes = std::mem::take(&mut self.spare_blas_boxes);
         blas_boxes.clear();
         blas_boxes.extend(blases.iter().map(Blas::bounds));
-        let ok = self.refit_to(instances, &blas_boxes);
+        let ok = self.refit_with_boxes(instances, &blas_boxes);
         self.spare_blas_boxes = blas_boxes;
         ok
     }
 
-    /// [`Tlas::refit`] with every BLAS's box given.
-    fn refit_to(&mut self, instances: &[Instance], blas_boxes: &[Aabb]) -> bool {
+    /// [`Tlas::refit`] with every BLAS's box given (`blas_boxes[b]` = `blases[b].bounds()`,
+    /// which a caller that has just updated the BLASes may hold already): the same result,
+    /// without reading each BLAS's root again. A box list of another length than the BLAS
+    /// slice the queries get makes instances past it fail like a missing BLAS.
+    pub fn refit_with_boxes(&mut self, instances: &[Instance], blas_boxes: &[Aabb]) -> bool {
         let still_skipped =
             |&i: &u32| instances.get(i as usize).is_none_or(|inst| !matches!(world_box(inst, blas_boxes), Ok(Some(_))));
         if !self.skipped.iter().all(still_skipped) {

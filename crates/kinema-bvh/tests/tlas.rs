@@ -185,3 +185,40 @@ fn refit_over_moved_instances_matches_a_rebuild() {
     assert_eq!(tlas.sah_cost(), before);
     tlas.validate(&blases, &insts).unwrap();
 }
+
+/// `refit_with_boxes` given every BLAS's box is `refit`: the same tree, SAH and hits; a box
+/// list too short for an instance's BLAS is refused like a missing BLAS, tree untouched.
+#[test]
+fn refit_with_given_boxes_equals_refit() {
+    let mut rng = Prng(91);
+    let meshes: Vec<Mesh> = (0..3)
+        .map(|k| {
+            let (pos, idx) = soup(&mut rng, 30 + 20 * k, 0.3);
+            Mesh { pos, idx }
+        })
+        .collect();
+    let blases: Vec<Blas> =
+        meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    let boxes: Vec<_> = blases.iter().map(Blas::bounds).collect();
+    let insts = random_instances(&mut rng, 200, 3);
+    let (mut a, mut b) = (Tlas::build(&insts, &blases), Tlas::build(&insts, &blases));
+    let mut moved = random_instances(&mut rng, 200, 3);
+    for (m, o) in moved.iter_mut().zip(&insts) {
+        m.blas = o.blas;
+    }
+    assert!(a.refit(&moved, &blases));
+    assert!(b.refit_with_boxes(&moved, &boxes));
+    b.validate(&blases, &moved).unwrap();
+    assert_eq!(a.sah_cost().to_bits(), b.sah_cost().to_bits());
+    for _ in 0..100 {
+        let o = rng.unit() * 8.0;
+        let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
+        let (mut ha, mut hb) = (Hit::NONE, Hit::NONE);
+        a.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut ha);
+        b.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut hb);
+        assert_bits_eq(&ha, &hb, "given boxes vs read boxes");
+    }
+    let before = b.sah_cost();
+    assert!(!b.refit_with_boxes(&insts, &boxes[..1]), "instances of BLAS 1 and 2 have no box");
+    assert_eq!(b.sah_cost(), before);
+}

@@ -290,6 +290,7 @@ mod tests {
             refits_since: 1,
             rotations: 0,
             lost_ms: 0.0,
+            bounds: kinema_bvh::Aabb::EMPTY,
         };
         let update =
             UpdateStats { blas: vec![rec], blas_ms: blas, tlas_ms: 0.5, refits: 1, rebuilds: 0, ..Default::default() };

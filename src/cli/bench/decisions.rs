@@ -79,6 +79,7 @@ mod tests {
             refits_since: 0,
             rotations: 0,
             lost_ms: 0.0,
+            bounds: kinema_bvh::Aabb::EMPTY,
         }
     }
 

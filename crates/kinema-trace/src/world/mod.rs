@@ -149,6 +149,9 @@ pub struct World {
     pub(crate) alpha_tested: bool,
     /// Scratch of the `Auto` cost model (per-BLAS weights), kept so an update allocates less.
     pub(crate) lost_weight: Vec<f64>,
+    /// Every BLAS's box (`blases[b].bounds()`), current after each BLAS update and TLAS
+    /// rebuild; placing instances and refitting the TLAS read it instead of each BLAS's root.
+    pub(crate) blas_boxes: Vec<Aabb>,
     /// `async`: the background rebuild of each mesh BLAS in flight.
     pub(crate) background: background::Background,
     /// What [`crate::Environment::Map`] shows (shared: a world clone keeps the same map).
@@ -195,6 +198,7 @@ impl World {
             bounds: Aabb::EMPTY,
             alpha_tested: scene.materials.iter().any(alpha::needs_alpha_test),
             lost_weight: Vec::new(),
+            blas_boxes: Vec::new(),
             background: background::Background::default(),
             env_map: None,
         };
@@ -325,6 +329,8 @@ impl World {
 
     /// Rebuilds the TLAS over the current instances and refreshes the world bounds.
     pub(crate) fn rebuild_tlas(&mut self) {
+        self.blas_boxes.clear();
+        self.blas_boxes.extend(self.blases.iter().map(Blas::bounds));
         self.limit_instances();
         self.tlas = Tlas::build(&self.instances, &self.blases);
         self.bounds = self.tlas.bounds();
@@ -337,7 +343,7 @@ impl World {
     pub(crate) fn update_tlas(&mut self) -> (bool, f32) {
         self.limit_instances();
         let ratio = |t: &Tlas| t.sah_cost() / t.built_sah_cost().max(f32::MIN_POSITIVE);
-        let refitted = self.tlas.refit(&self.instances, &self.blases).then(|| ratio(&self.tlas));
+        let refitted = self.tlas.refit_with_boxes(&self.instances, &self.blas_boxes).then(|| ratio(&self.tlas));
         let result = match refitted.filter(|&r| r <= TLAS_REFIT_LIMIT) {
             Some(r) => (false, r),
             None => {
@@ -353,8 +359,7 @@ impl World {
     /// next update places them anew).
     fn limit_instances(&mut self) {
         for inst in &mut self.instances {
-            let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
-            let b = blas.bounds();
+            let Some(&b) = self.blas_boxes.get(inst.blas as usize) else { continue };
             let m = inst.world_from_object;
             let placed = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
             if !b.is_empty() && !within_limit(&placed) {

@@ -38,6 +38,9 @@ pub struct BlasRecord {
     pub rotations: u32,
     /// The `Auto` policy's estimate of trace time lost to degradation since the last rebuild, ms.
     pub lost_ms: f64,
+    /// The BLAS's box after this update (object space; world space for skinned meshes),
+    /// read while the tree was in cache; the TLAS update places instances by it.
+    pub bounds: Aabb,
 }
 
 impl BlasRecord {
@@ -140,6 +143,10 @@ impl World {
         }
         stats.blas_ms = ms_since(t0);
         let t1 = Instant::now();
+        // Every BLAS's box from its record (read while its tree was in cache), for placing
+        // the instances and refitting the TLAS without a second visit to each root.
+        self.blas_boxes.clear();
+        self.blas_boxes.extend(stats.blas.iter().map(|r| r.bounds));
         self.place_instances(poses);
         (stats.tlas_rebuilt, stats.tlas_sah_ratio) = self.update_tlas();
         stats.tlas_ms = ms_since(t1);
@@ -179,8 +186,7 @@ impl World {
         weight.clear();
         weight.resize(self.blases.len(), 0.0);
         for inst in &self.instances {
-            let Some(blas) = self.blases.get(inst.blas as usize) else { continue };
-            let b = blas.bounds();
+            let Some(&b) = self.blas_boxes.get(inst.blas as usize) else { continue };
             if b.is_empty() {
                 continue;
             }
@@ -334,5 +340,6 @@ fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord 
         refits_since: m.policy.refits_since,
         rotations: 0,
         lost_ms: m.policy.lost_ms,
+        bounds: blas.bounds(),
     }
 }
