@@ -28,10 +28,13 @@ pub struct ScalingRow {
     pub members: usize,
     /// Distinct (clip, phase) groups.
     pub groups: usize,
-    /// Median per-frame stage times, ms.
+    /// Median per-frame time posing the clip, ms.
     pub animate_ms: f64,
+    /// Median per-frame skinning and morphing, ms.
     pub deform_ms: f64,
+    /// Median per-frame BLAS refits and rebuilds, ms.
     pub blas_ms: f64,
+    /// Median per-frame instance placing and TLAS refit or rebuild, ms.
     pub tlas_ms: f64,
     /// Median of the per-frame sum of the four stages, ms.
     pub update_ms: f64,
@@ -45,12 +48,17 @@ pub struct ScalingRow {
 /// The whole `--crowd-scaling` report: the rows, and every size's full bench report.
 #[derive(Debug, Serialize)]
 pub struct ScalingReport {
+    /// [`SCALING_SCHEMA`].
     pub schema: u32,
+    /// The file benchmarked, or `embedded default`.
     pub scene: String,
-    /// The policy and builder the rows are of.
+    /// The policy the rows are of.
     pub policy: String,
+    /// The BLAS builder preset the rows are of.
     pub builder: String,
+    /// One row per crowd size, smallest first.
     pub rows: Vec<ScalingRow>,
+    /// Every size's full bench report, smallest first.
     pub reports: Vec<BenchReport>,
 }
 
@@ -94,21 +102,15 @@ impl ScalingReport {
     }
 }
 
-/// The median of `v` (0 for none).
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => 0.0,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
-}
-
 /// One size's row from its report's first policy.
 fn row(r: &BenchReport) -> Option<ScalingRow> {
     let p: &PolicySummary = r.policies.first()?;
     let frames = if p.per_frame.len() > 1 { &p.per_frame[1..] } else { &p.per_frame[..] };
-    let m = |f: &dyn Fn(&crate::cli::frame_row::FrameRow) -> f64| median(frames.iter().map(f).collect());
+    // The bench's own median (a measured sample, never an average of two); `frames` is never
+    // empty, since a run has at least one frame.
+    let m = |f: &dyn Fn(&crate::cli::frame_row::FrameRow) -> f64| {
+        kinema_bench_support::median(&mut frames.iter().map(f).collect::<Vec<_>>())
+    };
     let crowd = r.crowd.as_ref();
     Some(ScalingRow {
         members: crowd.map_or(1, |c| c.members),
@@ -219,12 +221,5 @@ mod tests {
         assert_eq!(sizes(500), [10, 30, 100, 300, 500]);
         assert_eq!(sizes(10), [10]);
         assert_eq!(sizes(4), [4]);
-    }
-
-    #[test]
-    fn median_of_odd_even_and_empty() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert_eq!(median(Vec::new()), 0.0);
     }
 }
