@@ -24,6 +24,11 @@ pub struct BakeArgs {
     /// Which of the file's scenes to read (default: the file's `scene`, else the first).
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
+    /// Write vertex data quantized (KHR_mesh_quantization): positions as 16-bit integers
+    /// over each mesh's box, normals as bytes, texture coordinates in [0, 1] as 16-bit
+    /// integers; about half the vertex bytes, positions within 1/65534 of the box.
+    #[arg(long)]
+    pub quantize: bool,
 }
 
 /// The first mesh of `posed` with a non-finite position (a pose past f32's range), which no
@@ -49,7 +54,8 @@ pub fn run(args: &BakeArgs) -> anyhow::Result<ExitCode> {
             args.time
         );
     }
-    let bytes = kinema_scene::export::write_glb(&posed);
+    let options = kinema_scene::export::ExportOptions { quantize: args.quantize };
+    let bytes = kinema_scene::export::write_glb_with(&posed, &options);
     std::fs::write(&args.out, &bytes).with_context(|| format!("cannot write {}", args.out.display()))?;
     println!(
         "{}: {} meshes, {} triangles at t = {} s -> {} ({} bytes)",

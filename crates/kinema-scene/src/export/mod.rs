@@ -15,9 +15,17 @@
 //! that reads back to the same f32, and the BIN chunk zero-padded.
 //! Importing the output gives back the same scene (a test checks this for
 //! every shared asset), provided the scene is valid (what import checks).
+//!
+//! [`write_glb_with`] with [`ExportOptions::quantize`] writes vertex data in
+//! `KHR_mesh_quantization`'s integer types instead (`kinema bake --quantize`; the
+//! reading back within a quantisation step and the Khronos validator's 0 errors are
+//! tested in `tests/export_quantized.rs`).
+
+mod quantize;
 
 use crate::model::*;
 use glam::Vec3;
+use quantize::Dequant;
 use serde_json::{json, Map, Value};
 
 const ARRAY_BUFFER: u32 = 34962;
@@ -34,13 +42,34 @@ const UNSIGNED_INT: u32 = 5125;
 /// (glTF requires at least one; the validator reports it).
 #[must_use]
 pub fn write_glb(scene: &Scene) -> Vec<u8> {
+    write_glb_with(scene, &ExportOptions::default())
+}
+
+/// How [`write_glb_with`] writes a scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ExportOptions {
+    /// Store vertex data in `KHR_mesh_quantization`'s integer types: positions as normalized
+    /// 16-bit integers over each mesh's box (error at most half a step, 1/65534 of the box's
+    /// extent per axis), normals as normalized bytes (about 0.5 degrees), texture coordinates
+    /// in [0, 1] as normalized 16-bit integers. The box's centre and half extent become a child
+    /// node holding the mesh. Meshes with morph targets, or used by a skinned or GPU-instanced
+    /// node, stay float (a skin ignores its node's transform). Colours, tangents, joints and
+    /// weights stay as they are. The extension is listed as required when a mesh uses it.
+    pub quantize: bool,
+}
+
+/// [`write_glb`] with `options`; the same scene and options always give the same bytes.
+#[must_use]
+pub fn write_glb_with(scene: &Scene, options: &ExportOptions) -> Vec<u8> {
     let mut w = Writer::default();
     let mut root = Map::new();
     root.insert("asset".into(), json!({"version": "2.0", "generator": "kinema export"}));
     root.insert("scene".into(), json!(0));
     root.insert("scenes".into(), json!([scene_json(scene)]));
-    put(&mut root, "nodes", scene.nodes.iter().map(|n| node_json(&mut w, n)).collect());
-    put(&mut root, "meshes", scene.meshes.iter().map(|m| mesh_json(&mut w, m)).collect());
+    let quant = if options.quantize { quantize::plan(scene) } else { vec![None; scene.meshes.len()] };
+    put(&mut root, "nodes", nodes_json(&mut w, scene, &quant));
+    let meshes = scene.meshes.iter().zip(&quant).map(|(m, q)| mesh_json(&mut w, m, q.as_ref())).collect();
+    put(&mut root, "meshes", meshes);
     put(&mut root, "skins", scene.skins.iter().map(|s| skin_json(&mut w, s)).collect());
     put(&mut root, "animations", scene.clips.iter().map(|c| clip_json(&mut w, c)).collect());
     put(&mut root, "materials", scene.materials.iter().map(|m| material_json(&mut w.extensions, m)).collect());
@@ -60,7 +89,31 @@ pub fn write_glb(scene: &Scene) -> Vec<u8> {
     if !w.extensions.is_empty() {
         root.insert("extensionsUsed".into(), json!(w.extensions.iter().collect::<Vec<_>>()));
     }
+    if w.extensions.contains("KHR_mesh_quantization") {
+        root.insert("extensionsRequired".into(), json!(["KHR_mesh_quantization"]));
+    }
     glb(&Value::Object(root), &w.bin)
+}
+
+/// Every node, then one child per node whose mesh is quantized, holding that mesh with its
+/// dequantisation (so the parent's transform, animation and children are untouched).
+fn nodes_json(w: &mut Writer, scene: &Scene, quant: &[Option<Dequant>]) -> Vec<Value> {
+    let mut nodes: Vec<Value> = scene.nodes.iter().map(|n| node_json(w, n)).collect();
+    let mut holders = Vec::new();
+    for (i, n) in scene.nodes.iter().enumerate() {
+        let Some((m, d)) = n.mesh.and_then(|m| quant.get(m).copied().flatten().map(|d| (m, d))) else { continue };
+        let child = scene.nodes.len() + holders.len();
+        holders.push(quantize::mesh_holder(n, m, &d));
+        let v = &mut nodes[i];
+        if let Some(o) = v.as_object_mut() {
+            o.remove("mesh");
+        }
+        let mut children: Vec<usize> = n.children.clone();
+        children.push(child);
+        v["children"] = json!(children);
+    }
+    nodes.extend(holders);
+    nodes
 }
 
 /// Reads the spheres and planes [`write_glb`] stores in
@@ -136,6 +189,23 @@ impl Writer {
     fn vec3s(&mut self, v: &[Vec3], bounds: bool) -> usize {
         let flat: Vec<f32> = v.iter().flat_map(|p| p.to_array()).collect();
         self.floats(&flat, "VEC3", 3, bounds, Some(ARRAY_BUFFER))
+    }
+
+    /// A normalized integer vertex accessor (`component` BYTE, SHORT or UNSIGNED_SHORT) of
+    /// `count` elements of type `ty`, `stride` bytes apart; `bounds` adds min/max (integers).
+    fn normalized(&mut self, bytes: &[u8], component: u32, count: usize, ty: &str, stride: usize) -> usize {
+        let view = self.view(bytes, Some(ARRAY_BUFFER));
+        let packed = match (component, ty) {
+            (quantize::BYTE, "VEC3") => 3,
+            (quantize::SHORT, "VEC3") => 6,
+            _ => stride,
+        };
+        if stride != packed {
+            self.views[view]["byteStride"] = json!(stride);
+        }
+        let a = json!({"bufferView": view, "componentType": component, "normalized": true, "count": count, "type": ty});
+        self.accessors.push(a);
+        self.accessors.len() - 1
     }
 
     /// An unsigned integer accessor (`component` UNSIGNED_SHORT or _INT).
@@ -268,8 +338,8 @@ fn gpu_instances_json(w: &mut Writer, v: &mut Value, instances: &[glam::Mat4]) {
     }
 }
 
-fn mesh_json(w: &mut Writer, m: &Mesh) -> Value {
-    let prims: Vec<Value> = m.primitives.iter().map(|p| primitive_json(w, p)).collect();
+fn mesh_json(w: &mut Writer, m: &Mesh, quant: Option<&Dequant>) -> Value {
+    let prims: Vec<Value> = m.primitives.iter().map(|p| primitive_json(w, p, quant)).collect();
     let mut v = json!({"primitives": prims});
     name_into(&mut v, &m.name);
     if !m.weights.is_empty() {
@@ -278,26 +348,38 @@ fn mesh_json(w: &mut Writer, m: &Mesh) -> Value {
     v
 }
 
-fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
+fn primitive_json(w: &mut Writer, p: &Primitive, quant: Option<&Dequant>) -> Value {
     let mut attrs = Map::new();
-    attrs.insert("POSITION".into(), json!(w.vec3s(&p.positions, true)));
-    if !p.normals.is_empty() {
-        attrs.insert("NORMAL".into(), json!(w.vec3s(&p.normals, false)));
+    match quant {
+        Some(d) => {
+            w.extensions.insert("KHR_mesh_quantization");
+            attrs.insert("POSITION".into(), json!(quantized_positions(w, &p.positions, d)));
+            if !p.normals.is_empty() {
+                let bytes = quantize::normal_bytes(&p.normals, d);
+                attrs.insert("NORMAL".into(), json!(w.normalized(&bytes, quantize::BYTE, p.normals.len(), "VEC3", 4)));
+            }
+        }
+        None => {
+            attrs.insert("POSITION".into(), json!(w.vec3s(&p.positions, true)));
+            if !p.normals.is_empty() {
+                attrs.insert("NORMAL".into(), json!(w.vec3s(&p.normals, false)));
+            }
+        }
     }
-    if !p.uvs.is_empty() {
-        let flat: Vec<f32> = p.uvs.iter().flat_map(|t| t.to_array()).collect();
-        attrs.insert("TEXCOORD_0".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
-    }
-    if !p.uvs1.is_empty() {
-        let flat: Vec<f32> = p.uvs1.iter().flat_map(|t| t.to_array()).collect();
-        attrs.insert("TEXCOORD_1".into(), json!(w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))));
+    for (key, uvs) in [("TEXCOORD_0", &p.uvs), ("TEXCOORD_1", &p.uvs1)] {
+        if !uvs.is_empty() {
+            attrs.insert(key.into(), json!(uv_accessor(w, uvs, quant.is_some())));
+        }
     }
     if !p.colors.is_empty() {
         let flat: Vec<f32> = p.colors.iter().flat_map(|c| c.to_array()).collect();
         attrs.insert("COLOR_0".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
     }
     if !p.tangents.is_empty() {
-        let flat: Vec<f32> = p.tangents.iter().flat_map(|t| t.to_array()).collect();
+        let flat: Vec<f32> = match quant {
+            Some(d) => quantize::tangents(&p.tangents, d),
+            None => p.tangents.iter().flat_map(|t| t.to_array()).collect(),
+        };
         attrs.insert("TANGENT".into(), json!(w.floats(&flat, "VEC4", 4, false, Some(ARRAY_BUFFER))));
     }
     if !p.joints.is_empty() && !p.weights.is_empty() {
@@ -333,6 +415,29 @@ fn primitive_json(w: &mut Writer, p: &Primitive) -> Value {
         v["targets"] = json!(targets);
     }
     v
+}
+
+/// POSITION as normalized shorts (8 bytes a vertex), with the integer min/max glTF requires.
+fn quantized_positions(w: &mut Writer, positions: &[Vec3], d: &Dequant) -> usize {
+    let (bytes, lo, hi) = quantize::position_bytes(positions, d);
+    let a = w.normalized(&bytes, quantize::SHORT, positions.len(), "VEC3", 8);
+    if !positions.is_empty() {
+        w.accessors[a]["min"] = json!(lo);
+        w.accessors[a]["max"] = json!(hi);
+    }
+    a
+}
+
+/// A texture coordinate accessor: normalized unsigned shorts when `quantize` and every value
+/// lies in [0, 1], floats otherwise.
+fn uv_accessor(w: &mut Writer, uvs: &[glam::Vec2], quantize: bool) -> usize {
+    match quantize.then(|| quantize::uv_bytes(uvs)).flatten() {
+        Some(bytes) => w.normalized(&bytes, UNSIGNED_SHORT, uvs.len(), "VEC2", 4),
+        None => {
+            let flat: Vec<f32> = uvs.iter().flat_map(|t| t.to_array()).collect();
+            w.floats(&flat, "VEC2", 2, false, Some(ARRAY_BUFFER))
+        }
+    }
 }
 
 fn skin_json(w: &mut Writer, s: &Skin) -> Value {
