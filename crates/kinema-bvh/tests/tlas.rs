@@ -136,17 +136,23 @@ fn identical_instances_tie_to_the_smaller_index() {
 
 /// A refitted TLAS over moved instances is valid and returns what brute force and a fresh
 /// build return; it refuses (and stays as it was) when the instance set no longer fits.
-#[test]
-fn refit_over_moved_instances_matches_a_rebuild() {
-    let mut rng = Prng(77);
+/// Three triangle soups of `first`, `first + step` and `first + 2 step` triangles, and their
+/// BLASes.
+fn three_soups(rng: &mut Prng, first: usize, step: usize) -> (Vec<Mesh>, Vec<Blas>) {
     let meshes: Vec<Mesh> = (0..3)
         .map(|k| {
-            let (pos, idx) = soup(&mut rng, 40 + 30 * k, 0.3);
+            let (pos, idx) = soup(rng, first + step * k, 0.3);
             Mesh { pos, idx }
         })
         .collect();
-    let blases: Vec<Blas> =
-        meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    let blases = meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    (meshes, blases)
+}
+
+#[test]
+fn refit_over_moved_instances_matches_a_rebuild() {
+    let mut rng = Prng(77);
+    let (meshes, blases) = three_soups(&mut rng, 40, 30);
     let mut insts = random_instances(&mut rng, 300, 3);
     insts[7] = Instance::new(0, Affine3A::ZERO); // skipped at build
     let mut tlas = Tlas::build(&insts, &blases);
@@ -191,14 +197,7 @@ fn refit_over_moved_instances_matches_a_rebuild() {
 #[test]
 fn refit_with_given_boxes_equals_refit() {
     let mut rng = Prng(91);
-    let meshes: Vec<Mesh> = (0..3)
-        .map(|k| {
-            let (pos, idx) = soup(&mut rng, 30 + 20 * k, 0.3);
-            Mesh { pos, idx }
-        })
-        .collect();
-    let blases: Vec<Blas> =
-        meshes.iter().map(|m| Blas::build(&m.pos, &m.idx, &BuildConfig::balanced()).unwrap()).collect();
+    let (_, blases) = three_soups(&mut rng, 30, 20);
     let boxes: Vec<_> = blases.iter().map(Blas::bounds).collect();
     let insts = random_instances(&mut rng, 200, 3);
     let (mut a, mut b) = (Tlas::build(&insts, &blases), Tlas::build(&insts, &blases));
