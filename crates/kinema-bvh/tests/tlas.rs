@@ -149,6 +149,22 @@ fn three_soups(rng: &mut Prng, first: usize, step: usize) -> (Vec<Mesh>, Vec<Bla
     (meshes, blases)
 }
 
+/// 100 random rays through both trees give bit-identical closest hits; returns each ray with
+/// its hit.
+fn same_hits(rng: &mut Prng, blases: &[Blas], a: &Tlas, b: &Tlas, what: &str) -> Vec<(Ray, Hit)> {
+    (0..100)
+        .map(|_| {
+            let o = rng.unit() * 8.0;
+            let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
+            let (mut ha, mut hb) = (Hit::NONE, Hit::NONE);
+            a.intersect(blases, &ray, !0, TriangleTest::Watertight, &mut ha);
+            b.intersect(blases, &ray, !0, TriangleTest::Watertight, &mut hb);
+            assert_bits_eq(&ha, &hb, what);
+            (ray, ha)
+        })
+        .collect()
+}
+
 #[test]
 fn refit_over_moved_instances_matches_a_rebuild() {
     let mut rng = Prng(77);
@@ -168,13 +184,7 @@ fn refit_over_moved_instances_matches_a_rebuild() {
         tlas.validate(&blases, &moved).unwrap();
         assert_eq!(tlas.built_sah_cost(), built, "refit keeps the build's cost");
         let fresh = Tlas::build(&moved, &blases);
-        for _ in 0..100 {
-            let o = rng.unit() * 8.0;
-            let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
-            let (mut a, mut b) = (Hit::NONE, Hit::NONE);
-            tlas.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut a);
-            fresh.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut b);
-            assert_bits_eq(&a, &b, "refit vs rebuild");
+        for (ray, a) in same_hits(&mut rng, &blases, &tlas, &fresh, "refit vs rebuild") {
             assert_bits_eq(&a, &brute(&meshes, &moved, &ray, !0).0, "refit vs brute force");
         }
         insts = moved;
@@ -209,14 +219,7 @@ fn refit_with_given_boxes_equals_refit() {
     assert!(b.refit_with_boxes(&moved, &boxes));
     b.validate(&blases, &moved).unwrap();
     assert_eq!(a.sah_cost().to_bits(), b.sah_cost().to_bits());
-    for _ in 0..100 {
-        let o = rng.unit() * 8.0;
-        let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
-        let (mut ha, mut hb) = (Hit::NONE, Hit::NONE);
-        a.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut ha);
-        b.intersect(&blases, &ray, !0, TriangleTest::Watertight, &mut hb);
-        assert_bits_eq(&ha, &hb, "given boxes vs read boxes");
-    }
+    same_hits(&mut rng, &blases, &a, &b, "given boxes vs read boxes");
     let before = b.sah_cost();
     assert!(!b.refit_with_boxes(&insts, &boxes[..1]), "instances of BLAS 1 and 2 have no box");
     assert_eq!(b.sah_cost(), before);

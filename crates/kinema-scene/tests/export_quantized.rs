@@ -72,7 +72,7 @@ fn quantized_export_reads_back_within_a_step() {
                 assert!((*n - *m).length() < 0.02, "{name} primitive {k}: normal {n} vs {m}");
             }
             for (t, u) in fa.2.iter().zip(&fb.2) {
-                assert!((*t - *u).abs().max_element() <= 0.51 / 65535.0 + 1e-7 || (*t - *u).abs().max_element() == 0.0);
+                assert!((*t - *u).abs().max_element() <= 0.51 / 65535.0 + 1e-7, "{name} primitive {k}: uv {t} vs {u}");
             }
         }
         let json = String::from_utf8_lossy(&bytes[..bytes.len().min(20_000)]).into_owned();

@@ -195,12 +195,13 @@ impl Writer {
     /// `count` elements of type `ty`, `stride` bytes apart; `bounds` adds min/max (integers).
     fn normalized(&mut self, bytes: &[u8], component: u32, count: usize, ty: &str, stride: usize) -> usize {
         let view = self.view(bytes, Some(ARRAY_BUFFER));
-        let packed = match (component, ty) {
-            (quantize::BYTE, "VEC3") => 3,
-            (quantize::SHORT, "VEC3") => 6,
-            _ => stride,
+        let component_bytes = if component == quantize::BYTE { 1 } else { 2 };
+        let dims = match ty {
+            "VEC2" => 2,
+            "VEC3" => 3,
+            _ => 4,
         };
-        if stride != packed {
+        if stride != component_bytes * dims {
             self.views[view]["byteStride"] = json!(stride);
         }
         let a = json!({"bufferView": view, "componentType": component, "normalized": true, "count": count, "type": ty});
