@@ -29,6 +29,27 @@ pub use morph_args::MorphArgs;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// BVH kernel path: portable, sse2, avx2 or avx512 (default: the widest this CPU runs,
+    /// or the KINEMA_ISA environment variable). Every path gives bit-identical hits.
+    #[arg(long, global = true, value_name = "ISA")]
+    pub isa: Option<String>,
+}
+
+/// Pins the BVH kernel path named by `--isa` or, without it, by `KINEMA_ISA`.
+///
+/// # Errors
+/// An unknown name, or a path this CPU cannot run, naming the ones it can.
+fn choose_isa(flag: Option<&str>) -> anyhow::Result<()> {
+    let env = std::env::var("KINEMA_ISA").ok().filter(|v| !v.trim().is_empty());
+    let (name, origin) = match (flag, env.as_deref()) {
+        (Some(f), _) => (f, "--isa"),
+        (None, Some(e)) => (e, "KINEMA_ISA"),
+        (None, None) => return Ok(()),
+    };
+    let names = || kinema_bvh::KernelIsa::ALL.map(kinema_bvh::KernelIsa::name).join(", ");
+    let isa = kinema_bvh::KernelIsa::from_name(name)
+        .ok_or_else(|| anyhow::anyhow!("{origin} {name:?}: not a kernel path (one of {})", names()))?;
+    kinema_bvh::set_kernel_isa(isa).map_err(|e| anyhow::anyhow!("{origin} {name:?}: {e}"))
 }
 
 #[derive(Subcommand, Debug)]
@@ -79,6 +100,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     if std::env::var_os("KINEMA_DEBUG_PANIC").is_some() {
         panic!("deliberate panic (KINEMA_DEBUG_PANIC is set)");
     }
+    choose_isa(cli.isa.as_deref())?;
     match cli.command {
         Some(Command::Info(args)) => info::run(&args),
         None => view::run(&view::ViewArgs::default()),

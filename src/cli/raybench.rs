@@ -54,6 +54,8 @@ struct Report {
     triangles: usize,
     builder: String,
     threads: usize,
+    /// The BVH kernel path the rays took (`kinema_bvh::kernel_isa`).
+    isa: &'static str,
     build_ms: f64,
     sah: f32,
     nodes: usize,
@@ -160,6 +162,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
         triangles: idx.len(),
         builder: args.builder.to_string(),
         threads: args.threads,
+        isa: kinema_bvh::kernel_isa(),
         build_ms,
         sah: blas.sah_cost(),
         nodes: blas.node_count(),
@@ -183,7 +186,10 @@ pub fn run(args: &RaybenchArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         let r = &report;
-        println!("{}: {} triangles, builder {}, {} thread(s)", r.file, r.triangles, r.builder, r.threads);
+        println!(
+            "{}: {} triangles, builder {}, {} thread(s), kernels {}",
+            r.file, r.triangles, r.builder, r.threads, r.isa
+        );
         println!("build {:.2} ms  refit {:.2} ms  SAH {:.2}  nodes {}", r.build_ms, r.refit_ms, r.sah, r.nodes);
         for (name, k) in [("primary", &r.primary), ("shadow", &r.shadow), ("diffuse", &r.diffuse)] {
             println!(

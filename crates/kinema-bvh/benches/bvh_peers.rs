@@ -18,13 +18,24 @@ mod obvhs_peer;
 mod util;
 
 use glam::{Affine3A, Vec3};
+use kinema_bench_support::standard_rays::Checksum;
 use kinema_bench_support::standard_rays::{self as sr, StandardView};
-use kinema_bvh::{Blas, BuildConfig, Builder, Hit, Instance, Ray, Tlas, TraversalStats, TriangleTest};
+use kinema_bvh::{
+    with_kernel_isa, Blas, BuildConfig, Builder, Hit, Instance, KernelIsa, Ray, Tlas, TraversalStats, TriangleTest,
+};
 use util::{median, median_of, time_ms, Mesh, Row, Tracer};
 
 struct Kinema<'a> {
     blas: Blas,
     mesh: &'a Mesh,
+    /// The kernel path every batch runs on.
+    isa: KernelIsa,
+}
+
+impl Kinema<'_> {
+    fn on_path<R>(&self, f: impl FnOnce() -> R) -> R {
+        with_kernel_isa(self.isa, f).expect("a supported kernel path")
+    }
 }
 
 impl Tracer for Kinema<'_> {
@@ -36,6 +47,15 @@ impl Tracer for Kinema<'_> {
     #[inline]
     fn occluded(&self, r: &Ray) -> bool {
         self.blas.occluded(r, TriangleTest::Watertight)
+    }
+    fn closest_batch(&self, rays: &[Ray]) -> Checksum {
+        self.on_path(|| sr::trace_closest(rays, |r| self.closest(r).map(|h| h.0)))
+    }
+    fn occluded_batch(&self, rays: &[Ray]) -> Checksum {
+        self.on_path(|| sr::trace_occlusion(rays, |r| self.occluded(r)))
+    }
+    fn primary_hits(&self, rays: &[Ray]) -> (Checksum, Vec<sr::PrimaryHit>) {
+        self.on_path(|| sr::trace_primary(rays, |r| self.closest(r)))
     }
 }
 
@@ -57,20 +77,31 @@ fn main() {
     tlas_bench(&opts);
 }
 
-/// Builds with every preset (build and refit medians, SAH, per-ray counters).
+/// Builds with every preset (build and refit medians, SAH, per-ray counters) on the widest
+/// kernel path, and the balanced preset once more on every other path this CPU runs.
 fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + 'a>)> {
+    let best = KernelIsa::best();
+    let mut runs = vec![
+        ("kinema fast (lbvh)", BuildConfig::fast(), best),
+        ("kinema balanced (binned 32)", BuildConfig::balanced(), best),
+        ("kinema high (sweep)", BuildConfig::high(), best),
+    ];
+    for isa in KernelIsa::supported().into_iter().rev().filter(|&k| k != best) {
+        runs.push(("kinema balanced (binned 32)", BuildConfig::balanced(), isa));
+    }
     let mut out: Vec<(Row, Box<dyn Tracer + 'a>)> = Vec::new();
-    for (label, cfg) in [
-        ("kinema fast (lbvh)", BuildConfig::fast()),
-        ("kinema balanced (binned 32)", BuildConfig::balanced()),
-        ("kinema high (sweep)", BuildConfig::high()),
-    ] {
+    for (label, cfg, isa) in runs {
         let cfg = util::env_overrides(cfg);
-        let build =
-            median_of(opts.runs, || time_ms(|| Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build")).0);
+        let on_path = |f: &mut dyn FnMut()| with_kernel_isa(isa, f).expect("a supported kernel path");
+        let mut build = 0.0;
+        on_path(&mut || {
+            build =
+                median_of(opts.runs, || time_ms(|| Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build")).0)
+        });
         let mut blas = Blas::build(&mesh.positions, &mesh.indices, &cfg).expect("build");
-        let refit = median_of(opts.runs, || time_ms(|| blas.refit(&mesh.positions).expect("refit")).0);
-        let mut row = Row::new(label, build);
+        let mut refit = 0.0;
+        on_path(&mut || refit = median_of(opts.runs, || time_ms(|| blas.refit(&mesh.positions).expect("refit")).0));
+        let mut row = Row::new(&format!("{label} [{isa}]"), build);
         row.sah = Some(blas.sah_cost());
         row.nodes = Some(blas.node_count());
         row.refit_ms = Some(refit);
@@ -79,7 +110,7 @@ fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + '
             blas.intersect_counted(&r, &mut Hit::default(), TriangleTest::Watertight, &mut st);
         }
         row.per_ray = Some((st.nodes_per_ray(), st.prims_per_ray()));
-        out.push((row, Box::new(Kinema { blas, mesh })));
+        out.push((row, Box::new(Kinema { blas, mesh, isa })));
     }
     out
 }

@@ -180,12 +180,14 @@ impl Blas {
         check_finite(positions)?;
         let boxes = &mut self.packet_boxes;
         boxes.resize(packets.len(), Aabb::EMPTY);
-        let scatter = |((p, idx), b): ((&mut Tri4, &[[u32; 3]]), &mut Aabb)| *b = p.move_to(positions, idx);
+        let isa = crate::KernelIsa::current();
         if par {
-            let work = packets.par_iter_mut().zip(slot_indices.par_chunks(4)).zip(boxes.par_iter_mut());
-            work.with_min_len(256).for_each(scatter);
+            const CHUNK: usize = 256;
+            let work =
+                packets.par_chunks_mut(CHUNK).zip(slot_indices.par_chunks(4 * CHUNK)).zip(boxes.par_chunks_mut(CHUNK));
+            work.for_each(|((p, idx), b)| crate::refit::move_packets(isa, p, idx, b, positions));
         } else {
-            packets.iter_mut().zip(slot_indices.chunks(4)).zip(boxes.iter_mut()).for_each(scatter);
+            crate::refit::move_packets(isa, packets, slot_indices, boxes, positions);
         }
         Ok(par)
     }

@@ -3,7 +3,8 @@
 use crate::leaves::{SphereLeaves, TriLeaves};
 use crate::prep::RayPrep;
 use crate::ray::{NoStats, StatsSink};
-use crate::traverse::{any, closest};
+use crate::slab::Kernel;
+use crate::traverse::{any, any_isa, closest, closest_isa};
 use crate::{blas::Prims, Blas, Hit, Ray, TraversalStats, TriangleTest};
 
 impl Blas {
@@ -67,6 +68,66 @@ impl Blas {
                 any(nodes, &TriLeaves::<false> { packets, inst: 0 }, r, tmax, s)
             }
             (Prims::Spheres(spheres), _) => any(nodes, &SphereLeaves { spheres, ids, inst: 0 }, r, tmax, s),
+        }
+    }
+
+    /// [`Blas::closest_prep`] on kernel path `I` (a TLAS leaf, already inside `I`'s function).
+    ///
+    /// # Safety
+    /// The CPU must support `I`.
+    #[inline(always)]
+    pub(crate) unsafe fn closest_on<S: StatsSink, I: Kernel>(
+        &self,
+        r: &RayPrep,
+        tmax: f32,
+        inst: u32,
+        hit: &mut Hit,
+        test: TriangleTest,
+        s: &mut S,
+    ) -> bool {
+        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
+        // SAFETY (caller): the CPU supports `I`.
+        unsafe {
+            match (&self.prims, test) {
+                (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
+                    closest_isa::<_, S, I>(nodes, &TriLeaves::<true> { packets, inst }, r, tmax, hit, s)
+                }
+                (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
+                    closest_isa::<_, S, I>(nodes, &TriLeaves::<false> { packets, inst }, r, tmax, hit, s)
+                }
+                (Prims::Spheres(spheres), _) => {
+                    closest_isa::<_, S, I>(nodes, &SphereLeaves { spheres, ids, inst }, r, tmax, hit, s)
+                }
+            }
+        }
+    }
+
+    /// [`Blas::any_prep`] on kernel path `I`.
+    ///
+    /// # Safety
+    /// The CPU must support `I`.
+    #[inline(always)]
+    pub(crate) unsafe fn any_on<S: StatsSink, I: Kernel>(
+        &self,
+        r: &RayPrep,
+        tmax: f32,
+        test: TriangleTest,
+        s: &mut S,
+    ) -> bool {
+        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
+        // SAFETY (caller): the CPU supports `I`.
+        unsafe {
+            match (&self.prims, test) {
+                (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
+                    any_isa::<_, S, I>(nodes, &TriLeaves::<true> { packets, inst: 0 }, r, tmax, s)
+                }
+                (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
+                    any_isa::<_, S, I>(nodes, &TriLeaves::<false> { packets, inst: 0 }, r, tmax, s)
+                }
+                (Prims::Spheres(spheres), _) => {
+                    any_isa::<_, S, I>(nodes, &SphereLeaves { spheres, ids, inst: 0 }, r, tmax, s)
+                }
+            }
         }
     }
 }

@@ -57,6 +57,14 @@ pub enum BvhError {
         /// What the BLAS holds.
         actual: &'static str,
     },
+    /// A kernel path this CPU cannot run ([`crate::set_kernel_isa`], [`crate::with_kernel_isa`]).
+    #[error("this CPU cannot run the {isa} kernels (it supports: {})", supported.join(", "))]
+    UnsupportedIsa {
+        /// The path asked for.
+        isa: &'static str,
+        /// The paths this CPU supports.
+        supported: Vec<&'static str>,
+    },
     /// A preset name that is not "fast", "balanced" or "high".
     #[error("unknown preset {0:?} (expected fast, balanced or high)")]
     UnknownPreset(String),

@@ -2,6 +2,7 @@
 
 use crate::prep::RayPrep;
 use crate::ray::StatsSink;
+use crate::slab::Kernel;
 use crate::sphere::{sphere_t, sphere_uv};
 use crate::traverse::Leaves;
 use crate::tri::moller_trumbore;
@@ -54,11 +55,18 @@ impl<const WT: bool> TriLeaves<'_, WT> {
     }
 }
 
-impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
+impl<const WT: bool> TriLeaves<'_, WT> {
+    /// Closest-hit test of packet `i`.
     #[inline(always)]
-    fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
+    fn closest_one<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
         s.prims(self.packets[i].valid().count_ones());
         let h = self.test(i, r, tmax);
+        self.record_lanes(&h, i, hit)
+    }
+
+    /// Records the lanes `h` hit in packet `i`; true when one became the closest hit.
+    #[inline(always)]
+    fn record_lanes(&self, h: &Hit4, i: usize, hit: &mut Hit) -> bool {
         let mut found = false;
         let mut m = h.mask;
         while m != 0 {
@@ -68,17 +76,51 @@ impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
         }
         found
     }
+}
+
+impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
+    #[inline(always)]
+    unsafe fn closest<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        hit: &mut Hit,
+        s: &mut S,
+    ) -> bool {
+        let (mut found, mut tmax) = (false, tmax);
+        for i in first..first + count {
+            if self.closest_one(i, r, tmax, hit, s) {
+                found = true;
+                tmax = tmax.min(hit.t);
+            }
+        }
+        found
+    }
 
     #[inline(always)]
-    fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-        s.prims(self.packets[i].valid().count_ones());
-        self.test(i, r, tmax).mask != 0
+    unsafe fn any<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        s: &mut S,
+    ) -> bool {
+        for i in first..first + count {
+            s.prims(self.packets[i].valid().count_ones());
+            if self.test(i, r, tmax).mask != 0 {
+                return true;
+            }
+        }
+        false
     }
 }
 
-impl Leaves for SphereLeaves<'_> {
+impl SphereLeaves<'_> {
     #[inline(always)]
-    fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
+    fn closest_one<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
         s.prims(1);
         let Some(t) = sphere_t(r, self.spheres[i], tmax) else { return false };
         let prim = self.ids[i];
@@ -89,10 +131,44 @@ impl Leaves for SphereLeaves<'_> {
         *hit = Hit { t, u, v, prim, inst: self.inst };
         true
     }
+}
+
+impl Leaves for SphereLeaves<'_> {
+    #[inline(always)]
+    unsafe fn closest<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        hit: &mut Hit,
+        s: &mut S,
+    ) -> bool {
+        let (mut found, mut tmax) = (false, tmax);
+        for i in first..first + count {
+            if self.closest_one(i, r, tmax, hit, s) {
+                found = true;
+                tmax = tmax.min(hit.t);
+            }
+        }
+        found
+    }
 
     #[inline(always)]
-    fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-        s.prims(1);
-        sphere_t(r, self.spheres[i], tmax).is_some()
+    unsafe fn any<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        s: &mut S,
+    ) -> bool {
+        for i in first..first + count {
+            s.prims(1);
+            if sphere_t(r, self.spheres[i], tmax).is_some() {
+                return true;
+            }
+        }
+        false
     }
 }

@@ -6,7 +6,8 @@
 //! - builders: binned SAH, full-sweep SAH and LBVH ([`Builder`], presets in [`BuildConfig`]),
 //!   each a function over primitive boxes producing a binary tree, collapsed to an 8-wide
 //!   layout of flat 256-byte nodes;
-//! - SIMD (SSE on x86-64, portable elsewhere) traversal of that 8-wide layout with robust,
+//! - SIMD traversal (AVX-512, AVX2 or SSE on x86-64, chosen at run time: [`KernelIsa`]; portable
+//!   elsewhere) of that 8-wide layout with robust,
 //!   conservative slab tests and the watertight ray/triangle test by default;
 //! - refit of the traced layout itself in one bottom-up sweep;
 //! - deterministic closest hits (smallest `t`, exact ties to the smaller `(inst, prim)`), so a
@@ -36,6 +37,7 @@ mod build;
 mod config;
 mod error;
 mod instance;
+mod kernel;
 mod leaves;
 mod nodes;
 mod prep;
@@ -44,6 +46,8 @@ mod ray;
 mod refit;
 mod rotate;
 mod slab;
+#[cfg(target_arch = "x86_64")]
+mod slab_x86;
 mod sphere;
 mod tlas;
 mod traverse;
@@ -57,24 +61,12 @@ pub use blas_temporal::MAX_POSES;
 pub use config::{BuildConfig, Builder, Preset};
 pub use error::{BvhError, InstanceProblem, ValidateError};
 pub use instance::Instance;
+pub use kernel::{kernel_isa, set_kernel_isa, with_kernel_isa, KernelIsa};
 pub use nodes::{NodeBox, NodeLevel};
 pub use ray::{Hit, Ray, TraversalStats};
 pub use sphere::intersect_sphere;
 pub use tlas::Tlas;
 pub use tri::{intersect_triangle, triangle_normal, TriangleTest};
-
-/// The instruction set the traversal kernels run on this machine, for reports (render
-/// sidecars, benchmark JSON): `"sse2"` on x86-64 (the baseline's two 4-wide SSE halves per
-/// 8-wide node), `"portable"` elsewhere. Only the baseline is compiled today (see
-/// `traverse.rs`), so this is the same on every machine of an architecture.
-#[must_use]
-pub fn kernel_isa() -> &'static str {
-    if cfg!(target_arch = "x86_64") {
-        "sse2"
-    } else {
-        "portable"
-    }
-}
 
 /// Node layout facts for documentation and benches.
 pub mod layout {

@@ -1,5 +1,5 @@
-//! The ray/box slab test for 8-wide nodes as two 4-lane halves: SSE (std::arch, baseline on x86_64) with a
-//! portable fallback.
+//! The ray/box slab test for 8-wide nodes as two 4-lane halves: SSE (std::arch, baseline on
+//! x86_64) and the portable fallback; the 8-lane AVX2 and AVX-512 tests are in `slab_x86`.
 //!
 //! Robustness: near/far planes are picked per axis by the direction's sign bit, so `-0.0`
 //! behaves like a negative direction and empty boxes (`min = +inf`, `max = -inf`) never hit.
@@ -39,9 +39,10 @@ impl SlabRay {
     }
 }
 
-/// A node-test instruction set: the traversal is generic over it and dispatched once per
-/// query ([`crate::traverse`]).
-pub(crate) trait NodeIsa: Copy {
+/// A kernel path's node test: the traversal is generic over it and dispatched once per query
+/// ([`crate::traverse`]), so each path (node tests, leaf tests and the loop) is one function
+/// compiled for its instructions.
+pub(crate) trait Kernel: Copy {
     /// The ray in the form the test wants.
     type Ray: Copy;
     /// # Safety
@@ -54,11 +55,36 @@ pub(crate) trait NodeIsa: Copy {
     unsafe fn test(n: &WNode, r: &Self::Ray, tmax: f32) -> (u32, [f32; W]);
 }
 
-/// Baseline: two SSE halves (x86_64) or the portable fallback.
+/// The portable path: [`test4_scalar`] for both halves.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Base;
+pub(crate) struct Portable;
 
-impl NodeIsa for Base {
+impl Kernel for Portable {
+    type Ray = SlabRay;
+
+    #[inline(always)]
+    unsafe fn prep(r: &RayPrep) -> SlabRay {
+        SlabRay::new(r)
+    }
+
+    #[inline(always)]
+    unsafe fn test(n: &WNode, r: &SlabRay, tmax: f32) -> (u32, [f32; W]) {
+        let (m0, t0) = test4_scalar(&n.b, 0, r, tmax);
+        let (m1, t1) = test4_scalar(&n.b, 1, r, tmax);
+        let mut tn = [0.0; W];
+        tn[..4].copy_from_slice(&t0.to_array());
+        tn[4..].copy_from_slice(&t1.to_array());
+        (m0 | m1 << 4, tn)
+    }
+}
+
+/// The x86-64 baseline: two SSE halves.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sse;
+
+#[cfg(target_arch = "x86_64")]
+impl Kernel for Sse {
     type Ray = SlabRay;
 
     #[inline(always)]
@@ -129,7 +155,6 @@ fn minps(a: f32, b: f32) -> f32 {
 
 /// Portable version of [`test4`] with the same operation order (also the reference the SSE
 /// version is tested against).
-#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
 pub(crate) fn test4_scalar(b: &[[Vec4; 2]; 6], h: usize, r: &SlabRay, tmax: f32) -> (u32, Vec4) {
     let mut mask = 0;

@@ -3,6 +3,7 @@
 use crate::blas::build_tree;
 use crate::prep::RayPrep;
 use crate::ray::{NoStats, StatsSink};
+use crate::slab::Kernel;
 use crate::traverse::{any, closest, Leaves};
 use crate::wide::Wide;
 use crate::{
@@ -333,19 +334,44 @@ impl InstLeaves<'_> {
 
 impl Leaves for InstLeaves<'_> {
     #[inline(always)]
-    fn closest<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
-        match self.object_ray(i, r, tmax) {
-            Some((blas, or, inst)) => blas.closest_prep(&or, tmax, inst, hit, self.test, s),
-            None => false,
+    unsafe fn closest<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        hit: &mut Hit,
+        s: &mut S,
+    ) -> bool {
+        let (mut found, mut tmax) = (false, tmax);
+        for i in first..first + count {
+            let Some((blas, or, inst)) = self.object_ray(i, r, tmax) else { continue };
+            // SAFETY (caller): the CPU supports `I`.
+            if unsafe { blas.closest_on::<S, I>(&or, tmax, inst, hit, self.test, s) } {
+                found = true;
+                tmax = tmax.min(hit.t);
+            }
         }
+        found
     }
 
     #[inline(always)]
-    fn any<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-        match self.object_ray(i, r, tmax) {
-            Some((blas, or, _)) => blas.any_prep(&or, tmax, self.test, s),
-            None => false,
+    unsafe fn any<S: StatsSink, I: Kernel>(
+        &self,
+        first: usize,
+        count: usize,
+        r: &RayPrep,
+        tmax: f32,
+        s: &mut S,
+    ) -> bool {
+        for i in first..first + count {
+            let Some((blas, or, _)) = self.object_ray(i, r, tmax) else { continue };
+            // SAFETY (caller): the CPU supports `I`.
+            if unsafe { blas.any_on::<S, I>(&or, tmax, self.test, s) } {
+                return true;
+            }
         }
+        false
     }
 }
 

@@ -85,7 +85,7 @@ impl Tri4 {
     /// afterwards, made from the gathered vertices instead of a second pass. Padding lanes
     /// (and lanes past `idx`) get zeros and stay out of the box; an index past `positions`
     /// reads as the origin.
-    #[inline]
+    #[inline(always)]
     pub fn move_to(&mut self, positions: &[Vec3], idx: &[[u32; 3]]) -> Aabb {
         let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
         for lane in 0..4 {
@@ -114,6 +114,11 @@ pub(crate) struct Hit4 {
     pub t: [f32; 4],
     pub u: [f32; 4],
     pub v: [f32; 4],
+}
+
+impl Hit4 {
+    /// No lane hit.
+    pub const MISS: Hit4 = Hit4 { mask: 0, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
 }
 
 /// Sheared 2D position of one vertex per lane, and its scaled z.
@@ -169,7 +174,7 @@ pub(crate) fn watertight4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
     let det = u + v + w;
     let mut mask = !(neg & pos).bitmask() & !det.cmpeq(z).bitmask() & valid;
     if mask == 0 {
-        return Hit4 { mask, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
+        return Hit4::MISS;
     }
     let tt = u * az + v * bz + w * cz;
     let rcp = Vec4::ONE / det;

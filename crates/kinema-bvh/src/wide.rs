@@ -67,7 +67,7 @@ impl WNode {
     }
 
     /// Sets the box of slot `i`.
-    #[inline]
+    #[inline(always)]
     pub fn set_slot_box(&mut self, i: usize, a: Aabb) {
         let (h, l) = (i / 4, i % 4);
         let v = [a.min.x, a.max.x, a.min.y, a.max.y, a.min.z, a.max.z];
@@ -77,7 +77,7 @@ impl WNode {
     }
 
     /// Union of the slot boxes.
-    #[inline]
+    #[inline(always)]
     pub fn bounds(&self) -> Aabb {
         let lo = |row: usize| self.b[row][0].min(self.b[row][1]).min_element();
         let hi = |row: usize| self.b[row][0].max(self.b[row][1]).max_element();

@@ -212,3 +212,38 @@ pub fn assert_bits_eq(a: &Hit, b: &Hit, what: &str) {
         "{what}: {a:?} != {b:?}"
     );
 }
+
+/// The repository's test-data helpers (where `../shared` is, the sphere flake generator).
+#[path = "../../../../tests/support/data.rs"]
+mod data;
+
+/// Unnormalised geometric normal of triangle `prim`.
+pub fn normal(pos: &[Vec3], idx: &[[u32; 3]], prim: u32) -> Vec3 {
+    let [a, b, c] = idx[prim as usize].map(|k| pos[k as usize]);
+    (b - a).cross(c - a)
+}
+
+/// A benchmark mesh of `../shared/bench` by name (`"bunny"`), all primitives concatenated;
+/// the sphere flakes are generated. `None` after a `SKIPPED` notice when the file is absent
+/// (a failure under CI).
+pub fn shared_mesh(name: &str) -> Option<(Vec<Vec3>, Vec<[u32; 3]>)> {
+    if let Some(depth) = name.strip_prefix("sphereflake_d").and_then(|d| d.parse().ok()) {
+        let pos: Vec<Vec3> = data::sphere_flake_triangles(depth).into_iter().map(Vec3::from).collect();
+        let idx = (0..pos.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        return Some((pos, idx));
+    }
+    let path = data::shared_bench(&format!("{name}.glb"))?;
+    let bytes = std::fs::read(&path).expect("read the mesh");
+    let g = gltf::Gltf::from_slice(&bytes).expect("glb");
+    let blob = g.blob.as_deref().expect("BIN chunk");
+    let (mut pos, mut idx) = (Vec::new(), Vec::new());
+    for prim in g.meshes().flat_map(|m| m.primitives().collect::<Vec<_>>()) {
+        let reader = prim.reader(|_| Some(blob));
+        let base = pos.len() as u32;
+        pos.extend(reader.read_positions().expect("POSITION").map(Vec3::from));
+        let n = pos.len() as u32 - base;
+        let flat: Vec<u32> = reader.read_indices().map_or_else(|| (0..n).collect(), |i| i.into_u32().collect());
+        idx.extend(flat.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+    }
+    Some((pos, idx))
+}
