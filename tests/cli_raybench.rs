@@ -69,3 +69,40 @@ fn threads_do_not_change_checksums() {
         }
     }
 }
+
+/// `--isa NAME` runs the rays on that kernel path and reports it as `"isa"`; every path the
+/// CPU runs gives the same checksums bit for bit (sum of t printed in full), and the default
+/// is the widest. A path the CPU lacks, or an unknown name, is a clear error.
+#[test]
+fn every_kernel_path_gives_the_same_checksums() {
+    let Some(path) = bench_mesh("sphereflake_d3.glb") else { return };
+    let file = path.to_str().expect("utf-8");
+    let default = raybench("sphereflake_d3.glb", &path);
+    let widest = default["isa"].as_str().expect("isa reported").to_string();
+    let mut ran = Vec::new();
+    for isa in ["portable", "sse2", "avx2", "avx512"] {
+        let out = kinema(&["raybench", file, "--json", "--runs", "1", "--isa", isa]);
+        if !out.status.success() {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains(&format!("this CPU cannot run the {isa} kernels")), "{isa}: {err}");
+            continue;
+        }
+        let r: Value = serde_json::from_slice(&out.stdout).expect("json");
+        assert_eq!(r["isa"], isa);
+        for kind in ["primary", "shadow", "diffuse"] {
+            for key in ["hits", "sum_t"] {
+                assert_eq!(r[kind][key], default[kind][key], "{isa}: {kind} {key}");
+            }
+        }
+        ran.push(isa);
+    }
+    assert!(ran.contains(&"portable"), "the portable path runs everywhere");
+    assert_eq!(ran.last().copied(), Some(widest.as_str()), "the default is the widest path");
+    if cfg!(target_arch = "x86_64") {
+        assert!(ran.contains(&"sse2"));
+    }
+    let bad = kinema(&["raybench", file, "--isa", "neon"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--isa \"neon\": not a kernel path (one of portable, sse2, avx2, avx512)"), "{err}");
+}

@@ -77,3 +77,38 @@ fn bad_arguments_fail_with_a_message() {
     }
     assert!(!Path::new(out).exists());
 }
+
+/// The default scene (skinned, morphed, instanced: BLAS and TLAS) renders to the same pixels on
+/// the portable kernel path as on the widest one, chosen by `--isa` and by `KINEMA_ISA`. A bad
+/// `KINEMA_ISA` is a clear error.
+#[test]
+fn every_kernel_path_renders_the_same_pixels() {
+    let dir = scratch("render_cli_isa");
+    let render = |name: &str, isa: Option<&str>, env: Option<&str>| {
+        let out = dir.join(format!("{name}.png"));
+        let mut args = vec!["render", "--out", out.to_str().unwrap(), "--size", "96x54", "--time", "0.7"];
+        if let Some(isa) = isa {
+            args.extend(["--isa", isa]);
+        }
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_kinema"));
+        cmd.args(&args).env_remove("KINEMA_ISA");
+        if let Some(v) = env {
+            cmd.env("KINEMA_ISA", v);
+        }
+        let o = cmd.output().expect("run kinema");
+        (o, out)
+    };
+    let (o, widest) = render("widest", None, None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(not_black(&widest));
+    for (name, isa, env) in [("flag", Some("portable"), None), ("env", None, Some("portable"))] {
+        let (o, out) = render(name, isa, env);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let (a, b) = (image::open(&widest).unwrap().to_rgba8(), image::open(&out).unwrap().to_rgba8());
+        assert!(a == b, "{name}: the portable path's pixels differ from the widest path's");
+    }
+    let (o, _) = render("bad", None, Some("sse9"));
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("KINEMA_ISA \"sse9\": not a kernel path"), "{err}");
+}

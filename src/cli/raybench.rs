@@ -97,22 +97,25 @@ fn kind(c: Checksum, secs: f64) -> Kind {
     Kind { rays: c.rays, hits: c.hits, sum_t: c.sum_t, mrays_per_s: c.rays as f64 / secs.max(1e-12) / 1e6 }
 }
 
-/// Closest hit: `t` and the hit triangle's geometric normal.
-fn closest(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], r: &Ray) -> Option<(f32, Vec3)> {
+/// Closest hit: `t` and the hit triangle's geometric normal, from the BLAS's own copy of the
+/// triangle (bit-identical to the mesh's vertices, and in cache after the hit, as it is for a
+/// renderer that shades from it).
+fn closest(blas: &Blas, r: &Ray) -> Option<(f32, Vec3)> {
     let mut hit = Hit::NONE;
-    blas.intersect(r, &mut hit, TriangleTest::Watertight).then(|| {
-        let [a, b, c] = idx[hit.prim as usize].map(|i| pos[i as usize]);
-        (hit.t, kinema_bvh::triangle_normal(a, b, c))
-    })
+    if !blas.intersect(r, &mut hit, TriangleTest::Watertight) {
+        return None;
+    }
+    let [a, b, c] = blas.triangle(hit.prim as usize)?;
+    Some((hit.t, kinema_bvh::triangle_normal(a, b, c)))
 }
 
 /// Closest hits of `rays`, in parallel chunks when `threads > 1` (the
 /// checksum does not depend on the thread count).
-fn trace_all(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], rays: &[Ray], threads: usize) -> Vec<Option<(f32, Vec3)>> {
+fn trace_all(blas: &Blas, rays: &[Ray], threads: usize) -> Vec<Option<(f32, Vec3)>> {
     if threads <= 1 {
-        rays.iter().map(|r| closest(blas, pos, idx, r)).collect()
+        rays.iter().map(|r| closest(blas, r)).collect()
     } else {
-        rays.par_chunks(1024).flat_map_iter(|c| c.iter().map(|r| closest(blas, pos, idx, r))).collect()
+        rays.par_chunks(1024).flat_map_iter(|c| c.iter().map(|r| closest(blas, r))).collect()
     }
 }
 
@@ -139,7 +142,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
     }
     let view = StandardView::new(bounds);
     let primary = view.small_batch();
-    let (hits, p_secs) = timed(args.runs, || trace_all(&blas, &pos, &idx, &primary, args.threads));
+    let (hits, p_secs) = timed(args.runs, || trace_all(&blas, &primary, args.threads));
     let primary_hits: Vec<sr::PrimaryHit> = hits
         .iter()
         .enumerate()
@@ -156,7 +159,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
         Checksum { rays: shadow.len() as u64, hits: hits as u64, sum_t: 0.0 }
     });
     let diffuse = sr::diffuse_rays(&view, &primary, &primary_hits);
-    let (d_hits, d_secs) = timed(args.runs, || trace_all(&blas, &pos, &idx, &diffuse, args.threads));
+    let (d_hits, d_secs) = timed(args.runs, || trace_all(&blas, &diffuse, args.threads));
     Ok(Report {
         file: scene.name.clone(),
         triangles: idx.len(),

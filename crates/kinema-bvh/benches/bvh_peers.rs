@@ -45,11 +45,16 @@ impl Tracer for Kinema<'_> {
         self.blas.intersect(r, &mut h, TriangleTest::Watertight).then(|| (h.t, self.mesh.normal(h.prim as usize)))
     }
     #[inline]
+    fn closest_t(&self, r: &Ray) -> Option<f32> {
+        let mut h = Hit::NONE;
+        self.blas.intersect(r, &mut h, TriangleTest::Watertight).then_some(h.t)
+    }
+    #[inline]
     fn occluded(&self, r: &Ray) -> bool {
         self.blas.occluded(r, TriangleTest::Watertight)
     }
     fn closest_batch(&self, rays: &[Ray]) -> Checksum {
-        self.on_path(|| sr::trace_closest(rays, |r| self.closest(r).map(|h| h.0)))
+        self.on_path(|| sr::trace_closest(rays, |r| self.closest_t(r)))
     }
     fn occluded_batch(&self, rays: &[Ray]) -> Checksum {
         self.on_path(|| sr::trace_occlusion(rays, |r| self.occluded(r)))

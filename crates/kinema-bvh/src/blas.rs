@@ -286,7 +286,7 @@ impl Blas {
     }
 
     /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
-    /// copy of the index buffer, the order map and its inverse, the refit's packet boxes, and
+    /// copy of the index buffer, the order map and its inverse, the refit's packet and node boxes, and
     /// the binary tree kept for rotations once [`Blas::refit_rotate`] has run (capacity not
     /// counted).
     #[must_use]
@@ -305,6 +305,7 @@ impl Blas {
             + prims
             + size_of_val(&self.prim_ids[..])
             + size_of_val(&self.packet_boxes[..])
+            + size_of_val(&self.wide.node_bounds[..])
             + bin
     }
 

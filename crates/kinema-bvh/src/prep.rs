@@ -2,7 +2,7 @@
 //! watertight triangle test).
 
 use crate::Ray;
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec3A, Vec4};
 
 /// `1 + 2 * gamma(3)` with `gamma(n) = n*eps / (1 - n*eps)`, `eps = 2^-24`: scaling the far
 /// slab distance by this makes the box test conservative (Ize 2013; pbrt-v4 `Bounds3::IntersectP`).
@@ -43,7 +43,8 @@ impl RayPrep {
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
-        let inv = Vec3::ONE / d;
+        // One 4-lane division each (the same correctly rounded quotients as three scalar ones).
+        let inv = Vec3::from(Vec3A::ONE / Vec3A::from(d));
         let neg = [d.x.is_sign_negative() as usize, d.y.is_sign_negative() as usize, d.z.is_sign_negative() as usize];
         let a = d.abs();
         let kz = if a.x >= a.y && a.x >= a.z {
@@ -59,7 +60,7 @@ impl RayPrep {
             std::mem::swap(&mut kx, &mut ky);
         }
         let o = ray.origin;
-        let shear = [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]];
+        let shear = (Vec3A::new(d[kx], d[ky], 1.0) / Vec3A::splat(d[kz])).to_array();
         let org_k = [o[kx], o[ky], o[kz]];
         Self {
             org: o,

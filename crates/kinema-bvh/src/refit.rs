@@ -17,30 +17,42 @@ const PAR_LEVEL: usize = 512;
 /// computes the same boxes bit for bit (unions are exact).
 pub(crate) fn refit<F: Fn(usize) -> Aabb + Sync>(w: &mut Wide, prim_box: F, parallel: bool) {
     let isa = KernelIsa::current();
-    // Taken out and put back (not cloned): a refit allocates nothing.
+    // Taken out and put back (not cloned): a refit allocates nothing after the first.
     let levels = std::mem::take(&mut w.levels);
+    let mut bounds = std::mem::take(&mut w.node_bounds);
+    bounds.resize(w.nodes.len(), Aabb::EMPTY);
     for d in (0..levels.len().saturating_sub(1)).rev() {
         let (start, end) = (levels[d] as usize, levels[d + 1] as usize);
-        let (upper, lower) = w.nodes.split_at_mut(end);
-        let cur = &mut upper[start..];
-        let lower = &*lower;
+        let cur = &mut w.nodes[start..end];
+        let (upper, lower) = bounds.split_at_mut(end);
+        let (cur_bounds, lower) = (&mut upper[start..], &*lower);
         if parallel && cur.len() >= PAR_LEVEL {
-            cur.par_chunks_mut(64).for_each(|c| fix_nodes(isa, c, lower, end, &prim_box));
+            let work = cur.par_chunks_mut(64).zip(cur_bounds.par_chunks_mut(64));
+            work.for_each(|(c, b)| fix_nodes(isa, c, b, lower, end, &prim_box));
         } else {
-            fix_nodes(isa, cur, lower, end, &prim_box);
+            fix_nodes(isa, cur, cur_bounds, lower, end, &prim_box);
         }
     }
     w.levels = levels;
+    w.node_bounds = bounds;
 }
 
-/// Refits `nodes`, whose interior children are `lower[c - end]`, on path `isa`.
+/// Refits `nodes` and stores each one's box in `out`; the box of interior child `c` is
+/// `lower[c - end]` (the level below, refitted just before).
 #[inline(always)]
-fn fix_nodes<F: Fn(usize) -> Aabb>(isa: KernelIsa, nodes: &mut [WNode], lower: &[WNode], end: usize, prim_box: &F) {
+fn fix_nodes<F: Fn(usize) -> Aabb>(
+    isa: KernelIsa,
+    nodes: &mut [WNode],
+    out: &mut [Aabb],
+    lower: &[Aabb],
+    end: usize,
+    prim_box: &F,
+) {
     match isa {
         // SAFETY: `isa` came from `KernelIsa::current`, which only returns supported paths.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx2 | KernelIsa::Avx512 => unsafe { fix_nodes_avx2(nodes, lower, end, prim_box) },
-        _ => fix_nodes_body(nodes, lower, end, prim_box),
+        KernelIsa::Avx2 | KernelIsa::Avx512 => unsafe { fix_nodes_avx2(nodes, out, lower, end, prim_box) },
+        _ => fix_nodes_body(nodes, out, lower, end, prim_box),
     }
 }
 
@@ -50,13 +62,26 @@ fn fix_nodes<F: Fn(usize) -> Aabb>(isa: KernelIsa, nodes: &mut [WNode], lower: &
 /// The CPU must support AVX2, FMA, BMI1/2 and LZCNT.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt")]
-unsafe fn fix_nodes_avx2<F: Fn(usize) -> Aabb>(nodes: &mut [WNode], lower: &[WNode], end: usize, prim_box: &F) {
-    fix_nodes_body(nodes, lower, end, prim_box);
+unsafe fn fix_nodes_avx2<F: Fn(usize) -> Aabb>(
+    nodes: &mut [WNode],
+    out: &mut [Aabb],
+    lower: &[Aabb],
+    end: usize,
+    prim_box: &F,
+) {
+    fix_nodes_body(nodes, out, lower, end, prim_box);
 }
 
 #[inline(always)]
-fn fix_nodes_body<F: Fn(usize) -> Aabb>(nodes: &mut [WNode], lower: &[WNode], end: usize, prim_box: &F) {
-    for n in nodes {
+fn fix_nodes_body<F: Fn(usize) -> Aabb>(
+    nodes: &mut [WNode],
+    out: &mut [Aabb],
+    lower: &[Aabb],
+    end: usize,
+    prim_box: &F,
+) {
+    for (n, o) in nodes.iter_mut().zip(out) {
+        let mut all = Aabb::EMPTY;
         for i in 0..W {
             let c = n.child[i];
             if c == EMPTY {
@@ -66,10 +91,12 @@ fn fix_nodes_body<F: Fn(usize) -> Aabb>(nodes: &mut [WNode], lower: &[WNode], en
                 let (first, count) = leaf_range(c);
                 (first..first + count).fold(Aabb::EMPTY, |b, p| b.union(prim_box(p)))
             } else {
-                lower[c as usize - end].bounds()
+                lower[c as usize - end]
             };
             n.set_slot_box(i, b);
+            all = all.union(b);
         }
+        *o = all;
     }
 }
 

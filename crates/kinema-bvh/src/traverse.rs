@@ -94,8 +94,8 @@ pub(crate) fn closest<L: Leaves, S: StatsSink>(
             #[cfg(target_arch = "x86_64")]
             KernelIsa::Avx2 => x86::closest_avx2(nodes, leaves, r, tmax, hit, s),
             #[cfg(target_arch = "x86_64")]
-            KernelIsa::Sse2 => closest_isa::<L, S, crate::slab::Sse>(nodes, leaves, r, tmax, hit, s),
-            _ => closest_isa::<L, S, Portable>(nodes, leaves, r, tmax, hit, s),
+            KernelIsa::Sse2 => closest_out_of_line::<L, S, crate::slab::Sse>(nodes, leaves, r, tmax, hit, s),
+            _ => closest_out_of_line::<L, S, Portable>(nodes, leaves, r, tmax, hit, s),
         }
     }
 }
@@ -111,10 +111,44 @@ pub(crate) fn any<L: Leaves, S: StatsSink>(nodes: &[WNode], leaves: &L, r: &RayP
             #[cfg(target_arch = "x86_64")]
             KernelIsa::Avx2 => x86::any_avx2(nodes, leaves, r, tmax, s),
             #[cfg(target_arch = "x86_64")]
-            KernelIsa::Sse2 => any_isa::<L, S, crate::slab::Sse>(nodes, leaves, r, tmax, s),
-            _ => any_isa::<L, S, Portable>(nodes, leaves, r, tmax, s),
+            KernelIsa::Sse2 => any_out_of_line::<L, S, crate::slab::Sse>(nodes, leaves, r, tmax, s),
+            _ => any_out_of_line::<L, S, Portable>(nodes, leaves, r, tmax, s),
         }
     }
+}
+
+/// [`closest_isa`] as one function of its own (not inlined into every caller: each caller
+/// holds only the dispatch, whatever the path).
+///
+/// # Safety
+/// The CPU must support `I`.
+#[inline(never)]
+unsafe fn closest_out_of_line<L: Leaves, S: StatsSink, I: Kernel>(
+    nodes: &[WNode],
+    leaves: &L,
+    r: &RayPrep,
+    tmax: f32,
+    hit: &mut Hit,
+    s: &mut S,
+) -> bool {
+    // SAFETY (caller): the CPU supports `I`.
+    unsafe { closest_isa::<L, S, I>(nodes, leaves, r, tmax, hit, s) }
+}
+
+/// [`any_isa`] as one function of its own.
+///
+/// # Safety
+/// The CPU must support `I`.
+#[inline(never)]
+unsafe fn any_out_of_line<L: Leaves, S: StatsSink, I: Kernel>(
+    nodes: &[WNode],
+    leaves: &L,
+    r: &RayPrep,
+    tmax: f32,
+    s: &mut S,
+) -> bool {
+    // SAFETY (caller): the CPU supports `I`.
+    unsafe { any_isa::<L, S, I>(nodes, leaves, r, tmax, s) }
 }
 
 /// The whole traversal (nodes, leaves and, under a TLAS, every BLAS) compiled for AVX2 and

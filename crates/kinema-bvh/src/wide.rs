@@ -94,6 +94,9 @@ pub(crate) struct Wide {
     /// Slot areas right after the build ([`collapse`]); `None` once the topology changed
     /// since (a collapse of a rotated tree). Refits keep it: growth is measured against it.
     pub built: Option<crate::nodes::BuiltAreas>,
+    /// Each node's box as the last refit computed it (refit scratch: a parent reads its child's
+    /// 24 bytes here, not the child's 256-byte node, which a large tree has evicted by then).
+    pub node_bounds: Vec<Aabb>,
 }
 
 /// Collapses a binary tree (root 0) to 8-wide: each wide node takes its binary node's children

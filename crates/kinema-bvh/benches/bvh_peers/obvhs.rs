@@ -30,6 +30,11 @@ impl Tracer for Obvhs<'_> {
         })
     }
     #[inline]
+    fn closest_t(&self, r: &kinema_bvh::Ray) -> Option<f32> {
+        let mut hit = RayHit::none();
+        self.bvh.ray_traverse(to(r), &mut hit, |ray, id| self.sorted[id].intersect(ray)).then_some(hit.t)
+    }
+    #[inline]
     fn occluded(&self, r: &kinema_bvh::Ray) -> bool {
         !self.bvh.ray_traverse_miss(to(r), |ray, id| self.sorted[id].intersect(ray))
     }

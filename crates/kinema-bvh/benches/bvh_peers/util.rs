@@ -116,10 +116,16 @@ pub use kinema_bench_support::{median, median_of, time_ms};
 /// A library's traced structure: closest hit `(t, geometric normal)` and occlusion.
 pub trait Tracer {
     fn closest(&self, r: &Ray) -> Option<(f32, Vec3)>;
+    /// The closest hit's `t` alone: what the timed closest-hit batches measure. A library whose
+    /// normal would come from the harness's own copy of the mesh (a random read per hit that
+    /// Embree, returning its own `Ng`, does not make) overrides this to skip it.
+    fn closest_t(&self, r: &Ray) -> Option<f32> {
+        self.closest(r).map(|h| h.0)
+    }
     fn occluded(&self, r: &Ray) -> bool;
     /// Closest-hit batch (static dispatch inside; one dynamic call per batch).
     fn closest_batch(&self, rays: &[Ray]) -> Checksum {
-        sr::trace_closest(rays, |r| self.closest(r).map(|h| h.0))
+        sr::trace_closest(rays, |r| self.closest_t(r))
     }
     fn occluded_batch(&self, rays: &[Ray]) -> Checksum {
         sr::trace_occlusion(rays, |r| self.occluded(r))
