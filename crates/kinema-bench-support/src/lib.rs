@@ -7,7 +7,8 @@
 //!   `shared/bench/MANIFEST.md` (a copy lives in `tests/data/bench/MANIFEST.md`), so every
 //!   BVH library traces the same rays;
 //! - [`median`], [`median_of`] and [`time_ms`]: the one median of timed runs every bench
-//!   reports, and the timer they use.
+//!   reports, and the timer they use;
+//! - [`glb_triangles`]: the triangles of a benchmark mesh file.
 //!
 //! ```
 //! use kinema_bench_support::median;
@@ -19,7 +20,9 @@
 
 #![warn(missing_docs)]
 
+mod mesh;
 pub mod standard_rays;
 mod stats;
 
+pub use mesh::glb_triangles;
 pub use stats::{median, median_of, time_ms};

@@ -6,7 +6,6 @@
 //! (for instance `../shared/bench/bunny.glb`).
 
 use clap::Parser;
-use glam::Vec3;
 use kinema_bench_support::{median, time_ms};
 use kinema_bvh::{with_kernel_isa, Blas, BuildConfig, KernelIsa};
 
@@ -23,26 +22,10 @@ struct Args {
     threads: usize,
 }
 
-fn load(mesh: &str) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let bytes = std::fs::read(mesh).unwrap_or_else(|e| panic!("{mesh}: {e}"));
-    let g = gltf::Gltf::from_slice(&bytes).expect("a .glb file");
-    let blob = g.blob.as_deref().expect("a BIN chunk");
-    let (mut pos, mut idx) = (Vec::new(), Vec::new());
-    for prim in g.meshes().flat_map(|m| m.primitives().collect::<Vec<_>>()) {
-        let reader = prim.reader(|_| Some(blob));
-        let base = pos.len() as u32;
-        pos.extend(reader.read_positions().expect("POSITION").map(Vec3::from));
-        let n = pos.len() as u32 - base;
-        let flat: Vec<u32> = reader.read_indices().map_or_else(|| (0..n).collect(), |i| i.into_u32().collect());
-        idx.extend(flat.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
-    }
-    (pos, idx)
-}
-
 fn main() {
     let args = Args::parse();
     rayon::ThreadPoolBuilder::new().num_threads(args.threads).build_global().expect("rayon pool");
-    let (pos, idx) = load(&args.mesh);
+    let (pos, idx) = kinema_bench_support::glb_triangles(args.mesh.as_ref()).unwrap_or_else(|e| panic!("{e}"));
     let mut blas = Blas::build(&pos, &idx, &BuildConfig::balanced()).expect("build");
     // Read: vertices (12 B per index), the index buffer, the packets' old boxes are not read;
     // written: the packets and their boxes; the sweep reads and writes every node.

@@ -7,6 +7,30 @@ use crate::slab::Kernel;
 use crate::traverse::{any, any_isa, closest, closest_isa};
 use crate::{blas::Prims, Blas, Hit, Ray, TraversalStats, TriangleTest};
 
+/// Runs `$body` with `$nodes` bound to the BLAS's traced nodes and `$leaves` to its leaf
+/// tests (triangles under `$test`, or spheres) reporting instance `$inst`: one body, three leaf
+/// types, each its own monomorphised traversal.
+macro_rules! on_leaves {
+    ($blas:expr, $inst:expr, $test:expr, |$nodes:ident, $leaves:ident| $body:expr) => {{
+        let blas: &Blas = $blas;
+        let (inst, $nodes) = ($inst, &blas.wide.nodes[..]);
+        match (&blas.prims, $test) {
+            (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
+                let $leaves = &TriLeaves::<true> { packets, inst };
+                $body
+            }
+            (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
+                let $leaves = &TriLeaves::<false> { packets, inst };
+                $body
+            }
+            (Prims::Spheres(spheres), _) => {
+                let $leaves = &SphereLeaves { spheres, ids: &blas.prim_ids, inst };
+                $body
+            }
+        }
+    }};
+}
+
 impl Blas {
     /// Closest hit of `ray` within `[ray.tmin, min(ray.tmax, hit.t)]`; updates `hit` (with
     /// `inst = 0` and `prim` in the caller's order) and returns true when it found a closer
@@ -45,30 +69,12 @@ impl Blas {
         test: TriangleTest,
         s: &mut S,
     ) -> bool {
-        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
-        match (&self.prims, test) {
-            (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
-                closest(nodes, &TriLeaves::<true> { packets, inst }, r, tmax, hit, s)
-            }
-            (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
-                closest(nodes, &TriLeaves::<false> { packets, inst }, r, tmax, hit, s)
-            }
-            (Prims::Spheres(spheres), _) => closest(nodes, &SphereLeaves { spheres, ids, inst }, r, tmax, hit, s),
-        }
+        on_leaves!(self, inst, test, |nodes, leaves| closest(nodes, leaves, r, tmax, hit, s))
     }
 
     #[inline(always)]
     pub(crate) fn any_prep<S: StatsSink>(&self, r: &RayPrep, tmax: f32, test: TriangleTest, s: &mut S) -> bool {
-        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
-        match (&self.prims, test) {
-            (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
-                any(nodes, &TriLeaves::<true> { packets, inst: 0 }, r, tmax, s)
-            }
-            (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
-                any(nodes, &TriLeaves::<false> { packets, inst: 0 }, r, tmax, s)
-            }
-            (Prims::Spheres(spheres), _) => any(nodes, &SphereLeaves { spheres, ids, inst: 0 }, r, tmax, s),
-        }
+        on_leaves!(self, 0, test, |nodes, leaves| any(nodes, leaves, r, tmax, s))
     }
 
     /// [`Blas::closest_prep`] on kernel path `I` (a TLAS leaf, already inside `I`'s function).
@@ -85,21 +91,8 @@ impl Blas {
         test: TriangleTest,
         s: &mut S,
     ) -> bool {
-        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
         // SAFETY (caller): the CPU supports `I`.
-        unsafe {
-            match (&self.prims, test) {
-                (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
-                    closest_isa::<_, S, I>(nodes, &TriLeaves::<true> { packets, inst }, r, tmax, hit, s)
-                }
-                (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
-                    closest_isa::<_, S, I>(nodes, &TriLeaves::<false> { packets, inst }, r, tmax, hit, s)
-                }
-                (Prims::Spheres(spheres), _) => {
-                    closest_isa::<_, S, I>(nodes, &SphereLeaves { spheres, ids, inst }, r, tmax, hit, s)
-                }
-            }
-        }
+        on_leaves!(self, inst, test, |nodes, leaves| unsafe { closest_isa::<_, S, I>(nodes, leaves, r, tmax, hit, s) })
     }
 
     /// [`Blas::any_prep`] on kernel path `I`.
@@ -114,20 +107,7 @@ impl Blas {
         test: TriangleTest,
         s: &mut S,
     ) -> bool {
-        let (nodes, ids) = (&self.wide.nodes[..], &self.prim_ids[..]);
         // SAFETY (caller): the CPU supports `I`.
-        unsafe {
-            match (&self.prims, test) {
-                (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
-                    any_isa::<_, S, I>(nodes, &TriLeaves::<true> { packets, inst: 0 }, r, tmax, s)
-                }
-                (Prims::Triangles { packets, .. }, TriangleTest::MollerTrumbore) => {
-                    any_isa::<_, S, I>(nodes, &TriLeaves::<false> { packets, inst: 0 }, r, tmax, s)
-                }
-                (Prims::Spheres(spheres), _) => {
-                    any_isa::<_, S, I>(nodes, &SphereLeaves { spheres, ids, inst: 0 }, r, tmax, s)
-                }
-            }
-        }
+        on_leaves!(self, 0, test, |nodes, leaves| unsafe { any_isa::<_, S, I>(nodes, leaves, r, tmax, s) })
     }
 }

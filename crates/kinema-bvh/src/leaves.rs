@@ -55,18 +55,18 @@ impl<const WT: bool> TriLeaves<'_, WT> {
     }
 }
 
-impl<const WT: bool> TriLeaves<'_, WT> {
-    /// Closest-hit test of packet `i`.
+impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
     #[inline(always)]
-    fn closest_one<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
+    unsafe fn closest<S: StatsSink, I: Kernel>(
+        &self,
+        i: usize,
+        r: &RayPrep,
+        tmax: f32,
+        hit: &mut Hit,
+        s: &mut S,
+    ) -> bool {
         s.prims(self.packets[i].valid().count_ones());
         let h = self.test(i, r, tmax);
-        self.record_lanes(&h, i, hit)
-    }
-
-    /// Records the lanes `h` hit in packet `i`; true when one became the closest hit.
-    #[inline(always)]
-    fn record_lanes(&self, h: &Hit4, i: usize, hit: &mut Hit) -> bool {
         let mut found = false;
         let mut m = h.mask;
         while m != 0 {
@@ -76,51 +76,24 @@ impl<const WT: bool> TriLeaves<'_, WT> {
         }
         found
     }
+
+    #[inline(always)]
+    unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        s.prims(self.packets[i].valid().count_ones());
+        self.test(i, r, tmax).mask != 0
+    }
 }
 
-impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
+impl Leaves for SphereLeaves<'_> {
     #[inline(always)]
     unsafe fn closest<S: StatsSink, I: Kernel>(
         &self,
-        first: usize,
-        count: usize,
+        i: usize,
         r: &RayPrep,
         tmax: f32,
         hit: &mut Hit,
         s: &mut S,
     ) -> bool {
-        let (mut found, mut tmax) = (false, tmax);
-        for i in first..first + count {
-            if self.closest_one(i, r, tmax, hit, s) {
-                found = true;
-                tmax = tmax.min(hit.t);
-            }
-        }
-        found
-    }
-
-    #[inline(always)]
-    unsafe fn any<S: StatsSink, I: Kernel>(
-        &self,
-        first: usize,
-        count: usize,
-        r: &RayPrep,
-        tmax: f32,
-        s: &mut S,
-    ) -> bool {
-        for i in first..first + count {
-            s.prims(self.packets[i].valid().count_ones());
-            if self.test(i, r, tmax).mask != 0 {
-                return true;
-            }
-        }
-        false
-    }
-}
-
-impl SphereLeaves<'_> {
-    #[inline(always)]
-    fn closest_one<S: StatsSink>(&self, i: usize, r: &RayPrep, tmax: f32, hit: &mut Hit, s: &mut S) -> bool {
         s.prims(1);
         let Some(t) = sphere_t(r, self.spheres[i], tmax) else { return false };
         let prim = self.ids[i];
@@ -131,44 +104,10 @@ impl SphereLeaves<'_> {
         *hit = Hit { t, u, v, prim, inst: self.inst };
         true
     }
-}
-
-impl Leaves for SphereLeaves<'_> {
-    #[inline(always)]
-    unsafe fn closest<S: StatsSink, I: Kernel>(
-        &self,
-        first: usize,
-        count: usize,
-        r: &RayPrep,
-        tmax: f32,
-        hit: &mut Hit,
-        s: &mut S,
-    ) -> bool {
-        let (mut found, mut tmax) = (false, tmax);
-        for i in first..first + count {
-            if self.closest_one(i, r, tmax, hit, s) {
-                found = true;
-                tmax = tmax.min(hit.t);
-            }
-        }
-        found
-    }
 
     #[inline(always)]
-    unsafe fn any<S: StatsSink, I: Kernel>(
-        &self,
-        first: usize,
-        count: usize,
-        r: &RayPrep,
-        tmax: f32,
-        s: &mut S,
-    ) -> bool {
-        for i in first..first + count {
-            s.prims(1);
-            if sphere_t(r, self.spheres[i], tmax).is_some() {
-                return true;
-            }
-        }
-        false
+    unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        s.prims(1);
+        sphere_t(r, self.spheres[i], tmax).is_some()
     }
 }

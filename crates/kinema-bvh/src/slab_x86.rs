@@ -61,6 +61,18 @@ unsafe fn slabs8(n: &WNode, r: &SlabRay8, tmax: f32) -> (__m256, __m256) {
     }
 }
 
+/// The eight entry distances as an array.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[inline(always)]
+unsafe fn distances(tn: __m256) -> [f32; W] {
+    let mut out = [0.0f32; W];
+    // SAFETY (caller): AVX is available; the store writes the local array.
+    unsafe { _mm256_storeu_ps(out.as_mut_ptr(), tn) };
+    out
+}
+
 /// AVX2: the eight slots in one register, the hit mask by `movemask`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Avx2;
@@ -76,13 +88,10 @@ impl Kernel for Avx2 {
 
     #[inline(always)]
     unsafe fn test(n: &WNode, r: &SlabRay8, tmax: f32) -> (u32, [f32; W]) {
-        // SAFETY (caller): AVX2 is available; the store writes the local array.
+        // SAFETY (caller): AVX2 is available.
         unsafe {
             let (tn, tf) = slabs8(n, r, tmax);
-            let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf)) as u32;
-            let mut out = [0.0f32; W];
-            _mm256_storeu_ps(out.as_mut_ptr(), tn);
-            (mask, out)
+            (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf)) as u32, distances(tn))
         }
     }
 }
@@ -102,13 +111,10 @@ impl Kernel for Avx512 {
 
     #[inline(always)]
     unsafe fn test(n: &WNode, r: &SlabRay8, tmax: f32) -> (u32, [f32; W]) {
-        // SAFETY (caller): AVX-512 F and VL are available; the store writes the local array.
+        // SAFETY (caller): AVX-512 F and VL are available.
         unsafe {
             let (tn, tf) = slabs8(n, r, tmax);
-            let mask = u32::from(_mm256_cmp_ps_mask::<_CMP_LE_OQ>(tn, tf));
-            let mut out = [0.0f32; W];
-            _mm256_storeu_ps(out.as_mut_ptr(), tn);
-            (mask, out)
+            (u32::from(_mm256_cmp_ps_mask::<_CMP_LE_OQ>(tn, tf)), distances(tn))
         }
     }
 }

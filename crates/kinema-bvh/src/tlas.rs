@@ -336,42 +336,26 @@ impl Leaves for InstLeaves<'_> {
     #[inline(always)]
     unsafe fn closest<S: StatsSink, I: Kernel>(
         &self,
-        first: usize,
-        count: usize,
+        i: usize,
         r: &RayPrep,
         tmax: f32,
         hit: &mut Hit,
         s: &mut S,
     ) -> bool {
-        let (mut found, mut tmax) = (false, tmax);
-        for i in first..first + count {
-            let Some((blas, or, inst)) = self.object_ray(i, r, tmax) else { continue };
+        match self.object_ray(i, r, tmax) {
             // SAFETY (caller): the CPU supports `I`.
-            if unsafe { blas.closest_on::<S, I>(&or, tmax, inst, hit, self.test, s) } {
-                found = true;
-                tmax = tmax.min(hit.t);
-            }
+            Some((blas, or, inst)) => unsafe { blas.closest_on::<S, I>(&or, tmax, inst, hit, self.test, s) },
+            None => false,
         }
-        found
     }
 
     #[inline(always)]
-    unsafe fn any<S: StatsSink, I: Kernel>(
-        &self,
-        first: usize,
-        count: usize,
-        r: &RayPrep,
-        tmax: f32,
-        s: &mut S,
-    ) -> bool {
-        for i in first..first + count {
-            let Some((blas, or, _)) = self.object_ray(i, r, tmax) else { continue };
+    unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        match self.object_ray(i, r, tmax) {
             // SAFETY (caller): the CPU supports `I`.
-            if unsafe { blas.any_on::<S, I>(&or, tmax, self.test, s) } {
-                return true;
-            }
+            Some((blas, or, _)) => unsafe { blas.any_on::<S, I>(&or, tmax, self.test, s) },
+            None => false,
         }
-        false
     }
 }
 

@@ -45,33 +45,24 @@ impl<T: Copy> Stack<T> {
 
 /// What a leaf slot holds: primitives (BLAS) or instances (TLAS).
 pub(crate) trait Leaves {
-    /// Tests the leaf's items `first..first + count` with the kernels of `I`; updates `hit`
-    /// under the closest-hit order and returns true if it did. `tmax` bounds the accepted `t`
-    /// (it is at most `hit.t`).
+    /// Tests item `i` with the kernels of `I`; updates `hit` under the closest-hit order and
+    /// returns true if it did. `tmax` bounds the accepted `t` (it is at most `hit.t`).
     ///
     /// # Safety
     /// The CPU must support `I`.
     unsafe fn closest<S: StatsSink, I: Kernel>(
         &self,
-        first: usize,
-        count: usize,
+        i: usize,
         r: &RayPrep,
         tmax: f32,
         hit: &mut Hit,
         s: &mut S,
     ) -> bool;
-    /// True when one of the leaf's items has a hit with `t` in `[tmin, tmax]`.
+    /// True when item `i` has a hit with `t` in `[tmin, tmax]`.
     ///
     /// # Safety
     /// The CPU must support `I`.
-    unsafe fn any<S: StatsSink, I: Kernel>(
-        &self,
-        first: usize,
-        count: usize,
-        r: &RayPrep,
-        tmax: f32,
-        s: &mut S,
-    ) -> bool;
+    unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool;
 }
 
 /// Closest hit within `[r.tmin, min(tmax, hit.t)]`; returns true when `hit` changed. Runs on
@@ -245,11 +236,13 @@ pub(crate) unsafe fn closest_isa<L: Leaves, S: StatsSink, I: Kernel>(
     loop {
         if is_leaf(cur) {
             let (first, count) = leaf_range(cur);
-            // SAFETY (caller): the CPU supports `I`.
-            if unsafe { leaves.closest::<S, I>(first, count, r, tmax, hit, s) } {
-                found = true;
-                tmax = tmax.min(hit.t);
-                tcull = widen(tmax);
+            for i in first..first + count {
+                // SAFETY (caller): the CPU supports `I`.
+                if unsafe { leaves.closest::<S, I>(i, r, tmax, hit, s) } {
+                    found = true;
+                    tmax = tmax.min(hit.t);
+                    tcull = widen(tmax);
+                }
             }
         } else {
             s.node();
@@ -336,9 +329,11 @@ pub(crate) unsafe fn any_isa<L: Leaves, S: StatsSink, I: Kernel>(
     loop {
         if is_leaf(cur) {
             let (first, count) = leaf_range(cur);
-            // SAFETY (caller): the CPU supports `I`.
-            if unsafe { leaves.any::<S, I>(first, count, r, tmax, s) } {
-                return true;
+            for i in first..first + count {
+                // SAFETY (caller): the CPU supports `I`.
+                if unsafe { leaves.any::<S, I>(i, r, tmax, s) } {
+                    return true;
+                }
             }
         } else {
             s.node();

@@ -77,26 +77,7 @@ impl Mesh {
             println!("(skipped {name}: {} absent; the optional ../shared/bench, see README)\n", path.display());
             return None;
         }
-        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let g = gltf::Gltf::from_slice(&bytes).expect("glb");
-        let blob = g.blob.as_deref().expect("glb BIN chunk");
-        let mut positions = Vec::new();
-        let mut indices = Vec::new();
-        for mesh in g.meshes() {
-            for prim in mesh.primitives() {
-                let reader = prim.reader(|_| Some(blob));
-                let base = positions.len() as u32;
-                positions.extend(reader.read_positions().expect("POSITION").map(Vec3::from));
-                let n = positions.len() as u32 - base;
-                match reader.read_indices() {
-                    Some(ix) => {
-                        let ix: Vec<u32> = ix.into_u32().collect();
-                        indices.extend(ix.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
-                    }
-                    None => indices.extend((0..n / 3).map(|i| [base + 3 * i, base + 3 * i + 1, base + 3 * i + 2])),
-                }
-            }
-        }
+        let (positions, indices) = kinema_bench_support::glb_triangles(&path).unwrap_or_else(|e| panic!("{e}"));
         Some(Mesh { positions, indices })
     }
 

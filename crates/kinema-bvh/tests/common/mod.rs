@@ -233,17 +233,5 @@ pub fn shared_mesh(name: &str) -> Option<(Vec<Vec3>, Vec<[u32; 3]>)> {
         return Some((pos, idx));
     }
     let path = data::shared_bench(&format!("{name}.glb"))?;
-    let bytes = std::fs::read(&path).expect("read the mesh");
-    let g = gltf::Gltf::from_slice(&bytes).expect("glb");
-    let blob = g.blob.as_deref().expect("BIN chunk");
-    let (mut pos, mut idx) = (Vec::new(), Vec::new());
-    for prim in g.meshes().flat_map(|m| m.primitives().collect::<Vec<_>>()) {
-        let reader = prim.reader(|_| Some(blob));
-        let base = pos.len() as u32;
-        pos.extend(reader.read_positions().expect("POSITION").map(Vec3::from));
-        let n = pos.len() as u32 - base;
-        let flat: Vec<u32> = reader.read_indices().map_or_else(|| (0..n).collect(), |i| i.into_u32().collect());
-        idx.extend(flat.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
-    }
-    Some((pos, idx))
+    Some(kinema_bench_support::glb_triangles(&path).expect("a benchmark mesh"))
 }
