@@ -161,7 +161,8 @@ pub fn set_kernel_isa(isa: KernelIsa) -> Result<(), BvhError> {
 }
 
 /// Runs `f` with the current thread's queries on `isa`, then restores the thread's previous
-/// choice (also when `f` panics). Work `f` hands to other threads takes their path.
+/// choice (also when `f` panics). Queries `f` hands to other threads take those threads' path;
+/// a refit started in `f` runs on `isa` throughout, its pool work included.
 ///
 /// # Errors
 /// [`BvhError::UnsupportedIsa`] when this CPU cannot run it (`f` is not called then).
