@@ -41,8 +41,8 @@ fn assert_agrees(file: Option<&Path>) {
     assert_eq!((frames, mismatches), (3, 0), "{text}");
     assert!(rays > 3 * 48 * 27, "primary plus follow-up rays for every preset: {text}");
     assert!(ok, "exit status 0 without mismatches: {text}");
-    assert_eq!(text.matches(" 0 mismatches").count(), 12, "one line per builder preset and policy: {text}");
-    for p in ["refit", "rotate", "tsah:8", "async"] {
+    assert_eq!(text.matches(" 0 mismatches").count(), 15, "one line per builder preset and policy: {text}");
+    for p in ["refit", "rotate", "tsah:8", "async", "partial:0.1"] {
         assert_eq!(text.matches(&format!("policy {p}: ")).count(), 3, "{p} checked for every preset: {text}");
     }
 }
@@ -76,8 +76,9 @@ fn worst_sah(text: &str, policy: &str) -> f64 {
     line.rsplit(' ').next().and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("a ratio ends {line:?}"))
 }
 
-/// The generated stress clips: rotations return a rebuild's hits, and on every clip they
-/// leave the tree less degraded than a plain refit does (over nine frames of each clip).
+/// The generated stress clips: rotations and partial rebuilds return a rebuild's hits, and on
+/// every clip they leave the tree less degraded than a plain refit does (over nine frames of
+/// each clip).
 #[test]
 fn stress_clips_rotations_match_rebuild_and_degrade_less() {
     for kind in ["explode", "crumple", "fold"] {
@@ -88,6 +89,8 @@ fn stress_clips_rotations_match_rebuild_and_degrade_less() {
         assert!(out.status.success() && last_line(&text).2 == 0, "{text}");
         let (refit, rotate) = (worst_sah(&text, "refit"), worst_sah(&text, "rotate"));
         assert!(refit > 1.1 && rotate < refit, "{kind}: rotate {rotate} vs refit {refit}: {text}");
+        let partial = worst_sah(&text, "partial:0.1");
+        assert!(partial < refit, "{kind}: partial {partial} vs refit {refit}: {text}");
     }
     let out = kinema(&["verify", "--stress", "melt"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown stress clip"));

@@ -44,10 +44,10 @@ pub struct BenchArgs {
     /// Frames spread evenly over the clip, both ends included.
     #[arg(long, default_value_t = 48)]
     pub frames: u32,
-    /// Update policies, comma-separated: refit, rotate, tsah[:K], async, rebuild, every:N,
-    /// sah:R, auto, stale:N (lossy). Runs play side by side, so `async`'s background
+    /// Update policies, comma-separated: refit, rotate, tsah[:K], async, partial[:B], rebuild,
+    /// every:N, sah:R, auto, stale:N (lossy). Runs play side by side, so `async`'s background
     /// rebuilds also run during the other policies' frames: time it alone for its own cost.
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async,rebuild,every:8,sah:1.5,auto")]
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async,partial,rebuild,every:8,sah:1.5,auto")]
     pub policies: Vec<UpdatePolicy>,
     /// BLAS builder presets, comma-separated: fast, balanced, high.
     #[arg(long, value_delimiter = ',', default_value = "balanced")]

@@ -45,8 +45,8 @@ pub struct VerifyArgs {
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
     /// Exact update policies to compare with a rebuild, comma-separated (refit, rotate,
-    /// tsah[:K], async, every:N, sah:R, auto; `stale:N` is lossy and refused).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async")]
+    /// tsah[:K], async, partial[:B], every:N, sah:R, auto; `stale:N` is lossy and refused).
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async,partial")]
     pub policies: Vec<UpdatePolicy>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]

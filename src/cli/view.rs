@@ -28,8 +28,8 @@ pub struct ViewArgs {
     /// the same range).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::view::MAX_SPP)))]
     pub spp: Option<u32>,
-    /// Initial BVH update policy (refit, rotate, tsah[:K], async, rebuild, every:N, sah:R, auto,
-    /// stale:N); the panel's menu changes it.
+    /// Initial BVH update policy (refit, rotate, tsah[:K], async, partial[:B], rebuild, every:N,
+    /// sah:R, auto, stale:N); the panel's menu changes it.
     #[arg(long)]
     pub policy: Option<kinema_trace::UpdatePolicy>,
     /// Initial overlay (as `kinema render --overlay`: bvh[:DEPTH|leaves], tlas:/blas:,

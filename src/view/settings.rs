@@ -2,7 +2,9 @@
 //! kinema-trace's render settings, display, update policy and world
 //! configuration.
 
-use kinema_trace::{Display, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, WorldConfig};
+use kinema_trace::{
+    Display, PartialBudget, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, WorldConfig,
+};
 
 /// Most samples per pixel per traced frame (`kinema view --spp` and the panel's slider).
 pub const MAX_SPP: u32 = 4096;
@@ -126,6 +128,7 @@ pub enum PolicyKind {
     Rotate,
     TemporalSah,
     Async,
+    Partial,
     RefitRebuildEvery,
     SahThreshold,
     #[default]
@@ -135,12 +138,13 @@ pub enum PolicyKind {
 
 impl PolicyKind {
     /// Every policy, in menu order.
-    pub const ALL: [PolicyKind; 9] = [
+    pub const ALL: [PolicyKind; 10] = [
         PolicyKind::Rebuild,
         PolicyKind::Refit,
         PolicyKind::Rotate,
         PolicyKind::TemporalSah,
         PolicyKind::Async,
+        PolicyKind::Partial,
         PolicyKind::RefitRebuildEvery,
         PolicyKind::SahThreshold,
         PolicyKind::Auto,
@@ -156,6 +160,7 @@ impl PolicyKind {
             PolicyKind::Rotate => "Refit with rotations",
             PolicyKind::TemporalSah => "Clip-aware topology (T-SAH)",
             PolicyKind::Async => "Refit, rebuild in the background",
+            PolicyKind::Partial => "Refit, rebuild the worst subtrees",
             PolicyKind::RefitRebuildEvery => "Refit, rebuild every n",
             PolicyKind::SahThreshold => "SAH threshold",
             PolicyKind::Auto => "Automatic (cost model)",
@@ -176,6 +181,8 @@ pub struct BvhControls {
     pub stale_every: u32,
     /// For [`PolicyKind::TemporalSah`]: poses sampled over the clip.
     pub tsah_poses: u32,
+    /// For [`PolicyKind::Partial`]: how much of a BLAS one update may rebuild.
+    pub partial_budget: PartialBudget,
     /// Builder preset (changing it rebuilds the BVHs).
     pub preset: Preset,
 }
@@ -188,6 +195,7 @@ impl Default for BvhControls {
             sah_ratio: 1.5,
             stale_every: 2,
             tsah_poses: kinema_trace::TSAH_POSES,
+            partial_budget: PartialBudget::Fraction(kinema_trace::PARTIAL_FRACTION),
             preset: Preset::default(),
         }
     }
@@ -203,6 +211,7 @@ impl BvhControls {
             PolicyKind::Rotate => UpdatePolicy::Rotate,
             PolicyKind::Async => UpdatePolicy::Async,
             PolicyKind::TemporalSah => UpdatePolicy::TemporalSah(self.tsah_poses.clamp(1, 64)),
+            PolicyKind::Partial => UpdatePolicy::Partial(self.partial_budget),
             PolicyKind::RefitRebuildEvery => UpdatePolicy::RefitRebuildEvery(self.rebuild_every.max(1)),
             PolicyKind::SahThreshold => UpdatePolicy::SahThreshold(self.sah_ratio.max(1.0)),
             PolicyKind::Auto => UpdatePolicy::Auto,
@@ -220,6 +229,10 @@ impl BvhControls {
             UpdatePolicy::TemporalSah(k) => {
                 self.tsah_poses = k;
                 PolicyKind::TemporalSah
+            }
+            UpdatePolicy::Partial(b) => {
+                self.partial_budget = b;
+                PolicyKind::Partial
             }
             UpdatePolicy::RefitRebuildEvery(n) => {
                 self.rebuild_every = n;
@@ -269,7 +282,19 @@ mod tests {
 
     #[test]
     fn every_policy_round_trips_through_the_menu() {
-        for s in ["refit", "rotate", "tsah:5", "async", "rebuild", "every:3", "sah:1.25", "auto", "stale:4"] {
+        for s in [
+            "refit",
+            "rotate",
+            "tsah:5",
+            "async",
+            "partial:0.25",
+            "partial:3ms",
+            "rebuild",
+            "every:3",
+            "sah:1.25",
+            "auto",
+            "stale:4",
+        ] {
             let p: UpdatePolicy = s.parse().unwrap();
             let mut b = BvhControls::default();
             b.set_policy(p);

@@ -37,6 +37,9 @@ pub struct Blas {
     /// ranges), kept between its calls; `None` until the first (a refit keeps
     /// its topology, so it stays valid; a rebuild drops it).
     pub(crate) bin: Option<Vec<Node2>>,
+    /// What [`Blas::refit_partial`] keeps per node of `bin` (its reference costs and free
+    /// list); `None` until its first call, dropped by a rebuild or a rotation.
+    pub(crate) partial: Option<Box<crate::partial::PartialState>>,
     /// Each triangle packet's box at the last [`Blas::move_vertices`] (the refit sweep's
     /// leaf input); empty until the first move, then reused, so a refit allocates nothing.
     pub(crate) packet_boxes: Vec<Aabb>,
@@ -129,7 +132,16 @@ impl Blas {
         let slots = slots_of(&prim_ids, indices.len());
         let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count };
         let wide = collapse(bin);
-        Blas { wide, prims, prim_ids, count: indices.len(), config: *config, bin: None, packet_boxes: Vec::new() }
+        Blas {
+            wide,
+            prims,
+            prim_ids,
+            count: indices.len(),
+            config: *config,
+            bin: None,
+            partial: None,
+            packet_boxes: Vec::new(),
+        }
     }
 
     /// Builds a BLAS over spheres `(centre, radius)`; a zero radius is allowed (never hit
@@ -148,6 +160,7 @@ impl Blas {
             count: s.len(),
             config: *config,
             bin: None,
+            partial: None,
             packet_boxes: Vec::new(),
         })
     }
@@ -287,8 +300,8 @@ impl Blas {
 
     /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
     /// copy of the index buffer, the order map and its inverse, the refit's packet and node boxes, and
-    /// the binary tree kept for rotations once [`Blas::refit_rotate`] has run (capacity not
-    /// counted).
+    /// the binary tree kept for rotations once [`Blas::refit_rotate`] or [`Blas::refit_partial`]
+    /// has run, with the latter's per-node state (capacity not counted).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
@@ -298,7 +311,7 @@ impl Blas {
             }
             Prims::Spheres(s) => size_of_val(&s[..]),
         };
-        let bin = self.bin.as_deref().map_or(0, size_of_val);
+        let bin = self.bin.as_deref().map_or(0, size_of_val) + self.partial.as_ref().map_or(0, |p| p.bytes());
         size_of_val(&self.wide.nodes[..])
             + size_of_val(&self.wide.levels[..])
             + self.wide.built.as_ref().map_or(0, crate::nodes::BuiltAreas::bytes)

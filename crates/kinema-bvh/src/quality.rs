@@ -22,18 +22,19 @@ impl Blas {
 
     /// Checks the invariants of the traced tree: every child after its parent and referenced
     /// once, every slot box equal to the union of what it holds (tight, hence containing it),
-    /// unused slots empty, every primitive slot referenced by exactly one leaf, and the order
+    /// unused slots empty, every primitive slot referenced by exactly one leaf (an all-padding
+    /// packet left by [`Blas::refit_partial`] by at most one), and the order
     /// map a permutation. Returns the first violation found. Costs O(nodes + primitives).
     ///
     /// # Errors
     /// The first broken invariant, naming the node and slot or the primitive.
     pub fn validate(&self) -> Result<(), ValidateError> {
         let n = self.prim_count();
-        let boxes: Vec<Aabb> = match &self.prims {
-            Prims::Triangles { packets, .. } => packets.iter().map(|p| p.bounds()).collect(),
-            Prims::Spheres(s) => s.iter().map(|s| Aabb::new(s.truncate() - s.w, s.truncate() + s.w)).collect(),
+        let (boxes, spare): (Vec<Aabb>, Vec<bool>) = match &self.prims {
+            Prims::Triangles { packets, .. } => packets.iter().map(|p| (p.bounds(), p.valid() == 0)).unzip(),
+            Prims::Spheres(s) => s.iter().map(|s| (Aabb::new(s.truncate() - s.w, s.truncate() + s.w), false)).unzip(),
         };
-        validate_wide(&self.wide, &boxes)?;
+        validate_wide(&self.wide, &boxes, &spare)?;
         let mut seen = vec![false; n];
         for &id in self.prim_ids.iter().filter(|&&id| id != u32::MAX) {
             match seen.get_mut(id as usize) {
@@ -64,8 +65,9 @@ pub(crate) fn sah(w: &Wide, ct: f32, ci: f32) -> f32 {
     (cost / if a > 0.0 { a } else { 1.0 }) as f32
 }
 
-/// Validates nodes and boxes against per-slot primitive boxes `boxes`.
-pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), ValidateError> {
+/// Validates nodes and boxes against per-slot primitive boxes `boxes`. A slot marked in
+/// `spare` (an all-padding packet a partial rebuild emptied) may be left unreferenced.
+pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb], spare: &[bool]) -> Result<(), ValidateError> {
     if w.nodes.is_empty() {
         return if boxes.is_empty() { Ok(()) } else { Err(ValidateError::NoNodes { primitives: boxes.len() }) };
     }
@@ -107,7 +109,7 @@ pub(crate) fn validate_wide(w: &Wide, boxes: &[Aabb]) -> Result<(), ValidateErro
             }
         }
     }
-    if let Some(p) = covered.iter().position(|c| !c) {
+    if let Some(p) = covered.iter().enumerate().position(|(p, c)| !c && !spare.get(p).copied().unwrap_or(false)) {
         return Err(ValidateError::UncoveredPrimitive { slot: p });
     }
     if let Some(n) = parent_seen.iter().position(|c| !c) {

@@ -29,6 +29,8 @@ impl Blas {
     pub fn refit_rotate(&mut self, positions: &[Vec3]) -> Result<usize, BvhError> {
         self.move_vertices(positions)?;
         let mut bin = self.bin.take().unwrap_or_else(|| binary_from_wide(&self.wide));
+        // Rotations move subtrees: the partial update's per-node references no longer apply.
+        self.partial = None;
         let boxes = &self.packet_boxes;
         let swaps = refit_rotate(&mut bin, |i| boxes[i]);
         collapse_into(&bin, &mut self.wide);

@@ -307,7 +307,7 @@ impl Tlas {
                 .map_err(|problem| ValidateError::BadInstance { instance, problem })?;
             boxes.push(b.ok_or(ValidateError::EmptyInstance { instance })?);
         }
-        crate::quality::validate_wide(&self.wide, &boxes)
+        crate::quality::validate_wide(&self.wide, &boxes, &[])
     }
 }
 

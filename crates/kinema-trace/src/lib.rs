@@ -59,9 +59,9 @@ pub use frame::{ms_since, update_world, FrameRecord, FrameTotals};
 pub use lights::{LightSample, PunctualLight};
 pub use render::{render, render_interruptible, EnvSampling, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
-    clip_pose_samples, prepare_policy, BlasAction, BlasRecord, BlasSharing, PolicyParseError, Reason, Surface, Target,
-    TopologyStats, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK, TLAS_REFIT_LIMIT,
-    TSAH_POSES, WORLD_LIMIT,
+    clip_pose_samples, prepare_policy, BlasAction, BlasRecord, BlasSharing, PartialBudget, PolicyParseError, Reason,
+    Surface, Target, TopologyStats, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK,
+    PARTIAL_FRACTION, TLAS_REFIT_LIMIT, TSAH_POSES, WORLD_LIMIT,
 };
 
 pub use kinema_anim::{Animator, ClipSelection, CrowdSpec, PoseTimes};

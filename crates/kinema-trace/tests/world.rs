@@ -3,8 +3,8 @@
 use kinema_anim::{AnimationSet, MotionPlan};
 use kinema_scene::{import_file, procedural::default_scene, ImportOptions, Scene};
 use kinema_trace::{
-    update_world, Animator, BlasAction, Camera, ClipSelection, Ray, Target, TraceError, UpdatePolicy, UpdateStats,
-    World, WorldConfig,
+    update_world, Animator, BlasAction, Camera, ClipSelection, PartialBudget, Ray, Reason, Target, TraceError,
+    UpdatePolicy, UpdateStats, World, WorldConfig,
 };
 use std::path::Path;
 use std::sync::Arc;
@@ -168,6 +168,42 @@ fn clip_topology_is_built_once_then_refitted() {
             assert_eq!(a.map(|h| (h.t.to_bits(), h.target)), b.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
         }
     }
+}
+
+/// `partial:B`: after the first pose every update refits and rebuilds subtrees within the
+/// budget (never the whole tree), its reason names what it rebuilt, the tree stays valid and
+/// rays hit what a rebuilding world hits; with the whole BLAS as budget it does rebuild
+/// subtrees on the moving tentacle.
+#[test]
+fn partial_rebuilds_stay_within_budget_and_change_no_hit() {
+    let policy = UpdatePolicy::Partial(PartialBudget::Fraction(0.5));
+    let (mut pa, mut partial) = start(default_scene());
+    let (mut ra, mut rebuilt) = start(default_scene());
+    let rays: Vec<Ray> = (0..400)
+        .map(|i| Ray::new(glam::Vec3::new((i % 20) as f32 * 0.2 - 2.0, (i / 20) as f32 * 0.15, 6.0), glam::Vec3::NEG_Z))
+        .collect();
+    let mut rebuilt_subtrees = 0;
+    for f in 0..12 {
+        let t = f as f32 * 0.2;
+        let s = update_world(&mut pa, &mut partial, t, &policy, None);
+        let rec = &s.update.blas[0];
+        if f == 0 {
+            assert_eq!(rec.action, BlasAction::Rebuild, "the first pose is built");
+        } else {
+            assert_eq!(rec.action, BlasAction::Partial, "frame {f}");
+            let Reason::Partial { subtrees, triangles, budget, .. } = rec.reason else { panic!("{:?}", rec.reason) };
+            assert_eq!(budget as usize, rec.primitives / 2, "half the tentacle");
+            assert!(triangles <= budget, "frame {f}: {:?}", rec.reason);
+            rebuilt_subtrees += subtrees;
+        }
+        update_world(&mut ra, &mut rebuilt, t, &UpdatePolicy::Rebuild, None);
+        partial.blases()[0].validate().unwrap();
+        for r in &rays {
+            let (a, b) = (partial.intersect(r), rebuilt.intersect(r));
+            assert_eq!(a.map(|h| (h.t.to_bits(), h.target)), b.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
+        }
+    }
+    assert!(rebuilt_subtrees > 0, "the bending tentacle's subtrees grow and get rebuilt");
 }
 
 /// `async`: frames refit while a rebuild runs in the background; once it is done the next

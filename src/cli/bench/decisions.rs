@@ -47,7 +47,7 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
                     d.last_rebuild_reason = Some(r.reason.to_string());
                 }
             }
-            BlasAction::Refit | BlasAction::Rotate => d.refits += 1,
+            BlasAction::Refit | BlasAction::Rotate | BlasAction::Partial => d.refits += 1,
             BlasAction::Swap => {
                 d.refits += 1;
                 if let Reason::Swapped { frames } = r.reason {

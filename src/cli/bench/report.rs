@@ -204,12 +204,15 @@ pub fn fill_ratios(list: &mut [PolicySummary]) {
     }
 }
 
-/// True for the policies that decide at run time whether to rebuild (`every:N`, `sah:R`,
-/// `auto`): the ones whose per-BLAS decisions are worth a line.
+/// True for the policies that decide at run time what to rebuild (`every:N`, `sah:R`,
+/// `auto`, `partial`): the ones whose per-BLAS decisions are worth a line.
 fn decides(policy: &str) -> bool {
     matches!(
         policy.parse(),
-        Ok(UpdatePolicy::Auto | UpdatePolicy::SahThreshold(_) | UpdatePolicy::RefitRebuildEvery(2..))
+        Ok(UpdatePolicy::Auto
+            | UpdatePolicy::SahThreshold(_)
+            | UpdatePolicy::RefitRebuildEvery(2..)
+            | UpdatePolicy::Partial(_))
     )
 }
 

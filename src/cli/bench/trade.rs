@@ -77,7 +77,9 @@ pub struct TradeSpec<'a> {
 /// `(knob, value, settings)` of every row, grouped by knob.
 fn rows() -> Vec<(&'static str, String, Knobs)> {
     let mut out = Vec::new();
-    for p in ["refit", "rotate", "tsah", "async", "rebuild", "every:8", "sah:1.5", "auto", "stale:2", "stale:4"] {
+    for p in
+        ["refit", "rotate", "tsah", "async", "partial", "rebuild", "every:8", "sah:1.5", "auto", "stale:2", "stale:4"]
+    {
         let policy = p.parse().unwrap_or(UpdatePolicy::Auto);
         out.push(("policy", p.to_string(), Knobs { policy, ..BASELINE }));
     }

@@ -50,8 +50,8 @@ pub struct RenderArgs {
     /// whitted, path, normals, depth, barycentrics, instances or heatmap.
     #[arg(long, default_value = "whitted")]
     pub mode: RenderMode,
-    /// BLAS update policy: refit, rotate, tsah[:K], async, rebuild, every:N, sah:R, auto or stale:N
-    /// (lossy).
+    /// BLAS update policy: refit, rotate, tsah[:K], async, partial[:B] (B a fraction of each
+    /// BLAS or milliseconds, e.g. 0.1 or 2ms), rebuild, every:N, sah:R, auto or stale:N (lossy).
     #[arg(long, default_value = "auto")]
     pub policy: UpdatePolicy,
     /// BLAS builder preset: fast, balanced or high.

@@ -4,7 +4,7 @@
 use super::plot;
 use super::Session;
 use crate::view::settings::{preset_label, PolicyKind};
-use kinema_trace::Preset;
+use kinema_trace::{PartialBudget, Preset};
 
 /// Rows shown in the per-BLAS table before "… and n more".
 const MAX_ROWS: usize = 24;
@@ -33,6 +33,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
                 ));
             }
         }
+        PolicyKind::Partial => partial_budget(ui, &mut b.partial_budget),
         PolicyKind::Stale => {
             ui.add(egui::Slider::new(&mut b.stale_every, 1..=30).text("update every n frames"));
             ui.small("lossy: deforming meshes keep an old shape in between (bench --trade measures the error)");
@@ -50,6 +51,29 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
     ui.label("worst SAH ratio (now / after last rebuild)");
     let (lo, hi) = plot::line(ui, "worst SAH ratio", &ratios, 1.0, 0.25, 60.0);
     ui.small(format!("range {lo:.2} – {hi:.2}; dashed line = 1.0"));
+}
+
+/// The `partial` budget: a fraction of each BLAS, or milliseconds of subtree rebuilds.
+fn partial_budget(ui: &mut egui::Ui, budget: &mut PartialBudget) {
+    let mut in_ms = matches!(budget, PartialBudget::Ms(_));
+    ui.horizontal(|ui| {
+        ui.label("budget per update");
+        ui.selectable_value(&mut in_ms, false, "fraction of the BLAS");
+        ui.selectable_value(&mut in_ms, true, "milliseconds");
+    });
+    *budget = match (*budget, in_ms) {
+        (PartialBudget::Fraction(mut f), false) => {
+            ui.add(egui::Slider::new(&mut f, 0.0..=1.0).text("of the triangles rebuilt"));
+            PartialBudget::Fraction(f)
+        }
+        (PartialBudget::Ms(mut ms), true) => {
+            ui.add(egui::Slider::new(&mut ms, 0.0..=50.0).text("ms of subtree rebuilds"));
+            PartialBudget::Ms(ms)
+        }
+        (_, false) => PartialBudget::Fraction(kinema_trace::PARTIAL_FRACTION),
+        (_, true) => PartialBudget::Ms(1.0),
+    };
+    ui.small("each update refits, then rebuilds the subtrees whose SAH grew most, within the budget");
 }
 
 fn table(ui: &mut egui::Ui, session: &Session) {

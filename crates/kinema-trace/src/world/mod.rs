@@ -14,7 +14,9 @@ mod topology;
 mod update;
 
 pub(crate) use geometry::{MeshGeom, DEFAULT_MATERIAL};
-pub use policy::{BlasAction, PolicyParseError, UpdatePolicy, AUTO_FALLBACK, TSAH_POSES};
+pub use policy::{
+    BlasAction, PartialBudget, PolicyParseError, UpdatePolicy, AUTO_FALLBACK, PARTIAL_FRACTION, TSAH_POSES,
+};
 pub use query::{Target, WorldHit};
 pub use reason::Reason;
 pub use sharing::BlasSharing;

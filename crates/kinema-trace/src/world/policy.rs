@@ -4,8 +4,8 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The per-frame update policy for deforming BLASes (static and rigid meshes are never
-/// touched). Parsed from `refit`, `rotate`, `tsah[:K]`, `async`, `rebuild`, `every:N`,
-/// `sah:R`, `auto`, `stale:N`.
+/// touched). Parsed from `refit`, `rotate`, `tsah[:K]`, `async`, `partial[:B]`, `rebuild`,
+/// `every:N`, `sah:R`, `auto`, `stale:N`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum UpdatePolicy {
     /// Rebuild every deforming BLAS every frame: best trees, highest update cost.
@@ -29,6 +29,11 @@ pub enum UpdatePolicy {
     /// starts the next. A frame never waits for a rebuild. At most one rebuild per core
     /// beyond the first runs at once (one on a 2-core machine).
     Async,
+    /// Partial rebuilds (selective restructuring, Yoon et al. 2007): every update refits, then
+    /// rebuilds from scratch the subtrees whose SAH grew most since they were last built,
+    /// within the budget, and the nodes above them (see `kinema_bvh::Blas::refit_partial`).
+    /// Never a full rebuild after the first.
+    Partial(PartialBudget),
     /// Refit, and rebuild every `n`th update since the last rebuild (`n = 0` or `1`: rebuild
     /// every frame).
     RefitRebuildEvery(u32),
@@ -49,9 +54,54 @@ pub enum UpdatePolicy {
     Stale(u32),
 }
 
+/// How much of a BLAS one `partial` update may rebuild.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PartialBudget {
+    /// This fraction of the BLAS's triangles (0 to 1), e.g. `partial:0.1`.
+    Fraction(f32),
+    /// Subtree rebuilds of about this many milliseconds, e.g. `partial:2ms`: converted to
+    /// triangles at the time per triangle of the BLAS's last full rebuild (measured).
+    Ms(f32),
+}
+
+impl PartialBudget {
+    /// The budget in triangles for a BLAS of `prims` triangles whose last full rebuild took
+    /// `rebuild_ms` (0 or unknown: the fraction 0.1 is used for an `Ms` budget).
+    #[must_use]
+    pub fn triangles(self, prims: usize, rebuild_ms: f64) -> usize {
+        let n = prims as f64;
+        let t = match self {
+            PartialBudget::Fraction(f) => n * f64::from(f),
+            PartialBudget::Ms(ms) if rebuild_ms > 0.0 => n * f64::from(ms) / rebuild_ms,
+            PartialBudget::Ms(_) => n * f64::from(PARTIAL_FRACTION),
+        };
+        t.clamp(0.0, n) as usize
+    }
+}
+
+impl fmt::Display for PartialBudget {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PartialBudget::Fraction(x) => write!(f, "{x}"),
+            PartialBudget::Ms(ms) => write!(f, "{ms}ms"),
+        }
+    }
+}
+
+/// Parses `0.1` (a fraction, 0 to 1) or `2ms` (milliseconds, finite and not negative).
+fn parse_budget(b: &str) -> Option<PartialBudget> {
+    let b = b.trim();
+    if let Some(ms) = b.strip_suffix("ms") {
+        let ms: f32 = ms.trim().parse().ok()?;
+        return (ms.is_finite() && ms >= 0.0).then_some(PartialBudget::Ms(ms));
+    }
+    let f: f32 = b.parse().ok()?;
+    (0.0..=1.0).contains(&f).then_some(PartialBudget::Fraction(f))
+}
+
 /// A policy string that does not parse.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown update policy {0:?} (expected refit, rotate, tsah[:K] with K 1 to 64, async, rebuild, every:N, sah:R, auto or stale:N)")]
+#[error("unknown update policy {0:?} (expected refit, rotate, tsah[:K] with K 1 to 64, async, partial[:B] with B a fraction 0 to 1 or milliseconds like 2ms, rebuild, every:N, sah:R, auto or stale:N)")]
 pub struct PolicyParseError(pub String);
 
 impl FromStr for UpdatePolicy {
@@ -67,7 +117,11 @@ impl FromStr for UpdatePolicy {
             "tsah" => return Ok(UpdatePolicy::TemporalSah(TSAH_POSES)),
             "rebuild" => return Ok(UpdatePolicy::Rebuild),
             "auto" => return Ok(UpdatePolicy::Auto),
+            "partial" => return Ok(UpdatePolicy::Partial(PartialBudget::Fraction(PARTIAL_FRACTION))),
             _ => {}
+        }
+        if let Some(b) = t.strip_prefix("partial:") {
+            return parse_budget(b).map(UpdatePolicy::Partial).ok_or_else(err);
         }
         if let Some(n) = t.strip_prefix("every:") {
             return n.trim().parse::<u32>().map(UpdatePolicy::RefitRebuildEvery).map_err(|_| err());
@@ -99,6 +153,7 @@ impl fmt::Display for UpdatePolicy {
             UpdatePolicy::Rotate => f.write_str("rotate"),
             UpdatePolicy::Async => f.write_str("async"),
             UpdatePolicy::TemporalSah(k) => write!(f, "tsah:{k}"),
+            UpdatePolicy::Partial(b) => write!(f, "partial:{b}"),
             UpdatePolicy::RefitRebuildEvery(n) => write!(f, "every:{n}"),
             UpdatePolicy::SahThreshold(r) => write!(f, "sah:{r}"),
             UpdatePolicy::Auto => f.write_str("auto"),
@@ -116,6 +171,8 @@ pub enum BlasAction {
     Refit,
     /// Boxes recomputed with tree rotations (`rotate`).
     Rotate,
+    /// Boxes recomputed and the worst subtrees rebuilt (`partial`).
+    Partial,
     /// A tree rebuilt in the background (`async`) was refitted to this pose and swapped in.
     Swap,
     /// Built again from scratch.
@@ -134,6 +191,7 @@ impl BlasAction {
             BlasAction::Kept => "kept",
             BlasAction::Refit => "refit",
             BlasAction::Rotate => "rotate",
+            BlasAction::Partial => "partial",
             BlasAction::Swap => "swap",
             BlasAction::Rebuild => "rebuild",
             BlasAction::Skipped => "skipped",
@@ -183,6 +241,9 @@ impl PolicyState {
     }
 }
 
+/// The fraction of a BLAS `partial` rebuilds per update when no budget is given.
+pub const PARTIAL_FRACTION: f32 = 0.1;
+
 /// Poses `tsah` samples when no `K` is given.
 pub const TSAH_POSES: u32 = 8;
 
@@ -195,15 +256,48 @@ mod tests {
 
     #[test]
     fn parse_and_print_round_trip() {
-        for s in ["refit", "rotate", "tsah:8", "tsah:1", "async", "rebuild", "every:8", "sah:1.5", "auto", "stale:3"] {
+        for s in [
+            "refit",
+            "rotate",
+            "tsah:8",
+            "tsah:1",
+            "async",
+            "partial:0.1",
+            "partial:1",
+            "partial:2.5ms",
+            "rebuild",
+            "every:8",
+            "sah:1.5",
+            "auto",
+            "stale:3",
+        ] {
             let p: UpdatePolicy = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
         }
         assert_eq!(" Every:3 ".parse::<UpdatePolicy>(), Ok(UpdatePolicy::RefitRebuildEvery(3)));
         assert_eq!("tsah".parse::<UpdatePolicy>(), Ok(UpdatePolicy::TemporalSah(TSAH_POSES)));
+        assert_eq!("partial".parse::<UpdatePolicy>(), Ok(UpdatePolicy::Partial(PartialBudget::Fraction(0.1))));
+        assert_eq!("partial: 3 ms".parse::<UpdatePolicy>(), Ok(UpdatePolicy::Partial(PartialBudget::Ms(3.0))));
         for bad in [
-            "", "every:", "every:-1", "sah:x", "sah:-2", "sah:nan", "fast", "stale:", "stale:x", "tsah:0", "tsah:65",
+            "",
+            "every:",
+            "every:-1",
+            "sah:x",
+            "sah:-2",
+            "sah:nan",
+            "fast",
+            "stale:",
+            "stale:x",
+            "tsah:0",
+            "tsah:65",
             "tsah:x",
+            "partial:",
+            "partial:1.5",
+            "partial:-0.1",
+            "partial:nan",
+            "partial:-2ms",
+            "partial:infms",
+            "partial:x",
         ] {
             assert!(bad.parse::<UpdatePolicy>().is_err(), "{bad}");
         }
@@ -233,5 +327,15 @@ mod tests {
             (0..4).map(|k| PolicyState { stale_for: k, ..s.clone() }.stays_stale(&UpdatePolicy::Stale(4))).collect();
         assert_eq!(stale, [true, true, true, false], "three updates stale, the fourth refits");
         assert!(!s.stays_stale(&UpdatePolicy::Stale(1)) && !s.stays_stale(&UpdatePolicy::Refit));
+        assert!(!s.decide(&UpdatePolicy::Partial(PartialBudget::Fraction(1.0)), true).0, "partial never rebuilds");
+    }
+
+    #[test]
+    fn partial_budgets_become_triangles() {
+        assert_eq!(PartialBudget::Fraction(0.25).triangles(1000, 4.0), 250);
+        assert_eq!(PartialBudget::Ms(1.0).triangles(1000, 4.0), 250, "a quarter of a 4 ms rebuild");
+        assert_eq!(PartialBudget::Ms(10.0).triangles(1000, 4.0), 1000, "never more than the BLAS");
+        assert_eq!(PartialBudget::Ms(1.0).triangles(1000, 0.0), 100, "no rebuild measured: the default fraction");
+        assert_eq!(PartialBudget::Fraction(0.0).triangles(1000, 4.0), 0);
     }
 }

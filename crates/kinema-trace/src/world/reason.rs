@@ -14,8 +14,22 @@ pub enum Reason {
     FirstPose,
     /// The policy rebuilds every frame (`rebuild`, `every:1`).
     Always,
-    /// The policy never rebuilds (`refit`, `rotate`, `tsah:K`).
+    /// The policy never rebuilds (`refit`, `rotate`, `tsah:K`, `partial`).
     Never,
+    /// `partial`: subtrees rebuilt this update, their triangles and the budget, and whether
+    /// the nodes above them were rebuilt too.
+    Partial {
+        /// Subtrees rebuilt.
+        subtrees: u32,
+        /// Triangles in them.
+        triangles: u32,
+        /// The budget, triangles.
+        budget: u32,
+        /// The estimated SAH won, in units of the tree's SAH cost.
+        gain: f32,
+        /// The nodes above a cut of subtrees were rebuilt.
+        top: bool,
+    },
     /// `every:N`: refits since the last rebuild, and N.
     Every {
         /// Refits since the last rebuild (before this update).
@@ -72,6 +86,11 @@ impl fmt::Display for Reason {
             Reason::FirstPose => f.write_str("first pose: built"),
             Reason::Always => f.write_str("the policy rebuilds every frame"),
             Reason::Never => f.write_str("the policy never rebuilds"),
+            Reason::Partial { subtrees, triangles, budget, gain, top } => write!(
+                f,
+                "{subtrees} subtrees rebuilt ({triangles} of {budget} triangles){}, SAH gain {gain:.3}",
+                if top { " and the top" } else { "" }
+            ),
             Reason::Every { since, n } => write!(f, "{} of {n} updates since the last rebuild", since + 1),
             Reason::SahRatio { ratio, limit } => {
                 write!(f, "SAH ratio {ratio:.3} {} limit {limit}", if ratio > limit { ">" } else { "<=" })
@@ -106,6 +125,7 @@ impl PolicyState {
             UpdatePolicy::Refit
             | UpdatePolicy::Rotate
             | UpdatePolicy::TemporalSah(_)
+            | UpdatePolicy::Partial(_)
             | UpdatePolicy::Stale(_)
             | UpdatePolicy::Async => (false, Reason::Never),
             UpdatePolicy::RefitRebuildEvery(n) => {
@@ -147,5 +167,7 @@ mod tests {
         assert_eq!(s.decide(&UpdatePolicy::Rotate, true), (false, Reason::Never));
         assert_eq!(PolicyState { fresh: true, ..s }.decide(&UpdatePolicy::Refit, true), (true, Reason::FirstPose));
         assert_eq!(Reason::Stale { held: 2, n: 4 }.to_string(), "stale 2 of 3 updates");
+        let why = Reason::Partial { subtrees: 3, triangles: 900, budget: 1000, gain: 0.25, top: true };
+        assert_eq!(why.to_string(), "3 subtrees rebuilt (900 of 1000 triangles) and the top, SAH gain 0.250");
     }
 }

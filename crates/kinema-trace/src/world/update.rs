@@ -3,7 +3,7 @@
 
 use super::background::{poll, Background, Pending, Polled, Starter};
 use super::{affine, BlasKind, BlasMeta, MeshGeom, PolicyState, World};
-use super::{BlasAction, Reason, UpdatePolicy};
+use super::{BlasAction, PartialBudget, Reason, UpdatePolicy};
 use crate::frame::ms_since;
 use glam::Affine3A;
 use kinema_anim::{Deformed, Pose};
@@ -138,7 +138,10 @@ impl World {
         blas.extend(rest.iter().zip(rest_meta.iter()).map(|(b, m)| record(b, m, BlasAction::Kept, 0.0)));
         let mut stats = UpdateStats { blas, ..Default::default() };
         for rec in &stats.blas {
-            stats.refits += u32::from(matches!(rec.action, BlasAction::Refit | BlasAction::Rotate | BlasAction::Swap));
+            stats.refits += u32::from(matches!(
+                rec.action,
+                BlasAction::Refit | BlasAction::Rotate | BlasAction::Partial | BlasAction::Swap
+            ));
             stats.rebuilds += u32::from(rec.action == BlasAction::Rebuild);
         }
         stats.blas_ms = ms_since(t0);
@@ -253,6 +256,9 @@ impl BlasJob<'_> {
         if !rebuild && *self.policy == UpdatePolicy::Async {
             return self.run_async(blas, meta, (positions, &geom.indices), pending);
         }
+        if let (false, UpdatePolicy::Partial(budget)) = (rebuild, self.policy) {
+            return run_partial(blas, meta, positions, *budget);
+        }
         let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
         let start = Instant::now();
         let (ok, rotations) = if rebuild {
@@ -324,6 +330,29 @@ impl BlasJob<'_> {
         }
         BlasRecord { reason, ..record(blas, meta, action, ms) }
     }
+}
+
+/// `partial`, past the first pose: refits and rebuilds the worst subtrees within the budget.
+fn run_partial(blas: &mut Blas, meta: &mut BlasMeta, positions: &[glam::Vec3], budget: PartialBudget) -> BlasRecord {
+    let triangles = budget.triangles(blas.prim_count(), meta.policy.rebuild_ms);
+    let start = Instant::now();
+    let Ok(report) = blas.refit_partial(positions, triangles) else {
+        return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, ms_since(start)) };
+    };
+    let ms = ms_since(start);
+    let sat = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+    let reason = Reason::Partial {
+        subtrees: sat(report.subtrees),
+        triangles: sat(report.primitives),
+        budget: sat(triangles),
+        gain: report.gain,
+        top: report.top,
+    };
+    let p = &mut meta.policy;
+    p.sah = blas.sah_cost();
+    p.refits_since += 1;
+    p.refit_ms = ms;
+    BlasRecord { reason, ..record(blas, meta, BlasAction::Partial, ms) }
 }
 
 /// The record of one BLAS after `action` took `ms`.
