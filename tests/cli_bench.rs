@@ -177,6 +177,11 @@ fn figures_add_up() {
     assert_eq!(by("refit")["rebuilds"].as_u64(), Some(1));
     assert_eq!(by("rebuild")["rebuilds"].as_u64(), Some(4));
     assert_eq!(by("rebuild")["max_sah_ratio"].as_f64(), Some(1.0));
+    // A rebuild is the fresh build itself; a refit's tree is measured against one each frame.
+    assert_eq!(by("rebuild")["max_sah_vs_fresh"].as_f64(), Some(1.0));
+    let refit_vs_fresh: Vec<f64> =
+        by("refit")["per_frame"].as_array().unwrap().iter().map(|f| f["sah_vs_fresh"].as_f64().unwrap()).collect();
+    assert!(refit_vs_fresh[0] == 1.0 && refit_vs_fresh.iter().all(|&r| r > 0.5), "{refit_vs_fresh:?}");
     let best = ["refit", "rebuild"].map(|n| by(n)["ratio_to_best_fixed"].as_f64().unwrap());
     assert!(best.contains(&1.0) && best.iter().all(|&r| r >= 1.0), "{best:?}");
     let text = std::fs::read_to_string(&csv).expect("csv written");
@@ -207,8 +212,8 @@ fn trade_table_rows_agree_where_they_must() {
     let rmse = |knob: &str| -> Vec<&str> { rows.iter().filter(|r| r[1] == knob).map(|r| r[4]).collect() };
     let policies = rmse("policy");
     let builders = rmse("builder");
-    assert_eq!(policies.len(), 10, "eight exact policies and stale:2, stale:4: {text}");
-    let (exact, stale) = policies.split_at(8);
+    assert_eq!(policies.len(), 11, "nine exact policies and stale:2, stale:4: {text}");
+    let (exact, stale) = policies.split_at(9);
     // Exact policies and builders change the trees, never the hits: the images are identical.
     assert!(exact.iter().chain(&builders).all(|e| *e == policies[0]), "{text}");
     // The lossy one traces an old shape of the tentacle on the second frame: more error.

@@ -29,7 +29,8 @@ pub struct FrameRow {
     pub refits: u32,
     /// BLASes rebuilt.
     pub rebuilds: u32,
-    /// Worst SAH ratio over deforming BLASes (1 = as good as a fresh rebuild).
+    /// Worst SAH ratio over deforming BLASes: SAH cost now over the cost right after the
+    /// BLAS's last full rebuild (1 on a rebuild frame).
     pub sah_ratio: f32,
     /// Camera rays.
     pub primary_rays: u64,
@@ -51,6 +52,11 @@ pub struct FrameRow {
     /// TLAS SAH cost over its cost right after its last build.
     #[serde(default)]
     pub tlas_sah_ratio: f32,
+    /// Worst SAH ratio over deforming BLASes against a fresh build of the same triangles at
+    /// this frame's pose (1: as good as a rebuild; below 1 happens). Measured by `kinema bench`
+    /// only, outside every timed stage; 0 where not measured.
+    #[serde(default)]
+    pub sah_vs_fresh: f32,
 }
 
 impl From<&FrameRecord> for FrameRow {
@@ -76,6 +82,7 @@ impl From<&FrameRecord> for FrameRow {
             prims_per_ray: r.prims_per_ray(),
             tlas_rebuilt: r.update.tlas_rebuilt,
             tlas_sah_ratio: r.update.tlas_sah_ratio,
+            sah_vs_fresh: 0.0,
         }
     }
 }

@@ -220,9 +220,9 @@ impl Blas {
     /// triangles in all, then collapses to the traced layout (selective restructuring). The
     /// triangles do not change, so hits are a rebuild's; only the tree does.
     ///
-    /// A subtree's growth is measured against its state right after its last rebuild, or
-    /// right after the first call for subtrees never rebuilt here (so call it first on a
-    /// freshly built tree). Subtrees are rebuilt with the BLAS's build configuration, their
+    /// A subtree's growth is measured against its state right after its last rebuild here, or,
+    /// for subtrees never rebuilt here, against the tree as the first call found it (before
+    /// that call moved the vertices: call it first on a freshly built or rebuilt tree). Subtrees are rebuilt with the BLAS's build configuration, their
     /// triangles packed four to a packet in the build's order, one packet per leaf; the
     /// packet slots they held are reused, so the BLAS never grows (an emptied slot holds an
     /// unused all-padding packet). `budget = 0` is a refit on the binary tree and a collapse.
@@ -233,18 +233,26 @@ impl Blas {
     /// # Errors
     /// As [`Blas::refit`]; on error the BLAS is unchanged.
     pub fn refit_partial(&mut self, positions: &[Vec3], budget: usize) -> Result<PartialReport, BvhError> {
-        self.move_vertices(positions)?;
         let mut bin = self.bin.take().unwrap_or_else(|| binary_from_wide(&self.wide));
         let mut state = self.partial.take().map_or_else(PartialState::default, |b| *b);
         let (ct, ci) = (self.config.traversal_cost, self.config.intersection_cost);
+        if state.reference.len() != bin.len() {
+            // First call: the references are the tree as it stands, before this move.
+            if let crate::blas::Prims::Triangles { packets, .. } = &self.prims {
+                let boxes: Vec<crate::Aabb> = packets.iter().map(Tri4::bounds).collect();
+                state.scan.run(&mut bin, packets, &boxes, ct, ci);
+                state.reference = reference_of(&state.scan, &bin);
+            }
+        }
+        if let Err(e) = self.move_vertices(positions) {
+            (self.bin, self.partial) = (Some(bin), Some(Box::new(state)));
+            return Err(e);
+        }
         let packets = match &self.prims {
             crate::blas::Prims::Triangles { packets, .. } => &packets[..],
             crate::blas::Prims::Spheres(_) => &[],
         };
         state.scan.run(&mut bin, packets, &self.packet_boxes, ct, ci);
-        if state.reference.len() != bin.len() {
-            state.reference = reference_of(&state.scan, &bin);
-        }
         let (chosen, candidates) = state.scan.choose(&bin, &state.reference, budget);
         let root_area = bin.first().map_or(0.0, |r| r.bounds.half_area());
         let norm = if root_area > 0.0 { 1.0 / root_area } else { 0.0 };

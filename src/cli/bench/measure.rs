@@ -34,6 +34,7 @@ pub struct RunSpec<'a> {
 /// the frames recorded so far.
 struct Run {
     policy: UpdatePolicy,
+    builder: Preset,
     world: World,
     last_trace_ms: Option<f64>,
     frames: Vec<FrameRow>,
@@ -68,7 +69,7 @@ pub fn run_interleaved(
             .context("cannot prepare the scene")?;
         let prepare_ms = prepare_policy(&mut world, &mut animator, &policy).map_or(0.0, |s| s.ms + s.sample_ms);
         let frames = Vec::with_capacity(spec.times.len());
-        runs.push(Run { policy, world, last_trace_ms: None, frames, prepare_ms, decisions: Vec::new() });
+        runs.push(Run { policy, builder: b, world, last_trace_ms: None, frames, prepare_ms, decisions: Vec::new() });
     }
     let (w, h) = spec.size;
     for (i, &t) in spec.times.iter().enumerate() {
@@ -76,6 +77,7 @@ pub fn run_interleaved(
         // Rotate the order each frame: no policy always runs first (or right after another).
         let order: Vec<usize> = (0..runs.len()).map(|k| (i + k) % runs.len()).collect();
         let mut frames: Vec<(FrameRecord, Camera, Option<RenderStats>)> = Vec::with_capacity(runs.len());
+        let mut fresh = FreshSah::default();
         for &k in &order {
             let run = &mut runs[k];
             let update = run.world.update(animator.deformed_groups(), animator.poses(), &run.policy, run.last_trace_ms);
@@ -97,9 +99,39 @@ pub fn run_interleaved(
             run.last_trace_ms = Some(record.trace_ms());
             // Nodes and primitives per primary ray, counted apart from the timed renders.
             record.render.traversal = traversal_cost(&run.world, &primary_rays(&camera, w, h, spec.count_stride));
-            run.frames.push(FrameRow::from(&record));
+            let mut row = FrameRow::from(&record);
+            row.sah_vs_fresh = fresh.worst_ratio(run, &record.update);
+            run.frames.push(row);
             tick();
         }
     }
     Ok(runs.into_iter().map(|r| (r.frames, r.prepare_ms, r.decisions)).collect())
+}
+
+/// The SAH cost of a fresh build of each deforming BLAS at this frame's pose, made once per
+/// builder and shared by every exact policy (their BLASes hold the same triangles); a lossy
+/// run (`stale:N`) holds an older shape and gets its own.
+#[derive(Default)]
+struct FreshSah {
+    /// `(builder, BLAS index)` to the fresh SAH cost.
+    costs: std::collections::HashMap<(Preset, usize), f32>,
+}
+
+impl FreshSah {
+    /// The worst SAH cost now over a fresh build's, over the run's deforming BLASes (1
+    /// without any).
+    fn worst_ratio(&mut self, run: &Run, update: &kinema_trace::UpdateStats) -> f32 {
+        let lossy = matches!(run.policy, UpdatePolicy::Stale(_));
+        let blases = run.world.blases();
+        let mut worst = 1.0f32;
+        for (i, rec) in update.blas.iter().enumerate().filter(|(_, r)| r.deforming) {
+            let Some(blas) = blases.get(i) else { continue };
+            let fresh_of = || blas.fresh_rebuild().map_or(0.0, |b| b.sah_cost());
+            let fresh = if lossy { fresh_of() } else { *self.costs.entry((run.builder, i)).or_insert_with(fresh_of) };
+            if fresh > 0.0 {
+                worst = worst.max(rec.sah / fresh);
+            }
+        }
+        worst
+    }
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 /// Version of the `kinema bench --json` document (2: per-frame rows are [`FrameRow`]s, the
 /// BLAS time is `blas_ms`, not `update_ms`; 3: `crowd` and `mean_update_ms`; 4:
 /// `prepare_ms` and the per-BLAS `blas` decisions).
-pub const SCHEMA: u32 = 4;
+pub const SCHEMA: u32 = 5;
 
 /// The whole `kinema bench --json` document (see docs/bench-schema.md).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -140,6 +140,12 @@ pub struct PolicySummary {
     pub mean_sah_ratio: f64,
     /// Worst per-frame SAH ratio.
     pub max_sah_ratio: f64,
+    /// Mean of the per-frame SAH ratios against a fresh build at the same pose.
+    #[serde(default)]
+    pub mean_sah_vs_fresh: f64,
+    /// Worst per-frame SAH ratio against a fresh build at the same pose.
+    #[serde(default)]
+    pub max_sah_vs_fresh: f64,
     /// Mean nodes visited per primary ray.
     pub nodes_per_ray: f64,
     /// Mean primitives tested per primary ray.
@@ -179,6 +185,8 @@ impl PolicySummary {
             ratio_to_best_fixed: None,
             mean_sah_ratio: mean(&per_frame, |f| f64::from(f.sah_ratio)),
             max_sah_ratio: per_frame.iter().map(|f| f64::from(f.sah_ratio)).fold(1.0, f64::max),
+            mean_sah_vs_fresh: mean(&per_frame, |f| f64::from(f.sah_vs_fresh)),
+            max_sah_vs_fresh: per_frame.iter().map(|f| f64::from(f.sah_vs_fresh)).fold(0.0, f64::max),
             nodes_per_ray: mean(&per_frame, |f| f.nodes_per_ray),
             prims_per_ray: mean(&per_frame, |f| f.prims_per_ray),
             mrays_per_s: mean(&per_frame, |f| f.mrays_per_s),
@@ -230,7 +238,7 @@ pub fn table(r: &BenchReport) -> String {
     }
     let _ = writeln!(
         s,
-        "{:<10} {:<9} {:>10} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7}",
+        "{:<12} {:<9} {:>10} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>7}",
         "policy",
         "builder",
         "total ms",
@@ -241,6 +249,7 @@ pub fn table(r: &BenchReport) -> String {
         "rebuilds",
         "SAH avg",
         "SAH max",
+        "vs fresh",
         "nodes/ray",
         "prims/ray",
         "Mrays/s",
@@ -250,7 +259,7 @@ pub fn table(r: &BenchReport) -> String {
         let ratio = p.ratio_to_best_fixed.map_or("-".into(), |x| format!("{x:.3}"));
         let _ = writeln!(
             s,
-            "{:<10} {:<9} {:>10.2} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>9} {:>8.3} {:>8.3} {:>9.1} {:>9.1} {:>8.1} {:>7}",
+            "{:<12} {:<9} {:>10.2} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>9} {:>8.3} {:>8.3} {:>9.3} {:>9.1} {:>9.1} {:>8.1} {:>7}",
             p.policy,
             p.builder,
             p.total_ms,
@@ -261,6 +270,7 @@ pub fn table(r: &BenchReport) -> String {
             p.rebuilds,
             p.mean_sah_ratio,
             p.max_sah_ratio,
+            p.max_sah_vs_fresh,
             p.nodes_per_ray,
             p.prims_per_ray,
             p.mrays_per_s,
