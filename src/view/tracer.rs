@@ -15,8 +15,8 @@ use kinema_scene::guard::catch_panic;
 use kinema_trace::envmap::EnvMap;
 use kinema_trace::overlay::{OverlayLines, OverlaySpec, OverlayStats};
 use kinema_trace::{
-    prepare_policy, render_interruptible, update_world, Animator, Camera, ClipSelection, Film, FrameRecord, Preset,
-    TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
+    prepare_policy, render_interruptible, update_world_traced, Animator, Camera, ClipSelection, Film, FrameRecord,
+    LastTrace, Preset, TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
 };
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
@@ -166,7 +166,7 @@ impl Tracer {
             film: Film::new(0, 0),
             applied,
             posed: None,
-            last_trace_ms: None,
+            last: LastTrace::default(),
             film_key: None,
             published: None,
             prepared: None,
@@ -322,8 +322,9 @@ struct Worker {
     applied: (Preset, TriangleTest),
     /// Clip time and policy of the pose the world is at.
     posed: Option<(f32, UpdatePolicy)>,
-    /// Trace time of the last traced frame, told to the next update (the `Auto` policy).
-    last_trace_ms: Option<f64>,
+    /// The last traced pass (its time and, under `auto`, the BLAS shares sampled after it),
+    /// told to the next update.
+    last: LastTrace,
     /// What the film's samples show: camera, settings without exposure, size.
     film_key: Option<(Camera, RenderControls, (u32, u32))>,
     /// Samples, exposure and overlay of the last published image of the film.
@@ -435,7 +436,7 @@ impl Worker {
     fn reset(&mut self) {
         self.pose_id += 1;
         self.posed = None;
-        self.last_trace_ms = None;
+        self.last.clear();
         self.film_key = None;
         self.published = None;
         self.prepared = None;
@@ -487,8 +488,8 @@ impl Worker {
         let posed = self.posed != Some((r.time, policy));
         let mut record = FrameRecord { t: r.time, ..Default::default() };
         if posed {
-            let trace = self.last_trace_ms.take();
-            record = update_world(&mut self.animator, &mut self.world, r.time, &policy, trace);
+            let last = std::mem::take(&mut self.last);
+            record = update_world_traced(&mut self.animator, &mut self.world, r.time, &policy, &last);
             self.posed = Some((r.time, policy));
             self.pose_id += 1;
         }
@@ -510,7 +511,7 @@ impl Worker {
                 return Step::Cancelled;
             };
             record.add_render(&stats);
-            self.last_trace_ms = Some(stats.ms);
+            self.last.record(&self.world, &camera, (self.film.width(), self.film.height()), stats.ms, &policy);
         } else if warning.is_none() && self.published == Some((self.film.samples(), r.render.exposure, r.overlay)) {
             return Step::Idle;
         }

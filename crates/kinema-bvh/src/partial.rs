@@ -14,7 +14,7 @@
 use crate::build::Node2;
 use crate::partial_rebuild::{apply, prepare, TooDeep};
 use crate::rotate::binary_from_wide;
-use crate::tri4::Tri4;
+use crate::tri4::{Tri4, NO_PRIM};
 use crate::wide::collapse_into;
 use crate::{Blas, BvhError};
 use glam::Vec3;
@@ -95,6 +95,8 @@ pub(crate) struct Scan {
     /// interval `pre[i] .. pre[i] + size[i]`.
     pub pre: Vec<u32>,
     pub size: Vec<u32>,
+    /// The traversal stack, kept so an update allocates nothing here.
+    stack: Vec<(usize, bool)>,
 }
 
 impl Scan {
@@ -108,9 +110,11 @@ impl Scan {
             + size_of_val(&self.size[..])
     }
 
-    /// Refits every reachable node of `bin` bottom-up from `packet_box` and records its cost,
-    /// triangle count, depth and pre-order interval.
-    pub fn run(&mut self, bin: &mut [Node2], packets: &[Tri4], boxes: &[crate::Aabb], ct: f32, ci: f32) {
+    /// Refits every reachable node of `bin` bottom-up from the packet boxes `boxes` and records
+    /// its cost, triangle count, depth, height and pre-order interval. `lane_ids` holds four
+    /// ids per packet (the BLAS's order map; `NO_PRIM` for padding), so triangles are counted
+    /// without reading the packets.
+    pub fn run(&mut self, bin: &mut [Node2], lane_ids: &[u32], boxes: &[crate::Aabb], ct: f32, ci: f32) {
         let n = bin.len();
         self.cost.clear();
         self.cost.resize(n, 0.0);
@@ -127,7 +131,9 @@ impl Scan {
         }
         let mut order = 0u32;
         // Iterative pre/post-order: (node, children done).
-        let mut stack = vec![(0usize, false)];
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
+        stack.push((0usize, false));
         while let Some((i, done)) = stack.pop() {
             let node = bin[i];
             if !done {
@@ -139,7 +145,8 @@ impl Scan {
                 let (mut b, mut t) = (crate::Aabb::EMPTY, 0u32);
                 for p in first..first + count {
                     b = b.union(boxes.get(p).copied().unwrap_or(crate::Aabb::EMPTY));
-                    t += packets.get(p).map_or(0, |q| q.valid().count_ones());
+                    let lanes = lane_ids.get(4 * p..4 * p + 4).unwrap_or(&[]);
+                    t += lanes.iter().filter(|&&id| id != NO_PRIM).count() as u32;
                 }
                 bin[i].bounds = b;
                 self.cost[i] = ci * b.half_area() * count as f32;
@@ -162,6 +169,7 @@ impl Scan {
                 self.height[i] = 1 + self.height[l].max(self.height[r]);
             }
         }
+        self.stack = stack;
     }
 
     /// The estimated SAH a rebuild of subtree `i` would win back (unnormalised).
@@ -236,11 +244,12 @@ impl Blas {
         let mut bin = self.bin.take().unwrap_or_else(|| binary_from_wide(&self.wide));
         let mut state = self.partial.take().map_or_else(PartialState::default, |b| *b);
         let (ct, ci) = (self.config.traversal_cost, self.config.intersection_cost);
-        if state.reference.len() != bin.len() {
+        let first = state.reference.len() != bin.len();
+        if first {
             // First call: the references are the tree as it stands, before this move.
             if let crate::blas::Prims::Triangles { packets, .. } = &self.prims {
                 let boxes: Vec<crate::Aabb> = packets.iter().map(Tri4::bounds).collect();
-                state.scan.run(&mut bin, packets, &boxes, ct, ci);
+                state.scan.run(&mut bin, &self.prim_ids, &boxes, ct, ci);
                 state.reference = reference_of(&state.scan, &bin);
             }
         }
@@ -248,11 +257,7 @@ impl Blas {
             (self.bin, self.partial) = (Some(bin), Some(Box::new(state)));
             return Err(e);
         }
-        let packets = match &self.prims {
-            crate::blas::Prims::Triangles { packets, .. } => &packets[..],
-            crate::blas::Prims::Spheres(_) => &[],
-        };
-        state.scan.run(&mut bin, packets, &self.packet_boxes, ct, ci);
+        state.scan.run(&mut bin, &self.prim_ids, &self.packet_boxes, ct, ci);
         let (chosen, candidates) = state.scan.choose(&bin, &state.reference, budget);
         let root_area = bin.first().map_or(0.0, |r| r.bounds.half_area());
         let norm = if root_area > 0.0 { 1.0 / root_area } else { 0.0 };
@@ -278,7 +283,13 @@ impl Blas {
         let top = crate::partial_top::rebuild_top(&mut bin, &mut state, &self.config, &rebuilt);
         report.top = top > 0.0;
         report.gain += top * norm;
-        collapse_into(&bin, &mut self.wide);
+        if report.subtrees == 0 && !report.top && !first {
+            // Nothing changed shape: the traced layout only needs its boxes, as after a refit.
+            let (boxes, par) = (&self.packet_boxes, self.prim_count() >= self.config.parallel_threshold.max(1));
+            crate::refit::refit(&mut self.wide, |i| boxes[i], par && self.config.parallel_threshold > 0);
+        } else {
+            collapse_into(&bin, &mut self.wide);
+        }
         self.bin = Some(bin);
         self.partial = Some(Box::new(state));
         Ok(report)
@@ -336,9 +347,9 @@ mod tests {
         for lane in 0..4 {
             full.set(lane, [Vec3::ZERO; 3], lane as u32);
         }
-        let packets = vec![full; 16];
+        let ids: Vec<u32> = vec![full; 16].iter().flat_map(|p| p.ids).collect();
         let mut scan = Scan::default();
-        scan.run(&mut bin, &packets, &boxes, 1.0, 1.0);
+        scan.run(&mut bin, &ids, &boxes, 1.0, 1.0);
         assert_eq!(scan.tris[..3], [64, 32, 32]);
         assert_eq!((scan.pre[0], scan.size[0], scan.size[1], scan.height[0]), (0, 7, 3, 2));
         assert_eq!(bin[2].bounds.max.x, 10.0, "refitted from the packet boxes");

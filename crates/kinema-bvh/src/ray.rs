@@ -115,6 +115,50 @@ impl TraversalStats {
 pub(crate) trait StatsSink {
     fn node(&mut self);
     fn prims(&mut self, n: u32);
+    /// The traversal enters BLAS `blas` under a TLAS leaf (counts go to it until `leave`).
+    #[inline(always)]
+    fn enter(&mut self, _blas: u32) {}
+    /// The traversal is back in the TLAS.
+    #[inline(always)]
+    fn leave(&mut self) {}
+}
+
+/// Counts per BLAS: `stats[b]` for the work inside BLAS `b`, `stats[len - 1]` (one past the
+/// BLASes) for the TLAS's own nodes. A BLAS index past the slice counts as TLAS work.
+pub(crate) struct PerBlas<'a> {
+    pub stats: &'a mut [TraversalStats],
+    pub current: usize,
+}
+
+impl PerBlas<'_> {
+    #[inline(always)]
+    fn slot(&mut self) -> Option<&mut TraversalStats> {
+        let last = self.stats.len().checked_sub(1)?;
+        self.stats.get_mut(self.current.min(last))
+    }
+}
+
+impl StatsSink for PerBlas<'_> {
+    #[inline(always)]
+    fn node(&mut self) {
+        if let Some(s) = self.slot() {
+            s.nodes_visited += 1;
+        }
+    }
+    #[inline(always)]
+    fn prims(&mut self, n: u32) {
+        if let Some(s) = self.slot() {
+            s.prims_tested += u64::from(n);
+        }
+    }
+    #[inline(always)]
+    fn enter(&mut self, blas: u32) {
+        self.current = blas as usize;
+    }
+    #[inline(always)]
+    fn leave(&mut self) {
+        self.current = usize::MAX;
+    }
 }
 
 /// The counter that counts nothing.

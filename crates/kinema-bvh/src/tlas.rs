@@ -282,6 +282,29 @@ impl Tlas {
         closest(&self.wide.nodes, &l, &RayPrep::new(ray), ray.tmax, hit, stats)
     }
 
+    /// [`Tlas::intersect`], counting the work per BLAS: `stats[b]` gets the nodes and
+    /// primitives visited inside BLAS `b` (for every instance of it), and the last entry the
+    /// TLAS's own nodes, so `stats` should hold `blases.len() + 1` entries (work of a BLAS
+    /// past the slice goes to the last entry; an empty slice counts nothing). Every entry's
+    /// `rays` is left alone but the last one's, which counts this ray. For attributing trace
+    /// time to BLASes (sampled rays).
+    pub fn intersect_per_blas(
+        &self,
+        blases: &[Blas],
+        ray: &Ray,
+        mask: u32,
+        test: TriangleTest,
+        hit: &mut Hit,
+        stats: &mut [TraversalStats],
+    ) -> bool {
+        if let Some(last) = stats.last_mut() {
+            last.rays += 1;
+        }
+        let l = InstLeaves { items: &self.items, blases, mask, test };
+        let mut sink = crate::ray::PerBlas { stats, current: usize::MAX };
+        closest(&self.wide.nodes, &l, &RayPrep::new(ray), ray.tmax, hit, &mut sink)
+    }
+
     /// True when any instance (passing `mask`) is hit within `[ray.tmin, ray.tmax]`.
     #[inline]
     pub fn occluded(&self, blases: &[Blas], ray: &Ray, mask: u32, test: TriangleTest) -> bool {
@@ -343,8 +366,13 @@ impl Leaves for InstLeaves<'_> {
         s: &mut S,
     ) -> bool {
         match self.object_ray(i, r, tmax) {
-            // SAFETY (caller): the CPU supports `I`.
-            Some((blas, or, inst)) => unsafe { blas.closest_on::<S, I>(&or, tmax, inst, hit, self.test, s) },
+            Some((blas, or, inst)) => {
+                s.enter(self.items[i].blas);
+                // SAFETY (caller): the CPU supports `I`.
+                let found = unsafe { blas.closest_on::<S, I>(&or, tmax, inst, hit, self.test, s) };
+                s.leave();
+                found
+            }
             None => false,
         }
     }
@@ -352,8 +380,13 @@ impl Leaves for InstLeaves<'_> {
     #[inline(always)]
     unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
         match self.object_ray(i, r, tmax) {
-            // SAFETY (caller): the CPU supports `I`.
-            Some((blas, or, _)) => unsafe { blas.any_on::<S, I>(&or, tmax, self.test, s) },
+            Some((blas, or, _)) => {
+                s.enter(self.items[i].blas);
+                // SAFETY (caller): the CPU supports `I`.
+                let found = unsafe { blas.any_on::<S, I>(&or, tmax, self.test, s) };
+                s.leave();
+                found
+            }
             None => false,
         }
     }

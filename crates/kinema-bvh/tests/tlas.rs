@@ -3,7 +3,7 @@
 mod common;
 use common::*;
 use glam::{Affine3A, Quat, Vec3};
-use kinema_bvh::{intersect_triangle, Blas, BuildConfig, Hit, Instance, Ray, Tlas, TriangleTest};
+use kinema_bvh::{intersect_triangle, Blas, BuildConfig, Hit, Instance, Ray, Tlas, TraversalStats, TriangleTest};
 use proptest::prelude::*;
 
 struct Mesh {
@@ -223,4 +223,50 @@ fn refit_with_given_boxes_equals_refit() {
     let before = b.sah_cost();
     assert!(!b.refit_with_boxes(&insts, &boxes[..1]), "instances of BLAS 1 and 2 have no box");
     assert_eq!(b.sah_cost(), before);
+}
+
+/// Per-BLAS counting attributes every node and primitive the counted traversal visits to the
+/// BLAS it was in (or the TLAS, last), and finds the same hits; a BLAS no instance uses gets
+/// nothing.
+#[test]
+fn per_blas_counts_add_up_to_the_counted_traversal() {
+    let mut rng = Prng(41);
+    let (_, blases) = three_soups(&mut rng, 20, 30);
+    // Instances of BLAS 0 and 2 only.
+    let insts: Vec<Instance> = (0..6)
+        .map(|k| {
+            let m = Affine3A::from_translation(Vec3::new(k as f32 * 1.5 - 4.0, 0.0, 0.0));
+            Instance::new(if k % 2 == 0 { 0 } else { 2 }, m)
+        })
+        .collect();
+    let tlas = Tlas::build(&insts, &blases);
+    let mut per = vec![TraversalStats::default(); blases.len() + 1];
+    let mut total = TraversalStats::default();
+    for _ in 0..300 {
+        let o = rng.unit() * 8.0;
+        let ray = Ray::new(o, rng.vec(-3.0, 3.0) - o);
+        let (mut a, mut b) = (Hit::NONE, Hit::NONE);
+        tlas.intersect_counted(&blases, &ray, !0, TriangleTest::Watertight, &mut a, &mut total);
+        tlas.intersect_per_blas(&blases, &ray, !0, TriangleTest::Watertight, &mut b, &mut per);
+        assert_bits_eq(&a, &b, "per-BLAS counting changes no hit");
+    }
+    let nodes: u64 = per.iter().map(|s| s.nodes_visited).sum();
+    let prims: u64 = per.iter().map(|s| s.prims_tested).sum();
+    assert_eq!((nodes, prims), (total.nodes_visited, total.prims_tested));
+    assert_eq!(per[blases.len()].rays, 300, "the TLAS entry counts the rays");
+    assert_eq!((per[1].nodes_visited, per[1].prims_tested), (0, 0), "no instance of BLAS 1");
+    assert!(per[0].prims_tested > 0 && per[2].prims_tested > 0, "{per:?}");
+    assert_eq!(per[blases.len()].prims_tested, 0, "the TLAS tests no primitive itself");
+    // A short slice drops nothing it cannot hold into the wrong BLAS: the excess goes last.
+    let mut short = vec![TraversalStats::default(); 2];
+    let mut h = Hit::NONE;
+    tlas.intersect_per_blas(
+        &blases,
+        &Ray::new(Vec3::new(0.0, 0.0, 9.0), Vec3::NEG_Z),
+        !0,
+        TriangleTest::Watertight,
+        &mut h,
+        &mut short,
+    );
+    tlas.intersect_per_blas(&blases, &Ray::new(Vec3::Z, Vec3::NEG_Z), !0, TriangleTest::Watertight, &mut h, &mut []);
 }

@@ -42,6 +42,7 @@ mod error;
 mod film;
 mod frame;
 mod integrator;
+mod last_trace;
 mod lights;
 pub mod material;
 pub mod overlay;
@@ -56,11 +57,12 @@ pub use env::Environment;
 pub use error::TraceError;
 pub use film::{Display, Film, ToneMap};
 pub use frame::{ms_since, update_world, FrameRecord, FrameTotals};
+pub use last_trace::{sample_rays, update_world_traced, LastTrace, SHARE_STRIDE};
 pub use lights::{LightSample, PunctualLight};
 pub use render::{render, render_interruptible, EnvSampling, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
     clip_pose_samples, prepare_policy, BlasAction, BlasRecord, BlasSharing, PartialBudget, PolicyParseError, Reason,
-    Surface, Target, TopologyStats, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK,
+    Surface, Target, TopologyStats, TraceCost, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK,
     PARTIAL_FRACTION, TLAS_REFIT_LIMIT, TSAH_POSES, WORLD_LIMIT,
 };
 

@@ -3,8 +3,8 @@
 use kinema_anim::{AnimationSet, MotionPlan};
 use kinema_scene::{import_file, procedural::default_scene, ImportOptions, Scene};
 use kinema_trace::{
-    update_world, Animator, BlasAction, Camera, ClipSelection, PartialBudget, Ray, Reason, Target, TraceError,
-    UpdatePolicy, UpdateStats, World, WorldConfig,
+    update_world, Animator, BlasAction, Camera, ClipSelection, PartialBudget, Ray, Reason, Target, TraceCost,
+    TraceError, UpdatePolicy, UpdateStats, World, WorldConfig,
 };
 use std::path::Path;
 use std::sync::Arc;
@@ -241,4 +241,45 @@ fn background_rebuilds_are_swapped_in_and_change_no_hit() {
     let mut copy = world.clone();
     let s = update_world(&mut aa, &mut copy, 1.0, &UpdatePolicy::Async, None);
     assert!(matches!(s.update.blas[0].reason, kinema_trace::Reason::BackgroundStart { .. }), "{:?}", s.update.blas[0]);
+}
+
+/// `World::trace_shares`: one fraction per BLAS, none negative, summing to at most 1 (the
+/// TLAS keeps the rest); rays that meet nothing give zeros.
+#[test]
+fn trace_shares_attribute_traversal_work_to_blases() {
+    let (mut a, mut w) = start(default_scene());
+    let _ = update_world(&mut a, &mut w, 0.3, &UpdatePolicy::Refit, None);
+    let camera = Camera::for_animator(&a, w.bounds(), 16.0 / 9.0);
+    let shares = w.trace_shares(&kinema_trace::sample_rays(&camera, (160, 90), 4));
+    assert_eq!(shares.len(), w.blas_count());
+    assert!(shares.iter().all(|s| (0.0..=1.0).contains(s)), "{shares:?}");
+    let sum: f64 = shares.iter().sum();
+    // Small BLASes under a TLAS of seven instances: the TLAS's own nodes are much of the work
+    // (measured: the four BLASes 0.37 of it).
+    assert!(sum > 0.1 && sum <= 1.0 + 1e-9, "{shares:?}");
+    assert!(shares[0] > 0.0, "the tentacle is in view: {shares:?}");
+    let sky = vec![Ray::new(glam::Vec3::new(0.0, 50.0, 0.0), glam::Vec3::Y); 10];
+    assert!(w.trace_shares(&sky).iter().all(|&s| s == 0.0));
+    assert!(w.trace_shares(&[]).iter().all(|&s| s == 0.0));
+}
+
+/// `auto` charges each BLAS its measured share of the trace: a share of 0 loses nothing (no
+/// rebuild ever, however long the trace), the whole trace on the tentacle rebuilds it.
+#[test]
+fn auto_rebuilds_by_the_measured_shares() {
+    let rebuilds_with = |share: f64| {
+        let (mut a, mut w) = start(default_scene());
+        let shares: Vec<f64> = (0..w.blas_count()).map(|i| if i == 0 { share } else { 0.0 }).collect();
+        let trace = Some(TraceCost { ms: 1000.0, blas_shares: Some(&shares) });
+        let mut n = 0;
+        for f in 0..30 {
+            let _ = a.pose_at(f as f32 * 0.1);
+            let s =
+                w.update_traced(a.deformed_groups(), a.poses(), &UpdatePolicy::Auto, if f == 0 { None } else { trace });
+            n += u32::from(f > 0 && s.blas[0].action == BlasAction::Rebuild);
+        }
+        n
+    };
+    assert_eq!(rebuilds_with(0.0), 0);
+    assert!(rebuilds_with(1.0) > 0);
 }

@@ -6,8 +6,8 @@ use crate::cli::frame_row::FrameRow;
 use anyhow::Context;
 use kinema_scene::Scene;
 use kinema_trace::{
-    prepare_policy, render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, Preset, RenderSettings,
-    RenderStats, UpdatePolicy, World, WorldConfig,
+    prepare_policy, render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, LastTrace, Preset,
+    RenderSettings, RenderStats, UpdatePolicy, World, WorldConfig,
 };
 use std::sync::Arc;
 
@@ -36,7 +36,8 @@ struct Run {
     policy: UpdatePolicy,
     builder: Preset,
     world: World,
-    last_trace_ms: Option<f64>,
+    /// The last frame's trace, as the next update is told it.
+    last: LastTrace,
     frames: Vec<FrameRow>,
     /// One-off preparation for the clip (`tsah:K`: sampling and building), ms.
     prepare_ms: f64,
@@ -69,7 +70,15 @@ pub fn run_interleaved(
             .context("cannot prepare the scene")?;
         let prepare_ms = prepare_policy(&mut world, &mut animator, &policy).map_or(0.0, |s| s.ms + s.sample_ms);
         let frames = Vec::with_capacity(spec.times.len());
-        runs.push(Run { policy, builder: b, world, last_trace_ms: None, frames, prepare_ms, decisions: Vec::new() });
+        runs.push(Run {
+            policy,
+            builder: b,
+            world,
+            last: LastTrace::default(),
+            frames,
+            prepare_ms,
+            decisions: Vec::new(),
+        });
     }
     let (w, h) = spec.size;
     for (i, &t) in spec.times.iter().enumerate() {
@@ -80,7 +89,8 @@ pub fn run_interleaved(
         let mut fresh = FreshSah::default();
         for &k in &order {
             let run = &mut runs[k];
-            let update = run.world.update(animator.deformed_groups(), animator.poses(), &run.policy, run.last_trace_ms);
+            let update =
+                run.world.update_traced(animator.deformed_groups(), animator.poses(), &run.policy, run.last.cost());
             super::decisions::tally(&mut run.decisions, &update);
             let camera = Camera::for_animator(&animator, run.world.bounds(), w as f32 / h as f32);
             frames.push((FrameRecord::posed(t, posed, update), camera, None));
@@ -96,7 +106,8 @@ pub fn run_interleaved(
         for (&k, (mut record, camera, best)) in order.iter().zip(frames) {
             let run = &mut runs[k];
             record.add_render(&best.unwrap_or_default());
-            run.last_trace_ms = Some(record.trace_ms());
+            // Outside the timed render, as the viewer and `kinema render` do after theirs.
+            run.last.record(&run.world, &camera, (w, h), record.trace_ms(), &run.policy);
             // Nodes and primitives per primary ray, counted apart from the timed renders.
             record.render.traversal = traversal_cost(&run.world, &primary_rays(&camera, w, h, spec.count_stride));
             let mut row = FrameRow::from(&record);

@@ -1,4 +1,4 @@
-//! `--plot PATH.png`: frame time and SAH ratio over the clip, one line per policy, drawn with
+//! `--plot PATH.png`: frame time and SAH cost against a fresh build over the clip, one line per policy, drawn with
 //! `plotters` (see `cli::chart`).
 
 use super::report::BenchReport;
@@ -20,7 +20,7 @@ struct Series {
     points: Vec<(f64, f64)>,
 }
 
-/// Draws the report's frame times (top) and SAH ratios (bottom) into a PNG at `path`.
+/// Draws the report's frame times (top) and SAH costs against a fresh build (bottom) into a PNG at `path`.
 ///
 /// # Errors
 /// The file cannot be written.
@@ -45,7 +45,7 @@ pub fn write_plot(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
             .collect()
     };
     let times = series(&|f| f.total_ms);
-    let sah = series(&|f| f64::from(f.sah_ratio));
+    let sah = series(&|f| f64::from(f.sah_vs_fresh));
     let xlabel = if timed { "clip time (s)" } else { "frame" };
     let file = Path::new(&r.scene).file_name().map_or(r.scene.clone(), |f| f.to_string_lossy().into_owned());
     let title = format!("{file}: frame time, {} triangles, {}x{}", r.triangles, r.size[0], r.size[1]);
@@ -54,8 +54,8 @@ pub fn write_plot(r: &BenchReport, path: &Path) -> anyhow::Result<()> {
         legend(&top, &times)?;
         let (upper, lower) = rest.split_vertically(PANEL_H);
         panel(&upper, &title, xlabel, "frame time (ms)", &times, true)?;
-        let title = "SAH cost of the deforming BLAS / right after its last rebuild (worst BLAS)";
-        panel(&lower, title, xlabel, "SAH ratio", &sah, false)
+        let title = "SAH cost of the deforming BLAS / a fresh build at the same pose (worst BLAS)";
+        panel(&lower, title, xlabel, "SAH vs fresh", &sah, false)
     })
 }
 

@@ -9,8 +9,8 @@ use anyhow::Context;
 use glam::Vec3;
 use kinema_scene::Scene;
 use kinema_trace::{
-    render, update_world, Animator, Camera, ClipSelection, CrowdSpec, Display, Film, Preset, RenderMode,
-    RenderSettings, TriangleTest, UpdatePolicy, World, WorldConfig,
+    render, update_world_traced, Animator, Camera, ClipSelection, CrowdSpec, Display, Film, LastTrace, Preset,
+    RenderMode, RenderSettings, TriangleTest, UpdatePolicy, World, WorldConfig,
 };
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -143,13 +143,13 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, C
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
     let settings =
         RenderSettings { mode: RenderMode::Whitted, spp: k.spp, max_depth: k.max_depth, ..RenderSettings::default() };
-    let (mut images, mut ms, mut deform, mut last_trace_ms) = (Vec::new(), 0.0, 0.0, None);
+    let (mut images, mut ms, mut deform, mut last) = (Vec::new(), 0.0, 0.0, LastTrace::default());
     for &t in spec.times {
-        let mut frame = update_world(&mut animator, &mut world, t, &k.policy, last_trace_ms);
+        let mut frame = update_world_traced(&mut animator, &mut world, t, &k.policy, &last);
         let camera = Camera::for_animator(&animator, world.bounds(), w as f32 / h as f32);
         let mut film = Film::new(sw, sh);
         frame.add_render(&render(&world, &camera, &settings, &mut film));
-        last_trace_ms = Some(frame.trace_ms());
+        last.record(&world, &camera, (sw, sh), frame.trace_ms(), &k.policy);
         ms += frame.total_ms();
         deform += frame.deform_ms;
         images.push(upscaled(&film, w, h));

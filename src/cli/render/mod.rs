@@ -275,8 +275,9 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
 pub(crate) struct Renderer {
     animator: Animator,
     world: World,
-    /// Trace time of the last frame (all passes), for the `Auto` policy; `None` before one.
-    last_trace_ms: Option<f64>,
+    /// The last frame's trace (all passes, and the BLAS shares sampled under `auto`), told to
+    /// the next update; empty before one.
+    last: kinema_trace::LastTrace,
     size: (u32, u32),
     spp: u32,
     settings: RenderSettings,
@@ -305,7 +306,7 @@ impl Renderer {
         Renderer {
             animator,
             world,
-            last_trace_ms: None,
+            last: kinema_trace::LastTrace::default(),
             size,
             spp,
             settings,
@@ -356,7 +357,8 @@ impl Renderer {
     /// # Errors
     /// `--camera` names a camera the scene does not have.
     fn frame(&mut self, t: f32) -> anyhow::Result<(FrameRecord, picture::Picture)> {
-        let mut record = update_world(&mut self.animator, &mut self.world, t, &self.policy, self.last_trace_ms);
+        let mut record =
+            kinema_trace::update_world_traced(&mut self.animator, &mut self.world, t, &self.policy, &self.last);
         let (w, h) = self.size;
         let camera = match self.camera {
             Some(i) => self.scene_camera(i).with_context(|| format!("the scene has no camera {i}"))?,
@@ -378,7 +380,7 @@ impl Renderer {
             self.bar.inc(1);
         }
         // Every pass of this frame is what the next update's policy is told.
-        self.last_trace_ms = Some(record.trace_ms());
+        self.last.record(&self.world, &camera, (tw, th), record.trace_ms(), &self.policy);
         let (image, stats) =
             picture::compose(&film, &self.display, &self.overlay, (&self.animator, &self.world, &camera));
         self.overlay_stats = stats;

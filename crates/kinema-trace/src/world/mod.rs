@@ -22,7 +22,7 @@ pub use reason::Reason;
 pub use sharing::BlasSharing;
 pub use surface::Surface;
 pub use topology::{clip_pose_samples, prepare_policy, TopologyStats};
-pub use update::{BlasRecord, UpdateStats};
+pub use update::{BlasRecord, TraceCost, UpdateStats};
 
 use crate::lights::Lights;
 use crate::TraceError;

@@ -73,6 +73,37 @@ impl World {
         self.first_covered(ray, first, query)
     }
 
+    /// Each BLAS's share of the traversal work of tracing `rays` (closest hits, alpha not
+    /// tested), in [`World::blases`] order: its nodes visited plus its packets tested (a
+    /// packet of four triangles counted as one node) over the same sum for the whole TLAS,
+    /// its own nodes included. All zeros for no rays or an empty world. The `Auto` cost model
+    /// charges each BLAS this share of the frame's trace time ([`World::update_traced`]); a
+    /// sparse sample of the frame's primary rays is enough (shading, shadow and secondary
+    /// rays are not sampled).
+    #[must_use]
+    pub fn trace_shares(&self, rays: &[Ray]) -> Vec<f64> {
+        use rayon::prelude::*;
+        let n = self.blases.len();
+        let count = |mut acc: Vec<TraversalStats>, r: &Ray| {
+            let mut hit = Hit::NONE;
+            self.tlas.intersect_per_blas(&self.blases, r, !0, self.config.triangle_test, &mut hit, &mut acc);
+            acc
+        };
+        let add = |mut a: Vec<TraversalStats>, b: Vec<TraversalStats>| {
+            for (x, y) in a.iter_mut().zip(b) {
+                x.nodes_visited += y.nodes_visited;
+                x.prims_tested += y.prims_tested;
+                x.rays += y.rays;
+            }
+            a
+        };
+        let zero = || vec![TraversalStats::default(); n + 1];
+        let stats = rays.par_iter().fold(zero, count).reduce(zero, add);
+        let work = |s: &TraversalStats| s.nodes_visited as f64 + s.prims_tested as f64 / 4.0;
+        let total: f64 = stats.iter().map(work).sum();
+        stats[..n].iter().map(|s| if total > 0.0 { work(s) / total } else { 0.0 }).collect()
+    }
+
     /// True when anything lies in `[ray.tmin, ray.tmax]` (for shadow rays: set `tmax` just
     /// short of the light). Surfaces made transparent by their alpha (`MASK`, `BLEND`) let
     /// the ray through, as in [`World::intersect`].

@@ -12,6 +12,17 @@ use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// What the trace since the previous update cost, for the `Auto` cost model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceCost<'a> {
+    /// Trace time of the whole frame (all its passes), ms.
+    pub ms: f64,
+    /// Each BLAS's share of that time (fractions in [`World::blases`] order, summing to at
+    /// most 1), measured on sampled rays by [`World::trace_shares`]; `None` (or a slice of
+    /// another length) for the area-times-SAH estimate.
+    pub blas_shares: Option<&'a [f64]>,
+}
+
 /// What one update did to one BLAS, with its quality.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlasRecord {
@@ -101,12 +112,12 @@ impl World {
     /// nothing was traced (negative or non-finite values count as `None`). The share of `T`
     /// spent in BLAS `i` is estimated as `A_i * S_i / sum_j(A_j * S_j)` over all instances,
     /// where `A` is the half area of the instance's world box (how likely a ray enters it) and
-    /// `S` its BLAS's SAH cost (what a ray costs once inside). A degraded tree costs
-    /// `S / S_rebuilt` times a fresh one, so the time lost this frame is
-    /// `T * share_i * (1 - S_rebuilt / S)`. Lost time accumulates since the last rebuild;
-    /// BLAS `i` is rebuilt once it exceeds the measured cost of its last rebuild minus that of
-    /// its last refit. Until an update is given a trace time `Auto` acts as
-    /// `SahThreshold(AUTO_FALLBACK)`.
+    /// `S` its BLAS's SAH cost (what a ray costs once inside); [`World::update_traced`] takes
+    /// measured shares instead. A degraded tree costs `S / S_rebuilt` times a fresh one, so
+    /// the time lost this frame is `T * share_i * (1 - S_rebuilt / S)`. Lost time accumulates
+    /// since the last rebuild; BLAS `i` is rebuilt once it exceeds the measured cost of its
+    /// last rebuild minus that of its last refit. Until an update is given a trace time `Auto`
+    /// acts as `SahThreshold(AUTO_FALLBACK)`.
     pub fn update(
         &mut self,
         deformed: &[Deformed],
@@ -114,10 +125,24 @@ impl World {
         policy: &UpdatePolicy,
         last_trace_ms: Option<f64>,
     ) -> UpdateStats {
+        let trace = last_trace_ms.map(|ms| TraceCost { ms, blas_shares: None });
+        self.update_traced(deformed, poses, policy, trace)
+    }
+
+    /// [`World::update`] told what the last trace cost: its time and, when measured, each
+    /// BLAS's share of it ([`TraceCost`], shares from [`World::trace_shares`]), which `Auto`
+    /// then uses instead of its area-times-SAH estimate.
+    pub fn update_traced(
+        &mut self,
+        deformed: &[Deformed],
+        poses: &[Pose],
+        policy: &UpdatePolicy,
+        last_trace: Option<TraceCost<'_>>,
+    ) -> UpdateStats {
         let t0 = Instant::now();
-        if let Some(ms) = last_trace_ms.filter(|ms| ms.is_finite() && *ms >= 0.0) {
+        if let Some(trace) = last_trace.filter(|t| t.ms.is_finite() && t.ms >= 0.0) {
             self.calibrated = true;
-            self.account_lost_time(ms);
+            self.account_lost_time(trace);
         }
         let (meshes, count) = (self.geoms.len(), self.blases.len());
         if self.background.pending.len() != meshes {
@@ -182,12 +207,29 @@ impl World {
         }
     }
 
-    /// Adds the estimated trace time lost to degradation during a trace of `trace_ms` to each
-    /// deforming BLAS (the `Auto` model).
-    fn account_lost_time(&mut self, trace_ms: f64) {
+    /// Adds the trace time lost to degradation during a trace of `trace.ms` to each deforming
+    /// BLAS (the `Auto` model), by the measured shares when given (one per BLAS), else by the
+    /// area-times-SAH estimate.
+    fn account_lost_time(&mut self, trace: TraceCost<'_>) {
+        let trace_ms = trace.ms;
         let mut weight = std::mem::take(&mut self.lost_weight);
         weight.clear();
         weight.resize(self.blases.len(), 0.0);
+        if let Some(shares) = trace.blas_shares.filter(|s| s.len() == self.blases.len()) {
+            for (w, &share) in weight.iter_mut().zip(shares) {
+                *w = if share.is_finite() { share.max(0.0) } else { 0.0 };
+            }
+            // Shares are fractions of the whole trace: the remainder is the TLAS, planes and
+            // shading, which no BLAS update changes.
+            for (m, w) in self.meta.iter_mut().zip(&weight) {
+                let ratio = f64::from(m.policy.ratio());
+                if ratio > 1.0 {
+                    m.policy.lost_ms += trace_ms * w * (1.0 - 1.0 / ratio);
+                }
+            }
+            self.lost_weight = weight;
+            return;
+        }
         for inst in &self.instances {
             let Some(&b) = self.blas_boxes.get(inst.blas as usize) else { continue };
             if b.is_empty() {
