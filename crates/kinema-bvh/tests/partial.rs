@@ -5,35 +5,8 @@
 mod common;
 use common::*;
 use glam::Vec3;
-use kinema_bvh::{Blas, BuildConfig, BvhError, Hit, TriangleTest, MIN_SUBTREE};
+use kinema_bvh::{Blas, BuildConfig, BvhError, MIN_SUBTREE};
 use proptest::prelude::*;
-
-/// Each triangle moves as a whole by its own random offset of up to `amount`.
-fn scatter_triangles(rng: &mut Prng, pos: &[Vec3], idx: &[[u32; 3]], amount: f32) -> Vec<Vec3> {
-    let mut out = pos.to_vec();
-    for t in idx {
-        let d = rng.vec(-amount, amount);
-        for &i in t {
-            out[i as usize] = pos[i as usize] + d;
-        }
-    }
-    out
-}
-
-/// Hits of `blas`, a fresh build and brute force agree bit for bit on every ray, and so do
-/// the occlusion answers.
-fn same_hits_as_a_rebuild(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], cfg: &BuildConfig, rays: &[kinema_bvh::Ray]) {
-    let rebuilt = Blas::build(pos, idx, cfg).unwrap();
-    for r in rays {
-        let (mut a, mut b, mut c) = (Hit::NONE, Hit::NONE, Hit::NONE);
-        blas.intersect(r, &mut a, TriangleTest::Watertight);
-        rebuilt.intersect(r, &mut b, TriangleTest::Watertight);
-        brute_closest(pos, idx, r, TriangleTest::Watertight, 0, &mut c);
-        assert_bits_eq(&a, &b, "partial vs rebuild");
-        assert_bits_eq(&a, &c, "partial vs brute force");
-        assert_eq!(blas.occluded(r, TriangleTest::Watertight), rebuilt.occluded(r, TriangleTest::Watertight));
-    }
-}
 
 fn check(seed: u32, mesh: (Vec<Vec3>, Vec<[u32; 3]>), frames: usize, amount: f32, budget: usize) {
     let mut rng = Prng(seed);
@@ -47,7 +20,7 @@ fn check(seed: u32, mesh: (Vec<Vec3>, Vec<[u32; 3]>), frames: usize, amount: f32
             blas.validate().unwrap();
             assert!(report.primitives <= budget, "{report:?} over a budget of {budget}");
             assert_eq!(blas.prim_count(), idx.len());
-            same_hits_as_a_rebuild(&blas, &pos, &idx, &cfg, &rays);
+            same_hits_as_a_rebuild(&blas, (&pos, &idx), &cfg, &rays, "partial");
             // Every caller triangle reads back at its current vertices.
             for (t, tri) in idx.iter().enumerate().step_by(7) {
                 assert_eq!(blas.triangle(t), Some(tri.map(|i| pos[i as usize])));
@@ -117,7 +90,7 @@ fn nothing_is_rebuilt_without_growth_or_budget() {
     let twisted: Vec<Vec3> = moved.iter().map(|&p| p + Vec3::new(0.0, p.x * p.x * 0.3, 0.0)).collect();
     assert_eq!(blas.refit_partial(&twisted, 0).unwrap().subtrees, 0);
     blas.validate().unwrap();
-    same_hits_as_a_rebuild(&blas, &twisted, &idx, &cfg, &rays(&mut Prng(2), 300));
+    same_hits_as_a_rebuild(&blas, (&twisted, &idx), &cfg, &rays(&mut Prng(2), 300), "partial");
 }
 
 #[test]
@@ -159,7 +132,7 @@ fn partial_and_rotate_take_turns() {
             blas.refit_rotate(&now).unwrap();
         }
         blas.validate().unwrap();
-        same_hits_as_a_rebuild(&blas, &now, &idx, &cfg, &rays);
+        same_hits_as_a_rebuild(&blas, (&now, &idx), &cfg, &rays, "partial and rotate");
         blas.refit(&now).unwrap();
         blas.validate().unwrap();
     }

@@ -7,18 +7,6 @@ use glam::Vec3;
 use kinema_bvh::{Blas, BuildConfig, BvhError, Hit, TriangleTest};
 use proptest::prelude::*;
 
-/// Each triangle moves as a whole by its own random offset of up to `amount`.
-fn scatter_triangles(rng: &mut Prng, pos: &[Vec3], idx: &[[u32; 3]], amount: f32) -> Vec<Vec3> {
-    let mut out = pos.to_vec();
-    for t in idx {
-        let d = rng.vec(-amount, amount);
-        for &i in t {
-            out[i as usize] = pos[i as usize] + d;
-        }
-    }
-    out
-}
-
 fn check(seed: u32, mesh: (Vec<Vec3>, Vec<[u32; 3]>), frames: usize, amount: f32) {
     let mut rng = Prng(seed);
     let (mut pos, idx) = mesh;

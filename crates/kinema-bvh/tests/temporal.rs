@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use glam::Vec3;
-use kinema_bvh::{Blas, BuildConfig, BvhError, Hit, TriangleTest, MAX_POSES};
+use kinema_bvh::{Blas, BuildConfig, BvhError, MAX_POSES};
 use proptest::prelude::*;
 
 /// Pose `w` in [0, 1] of a mesh whose triangles fly along their own random paths (so the
@@ -29,19 +29,6 @@ fn unshared((pos, idx): (Vec<Vec3>, Vec<[u32; 3]>)) -> (Vec<Vec3>, Vec<[u32; 3]>
     (p, (0..idx.len() as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect())
 }
 
-fn check_hits(blas: &Blas, pos: &[Vec3], idx: &[[u32; 3]], cfg: &BuildConfig, rays: &[kinema_bvh::Ray]) {
-    let rebuilt = Blas::build(pos, idx, cfg).unwrap();
-    for r in rays {
-        let (mut a, mut b, mut c) = (Hit::NONE, Hit::NONE, Hit::NONE);
-        blas.intersect(r, &mut a, TriangleTest::Watertight);
-        rebuilt.intersect(r, &mut b, TriangleTest::Watertight);
-        brute_closest(pos, idx, r, TriangleTest::Watertight, 0, &mut c);
-        assert_bits_eq(&a, &b, "temporal vs rebuild");
-        assert_bits_eq(&a, &c, "temporal vs brute force");
-        assert_eq!(blas.occluded(r, TriangleTest::Watertight), rebuilt.occluded(r, TriangleTest::Watertight));
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
     #[test]
@@ -55,12 +42,12 @@ proptest! {
         for cfg in configs() {
             let mut blas = Blas::build_over_poses(&refs, &idx, &cfg).unwrap();
             blas.validate().unwrap();
-            check_hits(&blas, &poses[0], &idx, &cfg, &rays);
+            same_hits_as_a_rebuild(&blas, (&poses[0], &idx), &cfg, &rays, "temporal");
             for w in [0.3f32, 1.0] {
                 let now = at(&pos, &d, w);
                 blas.refit(&now).unwrap();
                 blas.validate().unwrap();
-                check_hits(&blas, &now, &idx, &cfg, &rays);
+                same_hits_as_a_rebuild(&blas, (&now, &idx), &cfg, &rays, "temporal");
             }
         }
     }
@@ -99,7 +86,7 @@ fn one_pose_is_an_ordinary_tree() {
     one.validate().unwrap();
     let plain = Blas::build(&pos, &idx, &cfg).unwrap();
     assert!(one.sah_cost() < 1.1 * plain.sah_cost(), "{} vs {}", one.sah_cost(), plain.sah_cost());
-    check_hits(&one, &pos, &idx, &cfg, &rays(&mut Prng(8), 200));
+    same_hits_as_a_rebuild(&one, (&pos, &idx), &cfg, &rays(&mut Prng(8), 200), "temporal");
 }
 
 #[test]
@@ -139,5 +126,5 @@ fn parallel_and_serial_builds_agree() {
     b.validate().unwrap();
     assert_eq!(a.sah_cost(), b.sah_cost());
     assert_eq!(a.primitive_order(), b.primitive_order());
-    check_hits(&b, &pos, &idx, &parallel, &rays(&mut rng, 200));
+    same_hits_as_a_rebuild(&b, (&pos, &idx), &parallel, &rays(&mut rng, 200), "temporal");
 }

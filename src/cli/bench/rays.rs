@@ -2,7 +2,7 @@
 //! and from each primary hit a shadow ray per light, a mirror reflection and a cosine-weighted
 //! diffuse bounce. Rays are built once from a reference world, then traced through others.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use kinema_trace::sampling::{cosine_hemisphere, to_world, Rng};
 use kinema_trace::{Camera, Ray, TraversalStats, World, WorldHit};
 use rayon::prelude::*;
@@ -86,16 +86,10 @@ pub fn trace(world: &World, r: &TaggedRay) -> Outcome {
 /// image, pinhole (the lens is sampled at its centre), row by row.
 #[must_use]
 pub fn primary_rays(camera: &Camera, w: u32, h: u32, stride: u32) -> Vec<TaggedRay> {
-    let gen = camera.rays(w as f32 / h.max(1) as f32);
-    let stride = stride.max(1) as usize;
-    let mut out = Vec::with_capacity((w as usize).div_ceil(stride) * (h as usize).div_ceil(stride));
-    for y in (0..h).step_by(stride) {
-        for x in (0..w).step_by(stride) {
-            let ndc = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-            out.push(TaggedRay { ray: gen.ray(ndc, Vec2::splat(0.5)), pixel: (x, y), kind: RayKind::Primary });
-        }
-    }
-    out
+    let step = stride.max(1) as usize;
+    let pixels = (0..h).step_by(step).flat_map(|y| (0..w).step_by(step).map(move |x| (x, y)));
+    let rays = kinema_trace::sample_rays(camera, (w, h), stride);
+    rays.into_iter().zip(pixels).map(|(ray, pixel)| TaggedRay { ray, pixel, kind: RayKind::Primary }).collect()
 }
 
 /// The full ray set of a `w x h` image: primary rays first, then the shadow and secondary

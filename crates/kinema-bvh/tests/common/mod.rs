@@ -235,3 +235,37 @@ pub fn shared_mesh(name: &str) -> Option<(Vec<Vec3>, Vec<[u32; 3]>)> {
     let path = data::shared_bench(&format!("{name}.glb"))?;
     Some(kinema_bench_support::glb_triangles(&path).expect("a benchmark mesh"))
 }
+
+/// Each triangle moves as a whole by its own random offset of up to `amount`.
+pub fn scatter_triangles(rng: &mut Prng, pos: &[Vec3], idx: &[[u32; 3]], amount: f32) -> Vec<Vec3> {
+    let mut out = pos.to_vec();
+    for t in idx {
+        let d = rng.vec(-amount, amount);
+        for &i in t {
+            out[i as usize] = pos[i as usize] + d;
+        }
+    }
+    out
+}
+
+/// `blas`, a fresh build of `pos`/`idx` with `cfg` and brute force return bit-identical
+/// closest hits on every ray, and `blas` agrees with the fresh build on occlusion; `what`
+/// names the tree under test in failures.
+pub fn same_hits_as_a_rebuild(
+    blas: &kinema_bvh::Blas,
+    (pos, idx): (&[Vec3], &[[u32; 3]]),
+    cfg: &BuildConfig,
+    rays: &[Ray],
+    what: &str,
+) {
+    let rebuilt = kinema_bvh::Blas::build(pos, idx, cfg).unwrap();
+    for r in rays {
+        let (mut a, mut b, mut c) = (Hit::NONE, Hit::NONE, Hit::NONE);
+        blas.intersect(r, &mut a, TriangleTest::Watertight);
+        rebuilt.intersect(r, &mut b, TriangleTest::Watertight);
+        brute_closest(pos, idx, r, TriangleTest::Watertight, 0, &mut c);
+        assert_bits_eq(&a, &b, &format!("{what} vs rebuild"));
+        assert_bits_eq(&a, &c, &format!("{what} vs brute force"));
+        assert_eq!(blas.occluded(r, TriangleTest::Watertight), rebuilt.occluded(r, TriangleTest::Watertight), "{what}");
+    }
+}
