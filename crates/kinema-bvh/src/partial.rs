@@ -241,6 +241,7 @@ impl Blas {
     /// # Errors
     /// As [`Blas::refit`]; on error the BLAS is unchanged.
     pub fn refit_partial(&mut self, positions: &[Vec3], budget: usize) -> Result<PartialReport, BvhError> {
+        let had = (self.bin.is_some(), self.partial.is_some());
         let mut bin = self.bin.take().unwrap_or_else(|| binary_from_wide(&self.wide));
         let mut state = self.partial.take().map_or_else(PartialState::default, |b| *b);
         let (ct, ci) = (self.config.traversal_cost, self.config.intersection_cost);
@@ -254,7 +255,9 @@ impl Blas {
             }
         }
         if let Err(e) = self.move_vertices(positions) {
-            (self.bin, self.partial) = (Some(bin), Some(Box::new(state)));
+            // Unchanged: what was kept is kept, what was made for this call is dropped.
+            self.bin = had.0.then_some(bin);
+            self.partial = had.1.then(|| Box::new(state));
             return Err(e);
         }
         state.scan.run(&mut bin, &self.prim_ids, &self.packet_boxes, ct, ci);

@@ -97,7 +97,7 @@ fn nothing_is_rebuilt_without_growth_or_budget() {
 fn partial_rejects_bad_input_and_keeps_the_tree() {
     let (pos, idx) = icosphere(1);
     let mut blas = Blas::build(&pos, &idx, &BuildConfig::balanced()).unwrap();
-    let before = blas.bounds();
+    let (before, bytes) = (blas.bounds(), blas.memory_bytes());
     assert_eq!(
         blas.refit_partial(&pos[1..], 100),
         Err(BvhError::CountMismatch { expected: pos.len(), got: pos.len() - 1 })
@@ -106,6 +106,7 @@ fn partial_rejects_bad_input_and_keeps_the_tree() {
     bad[3].x = f32::NAN;
     assert_eq!(blas.refit_partial(&bad, 100), Err(BvhError::NonFinite { index: 3 }));
     assert_eq!(blas.bounds(), before);
+    assert_eq!(blas.memory_bytes(), bytes, "a refused first call keeps no binary tree");
     blas.validate().unwrap();
     let mut spheres = Blas::build_spheres(&[(Vec3::ZERO, 1.0)], &BuildConfig::balanced()).unwrap();
     assert!(matches!(spheres.refit_partial(&[], 10), Err(BvhError::WrongPrimitiveKind { .. })));

@@ -211,25 +211,32 @@ impl World {
     /// BLAS (the `Auto` model), by the measured shares when given (one per BLAS), else by the
     /// area-times-SAH estimate.
     fn account_lost_time(&mut self, trace: TraceCost<'_>) {
-        let trace_ms = trace.ms;
-        let mut weight = std::mem::take(&mut self.lost_weight);
-        weight.clear();
-        weight.resize(self.blases.len(), 0.0);
-        if let Some(shares) = trace.blas_shares.filter(|s| s.len() == self.blases.len()) {
-            for (w, &share) in weight.iter_mut().zip(shares) {
-                *w = if share.is_finite() { share.max(0.0) } else { 0.0 };
-            }
-            // Shares are fractions of the whole trace: the remainder is the TLAS, planes and
-            // shading, which no BLAS update changes.
-            for (m, w) in self.meta.iter_mut().zip(&weight) {
-                let ratio = f64::from(m.policy.ratio());
-                if ratio > 1.0 {
-                    m.policy.lost_ms += trace_ms * w * (1.0 - 1.0 / ratio);
+        let mut share = std::mem::take(&mut self.lost_weight);
+        share.clear();
+        share.resize(self.blases.len(), 0.0);
+        match trace.blas_shares.filter(|s| s.len() == self.blases.len()) {
+            // Fractions of the whole trace: the rest is the TLAS, planes and shading, which no
+            // BLAS update changes.
+            Some(measured) => {
+                for (w, &m) in share.iter_mut().zip(measured) {
+                    *w = if m.is_finite() { m.max(0.0) } else { 0.0 };
                 }
             }
-            self.lost_weight = weight;
-            return;
+            None => self.estimate_shares(&mut share),
         }
+        for (m, w) in self.meta.iter_mut().zip(&share) {
+            let ratio = f64::from(m.policy.ratio());
+            if ratio > 1.0 {
+                m.policy.lost_ms += trace.ms * w * (1.0 - 1.0 / ratio);
+            }
+        }
+        self.lost_weight = share;
+    }
+
+    /// Each BLAS's estimated share of the trace into `share` (zeros in, one per BLAS): its
+    /// instances' world-box half areas times its SAH cost, over the sum for all instances
+    /// (all zeros when that sum is 0).
+    fn estimate_shares(&self, share: &mut [f64]) {
         for inst in &self.instances {
             let Some(&b) = self.blas_boxes.get(inst.blas as usize) else { continue };
             if b.is_empty() {
@@ -237,18 +244,12 @@ impl World {
             }
             let wb = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(inst.world_from_object.transform_point3(c)));
             let sah = self.meta[inst.blas as usize].policy.sah.max(0.0);
-            weight[inst.blas as usize] += f64::from(wb.half_area()) * f64::from(sah);
+            share[inst.blas as usize] += f64::from(wb.half_area()) * f64::from(sah);
         }
-        let total: f64 = weight.iter().sum();
-        if total > 0.0 {
-            for (m, w) in self.meta.iter_mut().zip(&weight) {
-                let ratio = f64::from(m.policy.ratio());
-                if ratio > 1.0 {
-                    m.policy.lost_ms += trace_ms * (w / total) * (1.0 - 1.0 / ratio);
-                }
-            }
+        let total: f64 = share.iter().sum();
+        for w in share.iter_mut() {
+            *w = if total > 0.0 { *w / total } else { 0.0 };
         }
-        self.lost_weight = weight;
     }
 }
 
