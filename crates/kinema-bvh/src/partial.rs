@@ -230,13 +230,16 @@ impl Blas {
     ///
     /// A subtree's growth is measured against its state right after its last rebuild here, or,
     /// for subtrees never rebuilt here, against the tree as the first call found it (before
-    /// that call moved the vertices: call it first on a freshly built or rebuilt tree). Subtrees are rebuilt with the BLAS's build configuration, their
-    /// triangles packed four to a packet in the build's order, one packet per leaf; the
-    /// packet slots they held are reused, so the BLAS never grows (an emptied slot holds an
-    /// unused all-padding packet). `budget = 0` is a refit on the binary tree and a collapse.
-    /// Costs O(nodes) beyond [`Blas::refit`] (one pass over the binary tree and the
-    /// collapse) plus the rebuilds, on one thread except for rebuilds of more than the
-    /// build's `parallel_threshold` triangles.
+    /// that call moved the vertices: call it first on a freshly built or rebuilt tree).
+    /// Subtrees are rebuilt with the BLAS's build configuration and its own leaves, packed
+    /// into the packet slots the subtree held, then spare slots, then slots appended to the
+    /// packet arrays (so a BLAS can grow by the packets its rebuilt leaves need beyond the
+    /// old ones; an emptied slot holds an unused all-padding packet, kept as spare). The
+    /// chosen subtrees are built in parallel on rayon's pool. With `budget = 0` only the
+    /// nodes above the cut may be rebuilt; when nothing changes shape the traced tree is
+    /// refitted as by [`Blas::refit`]. Costs O(nodes) beyond a refit (one pass over the
+    /// binary tree and, when the shape changed, a collapse, both on one thread) plus the
+    /// rebuilds.
     ///
     /// # Errors
     /// As [`Blas::refit`]; on error the BLAS is unchanged.
@@ -254,12 +257,15 @@ impl Blas {
                 state.reference = reference_of(&state.scan, &bin);
             }
         }
-        if let Err(e) = self.move_vertices(positions) {
-            // Unchanged: what was kept is kept, what was made for this call is dropped.
-            self.bin = had.0.then_some(bin);
-            self.partial = had.1.then(|| Box::new(state));
-            return Err(e);
-        }
+        let par = match self.move_vertices(positions) {
+            Ok(par) => par,
+            Err(e) => {
+                // Unchanged: what was kept is kept, what was made for this call is dropped.
+                self.bin = had.0.then_some(bin);
+                self.partial = had.1.then(|| Box::new(state));
+                return Err(e);
+            }
+        };
         state.scan.run(&mut bin, &self.prim_ids, &self.packet_boxes, ct, ci);
         let (chosen, candidates) = state.scan.choose(&bin, &state.reference, budget);
         let root_area = bin.first().map_or(0.0, |r| r.bounds.half_area());
@@ -288,8 +294,8 @@ impl Blas {
         report.gain += top * norm;
         if report.subtrees == 0 && !report.top && !first {
             // Nothing changed shape: the traced layout only needs its boxes, as after a refit.
-            let (boxes, par) = (&self.packet_boxes, self.prim_count() >= self.config.parallel_threshold.max(1));
-            crate::refit::refit(&mut self.wide, |i| boxes[i], par && self.config.parallel_threshold > 0);
+            let boxes = &self.packet_boxes;
+            crate::refit::refit(&mut self.wide, |i| boxes[i], par);
         } else {
             collapse_into(&bin, &mut self.wide);
         }
