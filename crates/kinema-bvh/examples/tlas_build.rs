@@ -1,12 +1,12 @@
 //! Times `Tlas::build` (binned SAH) and the LBVH TLAS over N random instances of one small
 //! BLAS (for profiling the TLAS build: `perf record` this).
 //!
-//! `cargo run --release -p kinema-bvh --example tlas_build [-- N [REPEATS]]`
+//! `cargo run --release -p kinema-bvh --example tlas_build [-- N [REPEATS] [--grid]]`
 
 use clap::Parser;
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 use kinema_bench_support::{median, time_ms};
-use kinema_bvh::{Blas, BuildConfig, Builder, Instance, Tlas};
+use kinema_bvh::{Aabb, Blas, BuildConfig, Builder, Instance, Tlas};
 
 /// `tlas_build [N [REPEATS]]`.
 #[derive(Parser, Debug)]
@@ -20,6 +20,10 @@ struct Args {
     /// Time only the builders whose name contains this (`SAH`, `LBVH`).
     #[arg(long)]
     only: Option<String>,
+    /// Place the instances as a crowd does: on a square grid over a floor (2.5 apart, 0.5 of
+    /// jitter, a random turn about +Y, scale 0.8-1.2), not scattered through a 2000^3 cube.
+    #[arg(long)]
+    grid: bool,
 }
 
 fn hash(mut x: u32) -> f32 {
@@ -32,25 +36,51 @@ fn hash(mut x: u32) -> f32 {
 }
 
 fn main() {
-    let Args { n, repeats, only } = Args::parse();
+    let Args { n, repeats, only, grid } = Args::parse();
+    let side = (n as f32).sqrt().ceil() as u32;
     let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let indices = vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
     let blases = vec![Blas::build(&positions, &indices, &BuildConfig::balanced()).expect("a tetrahedron")];
     let instances: Vec<Instance> = (0..n)
         .map(|i| {
             let h = |k: u32| hash(i * 8 + k);
+            if grid {
+                let cell = Vec3::new((i % side) as f32, 0.0, (i / side) as f32) * 2.5;
+                let t = cell + Vec3::new(h(3) - 0.5, 0.0, h(4) - 0.5);
+                let q = Quat::from_rotation_y(6.3 * h(0));
+                return Instance::new(
+                    0,
+                    Affine3A::from_scale_rotation_translation(Vec3::splat(0.8 + 0.4 * h(6)), q, t),
+                );
+            }
             let q = Quat::from_euler(EulerRot::XYZ, 6.3 * h(0), 6.3 * h(1), 6.3 * h(2));
             let t = Vec3::new(h(3), h(4), h(5)) * 2000.0;
             Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
         })
         .collect();
-    let builders = [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)];
+    let builders = [
+        ("binned SAH", Builder::BinnedSah { bins: 16 }),
+        ("LBVH", Builder::Lbvh),
+        ("PLOC r=8", Builder::Ploc { radius: 8 }),
+        ("PLOC r=16", Builder::Ploc { radius: 16 }),
+    ];
+    let blas_boxes: Vec<Aabb> = blases.iter().map(Blas::bounds).collect();
     for (name, builder) in builders.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| n.contains(o))) {
         let mut ms: Vec<f64> =
             (0..repeats.max(1)).map(|_| time_ms(|| Tlas::build_with(&instances, &blases, builder)).0).collect();
         let mid = median(&mut ms);
-        let sah = Tlas::build_with(&instances, &blases, builder).sah_cost();
-        println!("{name:>10}: {n} instances, median {mid:.3} ms, min {:.3} ms, SAH {sah:.2}", ms[0]);
+        // In place, as a world rebuilds: the buffers of the last build are reused.
+        let mut tlas = Tlas::build_with(&instances, &blases, builder);
+        let mut again: Vec<f64> =
+            (0..repeats.max(1)).map(|_| time_ms(|| tlas.rebuild(&instances, &blas_boxes, builder)).0).collect();
+        let again_mid = median(&mut again);
+        println!(
+            "{name:>10}: {n} instances, new tree median {mid:.3} ms (min {:.3}), in place median {again_mid:.3} ms \
+             (min {:.3}), SAH {:.2}",
+            ms[0],
+            again[0],
+            tlas.sah_cost()
+        );
     }
     // Refit, as a crowd's frames do: every instance moved a little (1% of the spread) and
     // turned, the tree refitted; SAH against a fresh binned build over the moved instances.

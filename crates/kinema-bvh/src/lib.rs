@@ -53,6 +53,7 @@ mod slab;
 mod slab_x86;
 mod sphere;
 mod tlas;
+mod tlas_build;
 mod traverse;
 mod tri;
 mod tri4;

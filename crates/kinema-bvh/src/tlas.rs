@@ -1,159 +1,56 @@
 //! Top-level BVH over instances of BLASes, rebuilt each frame.
 
-use crate::blas::build_tree;
 use crate::prep::RayPrep;
 use crate::ray::{NoStats, StatsSink};
 use crate::slab::Kernel;
+use crate::tlas_build::{blas_boxes, world_box, PAR_INSTANCES};
 use crate::traverse::{any, closest, Leaves};
 use crate::wide::Wide;
-use crate::{
-    Aabb, Blas, BuildConfig, Builder, Hit, Instance, InstanceProblem, Ray, TraversalStats, TriangleTest, ValidateError,
-};
-use glam::{Affine3A, Vec3A};
+use crate::{Aabb, Blas, Hit, Instance, Ray, TraversalStats, TriangleTest, ValidateError};
+use glam::Affine3A;
 
 /// What a TLAS leaf needs of an instance, in TLAS order.
 #[derive(Clone, Copy, Debug)]
-struct Item {
+pub(crate) struct Item {
     object_from_world: Affine3A,
     blas: u32,
     mask: u32,
     inst: u32,
 }
 
+impl Item {
+    /// The leaf of `inst`, instance number `index` of the build's list.
+    pub(crate) fn of(inst: &Instance, index: u32) -> Self {
+        Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: index }
+    }
+}
+
 /// A top-level BVH: a 8-wide tree over the world boxes of instances. It stores copies of the
 /// instances' transforms and BLAS indices, not the BLASes; queries take the BLAS slice.
 #[derive(Clone, Debug, Default)]
 pub struct Tlas {
-    wide: Wide,
-    items: Vec<Item>,
-    warnings: Vec<String>,
+    pub(crate) wide: Wide,
+    pub(crate) items: Vec<Item>,
+    pub(crate) warnings: Vec<String>,
     /// Instances given to the build (kept or not).
-    source_len: usize,
+    pub(crate) source_len: usize,
     /// Instances the build skipped (bad or empty), by index.
-    skipped: Vec<u32>,
+    pub(crate) skipped: Vec<u32>,
     /// World box per item, in TLAS order (reused by [`Tlas::refit`]).
-    boxes: Vec<Aabb>,
+    pub(crate) boxes: Vec<Aabb>,
     /// [`Tlas::sah_cost`] right after the build.
-    built_sah: f32,
-    /// Buffers a refit fills before it commits (kept between refits: no allocation).
-    spare_items: Vec<Item>,
-    spare_boxes: Vec<Aabb>,
+    pub(crate) built_sah: f32,
+    /// Buffers a refit fills before it commits, and a rebuild's scratch (kept: no
+    /// allocation once grown).
+    pub(crate) spare_items: Vec<Item>,
+    pub(crate) spare_boxes: Vec<Aabb>,
+    /// A rebuild's primitive references (scratch).
+    pub(crate) spare_refs: Vec<crate::build::PrimRef>,
     /// Every BLAS's box during a refit (kept between refits: no allocation).
     spare_blas_boxes: Vec<Aabb>,
 }
 
-/// Instances from which item boxes are computed on rayon's pool.
-const PAR_INSTANCES: usize = 4096;
-
-/// The TLAS builder settings: `builder`, one instance per leaf.
-fn tlas_config(builder: Builder) -> BuildConfig {
-    BuildConfig { builder, max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, parallel_threshold: 4096 }
-}
-
-/// The world box of `inst` (its BLAS's box, `blas_boxes[inst.blas]`, through the transform),
-/// or why it is skipped.
-fn world_box(inst: &Instance, blas_boxes: &[Aabb]) -> Result<Option<Aabb>, InstanceProblem> {
-    let Some(&b) = blas_boxes.get(inst.blas as usize) else {
-        return Err(InstanceProblem::MissingBlas { blas: inst.blas, count: blas_boxes.len() });
-    };
-    let m = inst.world_from_object;
-    let det = m.matrix3.determinant();
-    if !m.is_finite() || !inst.object_from_world.is_finite() || !det.is_normal() {
-        return Err(InstanceProblem::Singular { det });
-    }
-    if b.is_empty() {
-        return Ok(None);
-    }
-    let wb = transform_box(&m, b);
-    if !(wb.min.is_finite() && wb.max.is_finite()) {
-        return Err(InstanceProblem::Overflow);
-    }
-    Ok(Some(wb))
-}
-
-/// Every BLAS's box, read once per build or refit rather than once per instance.
-fn blas_boxes(blases: &[Blas]) -> Vec<Aabb> {
-    blases.iter().map(Blas::bounds).collect()
-}
-
-/// World box of the object box `b` under `m`: per axis the smaller and larger of each column's
-/// contribution, summed in the order `transform_point3` sums (Arvo 1990). Float addition is
-/// monotonic, so the box contains every transformed corner as `transform_point3` rounds it; a
-/// relative pad of 2^-20 then covers the rounding of the ray's move to object space.
-fn transform_box(m: &Affine3A, b: Aabb) -> Aabb {
-    let (lo, hi) = (Vec3A::from(b.min), Vec3A::from(b.max));
-    let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis];
-    let (mut wlo, mut whi) = (Vec3A::ZERO, Vec3A::ZERO);
-    for (i, col) in cols.iter().enumerate() {
-        let (a, c) = (*col * lo[i], *col * hi[i]);
-        if i == 0 {
-            (wlo, whi) = (a.min(c), a.max(c));
-        } else {
-            (wlo, whi) = (wlo + a.min(c), whi + a.max(c));
-        }
-    }
-    let (wlo, whi) = (wlo + m.translation, whi + m.translation);
-    let pad = wlo.abs().max(whi.abs()) * (1.0 / 1_048_576.0);
-    Aabb::new((wlo - pad).into(), (whi + pad).into())
-}
-
 impl Tlas {
-    /// Builds over `instances` (binned SAH over their world boxes). Instances whose BLAS index
-    /// is out of range, or whose transform is singular or non-finite, are skipped and listed in
-    /// [`Tlas::warnings`]; instances of empty BLASes are skipped silently. Never panics.
-    #[must_use]
-    pub fn build(instances: &[Instance], blases: &[Blas]) -> Tlas {
-        Self::build_with(instances, blases, Builder::BinnedSah { bins: 16 })
-    }
-
-    /// [`Tlas::build`] with another builder over the instance boxes (one instance per leaf).
-    /// `Builder::Lbvh` builds about 3x faster than the default binned SAH (16 bins), for
-    /// scenes with many instances rebuilt every frame, at some cost in tree quality.
-    #[must_use]
-    pub fn build_with(instances: &[Instance], blases: &[Blas], builder: Builder) -> Tlas {
-        let mut warnings = Vec::new();
-        let mut boxes = Vec::with_capacity(instances.len());
-        let mut kept = Vec::with_capacity(instances.len());
-        let mut skipped = Vec::new();
-        let blas_boxes = blas_boxes(blases);
-        for (i, inst) in instances.iter().enumerate() {
-            let placed = world_box(inst, &blas_boxes);
-            if !matches!(placed, Ok(Some(_))) {
-                skipped.push(i as u32);
-            }
-            match placed {
-                Ok(Some(b)) => {
-                    boxes.push(b);
-                    kept.push(Item {
-                        object_from_world: inst.object_from_world,
-                        blas: inst.blas,
-                        mask: inst.mask,
-                        inst: i as u32,
-                    });
-                }
-                Ok(None) => {}
-                Err(why) => warnings.push(format!("instance {i} skipped: {why}")),
-            }
-        }
-        let (wide, order) = build_tree(boxes.clone(), &tlas_config(builder));
-        let items = order.iter().map(|&k| kept[k as usize]).collect();
-        let boxes = order.iter().map(|&k| boxes[k as usize]).collect();
-        let mut t = Tlas {
-            wide,
-            items,
-            warnings,
-            source_len: instances.len(),
-            skipped,
-            boxes,
-            built_sah: 0.0,
-            spare_items: Vec::new(),
-            spare_boxes: Vec::new(),
-            spare_blas_boxes: Vec::new(),
-        };
-        t.built_sah = t.sah_cost();
-        t
-    }
-
     /// Moves the tree to `instances` (the same list the tree was built from, with new
     /// transforms or BLAS boxes) without rebuilding: every kept instance's world box is
     /// recomputed and the node boxes refitted bottom-up; the topology stays, so
@@ -192,7 +89,7 @@ impl Tlas {
         let place = |((old, it), b): ((&Item, &mut Item), &mut Aabb)| -> bool {
             let Some(inst) = instances.get(old.inst as usize) else { return false };
             let Ok(Some(wb)) = world_box(inst, blas_boxes) else { return false };
-            *it = Item { object_from_world: inst.object_from_world, blas: inst.blas, mask: inst.mask, inst: old.inst };
+            *it = Item::of(inst, old.inst);
             *b = wb;
             true
         };
@@ -388,28 +285,6 @@ impl Leaves for InstLeaves<'_> {
                 found
             }
             None => false,
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::{Quat, Vec3};
-
-    #[test]
-    fn transformed_box_contains_every_transformed_corner() {
-        let b = Aabb::new(Vec3::new(-1.0, 2.0, -3.0), Vec3::new(4.0, 5.0, 6.0));
-        for k in 0..50 {
-            let q = Quat::from_euler(glam::EulerRot::XYZ, k as f32 * 0.7, k as f32 * 1.3, k as f32 * 0.3);
-            let m = Affine3A::from_scale_rotation_translation(Vec3::new(1.0, 2.0, 0.5), q, Vec3::splat(1e5));
-            let wb = transform_box(&m, b);
-            for c in b.corners() {
-                let p = m.transform_point3(c);
-                assert!(wb.contains(&Aabb::from_point(p)), "{p} outside {wb:?}");
-            }
-            let tight = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
-            assert!(wb.extent().max_element() <= tight.extent().max_element() * 1.001 + 1.0);
         }
     }
 }

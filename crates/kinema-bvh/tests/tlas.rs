@@ -270,3 +270,33 @@ fn per_blas_counts_add_up_to_the_counted_traversal() {
     );
     tlas.intersect_per_blas(&blases, &Ray::new(Vec3::Z, Vec3::NEG_Z), !0, TriangleTest::Watertight, &mut h, &mut []);
 }
+
+#[test]
+fn rebuild_in_place_gives_what_a_new_build_gives() {
+    let mut rng = Prng(4242);
+    let (_, blases) = three_soups(&mut rng, 40, 30);
+    let boxes: Vec<kinema_bvh::Aabb> = blases.iter().map(Blas::bounds).collect();
+    let bad = |mut v: Vec<Instance>| {
+        v[3].world_from_object = Affine3A::ZERO;
+        v[7].blas = 9;
+        v
+    };
+    for builder in [kinema_bvh::Builder::BinnedSah { bins: 16 }, kinema_bvh::Builder::Lbvh] {
+        // A tree over other instances first, so stale state would show.
+        let mut tlas = Tlas::build_with(&random_instances(&mut rng, 5000, 3), &blases, builder);
+        for n in [300, 6000, 20] {
+            let insts = bad(random_instances(&mut rng, n, 3));
+            tlas.rebuild(&insts, &boxes, builder);
+            let fresh = Tlas::build_with(&insts, &blases, builder);
+            tlas.validate(&blases, &insts).unwrap();
+            assert_eq!(tlas.warnings(), fresh.warnings());
+            assert_eq!(tlas.warnings().len(), 2, "{:?}", tlas.warnings());
+            assert_eq!(tlas.instance_count(), n - 2);
+            assert_eq!(tlas.node_count(), fresh.node_count());
+            assert_eq!(tlas.sah_cost().to_bits(), fresh.sah_cost().to_bits());
+            assert_eq!(tlas.built_sah_cost().to_bits(), fresh.sah_cost().to_bits());
+            same_hits(&mut rng, &blases, &tlas, &fresh, "rebuilt in place");
+            assert!(tlas.refit(&insts, &blases), "a rebuilt tree refits");
+        }
+    }
+}

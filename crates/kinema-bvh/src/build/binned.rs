@@ -5,7 +5,7 @@
 //! cost little.
 
 use super::topdown::Split;
-use super::{partition, Ctx, PrimRef};
+use super::{Ctx, PrimRef};
 use crate::Aabb;
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
@@ -156,8 +156,38 @@ impl Split for Binned {
         // `bin_axis(c) < plane` without the conversion: for an integer plane in 1..nb,
         // trunc(clamp(x, 0, nb - 1)) < plane exactly when x < plane.
         let (o, s, p) = (m.min[axis], m.scale[axis], plane as f32);
-        Some(partition(refs, |r| (r.min[axis] + r.max[axis] - o) * s < p))
+        Some(partition_refs(refs, |r| (r.min[axis] + r.max[axis] - o) * s < p))
     }
+}
+
+thread_local! {
+    /// [`partition_refs`]'s buffer (grown, never shrunk or cleared: no per-node allocation).
+    static PARTITION: RefCell<Vec<PrimRef>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Moves the references for which `left` holds to the front (in their order) and the rest
+/// to the back (in reverse order); returns how many went to the front. Branch-free through
+/// a per-thread buffer: each reference is written to both ends' next free places and one of
+/// the two places advances, so random sides cost no mispredicted branches.
+fn partition_refs(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
+    let n = refs.len();
+    PARTITION.with_borrow_mut(|tmp| {
+        if tmp.len() < n {
+            tmp.resize(n, PrimRef::new(Aabb::EMPTY, 0));
+        }
+        let tmp = &mut tmp[..n];
+        let (mut l, mut r) = (0usize, n);
+        for x in refs.iter() {
+            let go = left(x);
+            // Both places are free: [l, r) holds no settled reference, and it is not empty.
+            tmp[l] = *x;
+            tmp[r - 1] = *x;
+            l += usize::from(go);
+            r -= usize::from(!go);
+        }
+        refs.copy_from_slice(tmp);
+        l
+    })
 }
 
 /// Best (axis, first bin of the right side, sum of area * blocks) over all planes.

@@ -16,9 +16,21 @@ fn spread(v: u32) -> u32 {
 }
 
 pub(crate) fn build(refs: &mut [PrimRef], ctx: &Ctx) -> Vec<Node2> {
+    let codes = morton_sort(refs, refs.len() >= ctx.par);
+    let mut out = Vec::with_capacity(2 * refs.len());
+    rec(refs, &codes, 0, ctx, &mut out);
+    out
+}
+
+/// Sorts `refs` by the 30-bit Morton code of their centres (ties keep the input order; on
+/// rayon when `parallel`) and returns the codes in the new order.
+pub(crate) fn morton_sort(refs: &mut [PrimRef], parallel: bool) -> Vec<u32> {
+    // One scale for all three axes (the cube around the centres): stretching a flat set of
+    // centres (a crowd on a floor) to fill the thin axis would make that axis's low bits,
+    // noise, decide the curve's order at every level.
     let cb = centers_of(refs);
-    let ext = cb.max - cb.min;
-    let scale = glam::Vec3::select(ext.cmpgt(glam::Vec3::ZERO), glam::Vec3::splat(1023.99) / ext, glam::Vec3::ZERO);
+    let ext = (cb.max - cb.min).max_element();
+    let scale = glam::Vec3::splat(if ext > 0.0 { 1023.99 / ext } else { 0.0 });
     // Code in the high half, input position in the low half: sorting plain u64 keys is much
     // cheaper than moving 32-byte references, and ties keep the input order.
     let key = |(i, r): (usize, &PrimRef)| {
@@ -27,19 +39,16 @@ pub(crate) fn build(refs: &mut [PrimRef], ctx: &Ctx) -> Vec<Node2> {
         u64::from(code) << 32 | i as u64
     };
     let mut keys: Vec<u64> = refs.iter().enumerate().map(key).collect();
-    if keys.len() >= ctx.par {
+    if parallel {
         keys.par_sort_unstable();
     } else {
         keys.sort_unstable();
     }
-    let codes: Vec<u32> = keys.iter().map(|k| (k >> 32) as u32).collect();
     let orig = refs.to_vec();
     for (dst, k) in refs.iter_mut().zip(&keys) {
         *dst = orig[(k & 0xffff_ffff) as usize];
     }
-    let mut out = Vec::with_capacity(2 * refs.len());
-    rec(refs, &codes, 0, ctx, &mut out);
-    out
+    keys.iter().map(|k| (k >> 32) as u32).collect()
 }
 
 fn rec(refs: &[PrimRef], codes: &[u32], first: usize, ctx: &Ctx, out: &mut Vec<Node2>) -> u32 {

@@ -7,7 +7,8 @@ fn refs_from(points: &[Vec3]) -> Vec<PrimRef> {
 }
 
 fn all_builders() -> Vec<BuildConfig> {
-    vec![BuildConfig::fast(), BuildConfig::balanced(), BuildConfig::high()]
+    let ploc = |radius| BuildConfig { builder: Builder::Ploc { radius }, ..BuildConfig::balanced() };
+    vec![BuildConfig::fast(), BuildConfig::balanced(), BuildConfig::high(), ploc(8), ploc(16)]
 }
 
 fn check(nodes: &[Node2], refs: &[PrimRef], max_leaf: usize) {
@@ -77,4 +78,72 @@ fn parallel_and_serial_binned_agree() {
     check(&na, &a, 8);
     assert_eq!(a, b, "same order");
     assert_eq!(na.len(), nb.len());
+}
+
+/// The wide binned build against the binary binned build collapsed: the same SAH cost (the
+/// same splits, so the same node boxes up to the order of slots) and the same node count,
+/// each tree valid over its own reference order.
+fn wide_matches_collapsed(refs: &[PrimRef], par: usize) {
+    let cfg = BuildConfig { max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, ..BuildConfig::balanced() };
+    let cfg = BuildConfig { builder: Builder::BinnedSah { bins: 16 }, parallel_threshold: par, ..cfg };
+    let (mut a, mut b) = (refs.to_vec(), refs.to_vec());
+    let collapsed = collapse(&build_binary(&mut a, &cfg, 1));
+    let mut wide = crate::wide::Wide::default();
+    wide_sah::build(&mut b, 16, &Ctx::new(&cfg, 1), &mut wide);
+    let boxes = |r: &[PrimRef]| r.iter().map(PrimRef::bounds).collect::<Vec<_>>();
+    crate::quality::validate_wide(&collapsed, &boxes(&a), &[]).unwrap();
+    crate::quality::validate_wide(&wide, &boxes(&b), &[]).unwrap();
+    let (sa, sb) = (crate::quality::sah(&collapsed, 1.0, 1.0), crate::quality::sah(&wide, 1.0, 1.0));
+    assert!((sa - sb).abs() <= 1e-5 * sa.abs().max(1.0), "SAH {sa} collapsed, {sb} wide");
+    assert_eq!(collapsed.nodes.len(), wide.nodes.len());
+    assert_eq!(wide.levels.last().map(|&l| l as usize), Some(wide.nodes.len()));
+    let mut ids: Vec<u32> = b.iter().map(|r| r.id).collect();
+    ids.sort_unstable();
+    assert!(ids.iter().enumerate().all(|(i, &id)| i as u32 == id), "a permutation");
+}
+
+#[test]
+fn wide_binned_build_has_the_collapsed_binary_builds_cost() {
+    let scattered = |n: u32, size: f32| -> Vec<PrimRef> {
+        (0..n)
+            .map(|i| {
+                let (h, g) = (pcg_hash(i), pcg_hash(i + 1_000_000));
+                let p = Vec3::new((h & 1023) as f32, ((h >> 10) & 1023) as f32, (h >> 20) as f32);
+                let e = Vec3::splat(size * (1.0 + (g & 255) as f32 / 64.0));
+                PrimRef::new(Aabb::new(p, p + e), i)
+            })
+            .collect()
+    };
+    for (n, size) in [(1, 1.0), (2, 1.0), (8, 1.0), (9, 1.0), (100, 3.0), (5000, 0.5), (20_000, 2.0)] {
+        for par in [0, 1024] {
+            wide_matches_collapsed(&scattered(n, size), par);
+        }
+    }
+    let same = vec![Vec3::splat(3.0); 1000];
+    let line: Vec<Vec3> = (0..500).map(|i| Vec3::new(i as f32, 0.0, 0.0)).collect();
+    let expo: Vec<Vec3> = (0..200).map(|i| Vec3::splat(1.2f32.powi(i))).collect();
+    for pts in [&same, &line, &expo] {
+        wide_matches_collapsed(&refs_from(pts), 0);
+    }
+}
+
+#[test]
+fn wide_binned_build_does_not_depend_on_threads() {
+    let refs: Vec<PrimRef> = (0..30_000u32)
+        .map(|i| {
+            let h = pcg_hash(i);
+            let p = Vec3::new((h & 1023) as f32, ((h >> 10) & 1023) as f32, (h >> 20) as f32);
+            PrimRef::new(Aabb::new(p, p + Vec3::ONE), i)
+        })
+        .collect();
+    let cfg = BuildConfig { max_leaf_size: 1, parallel_threshold: 1024, ..BuildConfig::balanced() };
+    let build = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let (mut r, mut w) = (refs.clone(), crate::wide::Wide::default());
+            wide_sah::build(&mut r, 16, &Ctx::new(&cfg, 1), &mut w);
+            (r, w.nodes, w.levels)
+        })
+    };
+    assert!(build(1) == build(3), "one thread and three build the same tree");
 }

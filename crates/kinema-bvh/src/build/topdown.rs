@@ -20,7 +20,7 @@ pub(crate) fn build<S: Split>(s: &S, refs: &mut [PrimRef], ctx: &Ctx) -> Vec<Nod
 
 /// Below this binary depth the SAH may split as it likes; deeper, nodes are halved, which
 /// bounds the depth by `MEDIAN_DEPTH + log2(MAX_PRIMS)` (what the traversal stack assumes).
-const MEDIAN_DEPTH: u32 = 64;
+pub(crate) const MEDIAN_DEPTH: u32 = 64;
 
 fn rec<S: Split>(s: &S, refs: &mut [PrimRef], first: u32, depth: u32, ctx: &Ctx, out: &mut Vec<Node2>) -> u32 {
     let idx = out.len();

@@ -1,0 +1,168 @@
+//! Building a [`Tlas`]: the instances' world boxes, then a binary build over them collapsed
+//! to the traced 8-wide tree. [`Tlas::rebuild`] does it in place, reusing every buffer.
+
+use crate::build::{build_binary, PrimRef};
+use crate::tlas::{Item, Tlas};
+use crate::wide::collapse_into;
+use crate::{Aabb, Blas, BuildConfig, Builder, Instance, InstanceProblem};
+use glam::{Affine3A, Vec3A};
+use rayon::prelude::*;
+
+/// Instances from which item boxes are computed on rayon's pool.
+pub(crate) const PAR_INSTANCES: usize = 4096;
+
+/// The TLAS builder settings: `builder`, one instance per leaf.
+fn tlas_config(builder: Builder) -> BuildConfig {
+    BuildConfig { builder, max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, parallel_threshold: 4096 }
+}
+
+/// The world box of `inst` (its BLAS's box, `blas_boxes[inst.blas]`, through the transform),
+/// or why it is skipped.
+pub(crate) fn world_box(inst: &Instance, blas_boxes: &[Aabb]) -> Result<Option<Aabb>, InstanceProblem> {
+    let Some(&b) = blas_boxes.get(inst.blas as usize) else {
+        return Err(InstanceProblem::MissingBlas { blas: inst.blas, count: blas_boxes.len() });
+    };
+    let m = inst.world_from_object;
+    let det = m.matrix3.determinant();
+    if !m.is_finite() || !inst.object_from_world.is_finite() || !det.is_normal() {
+        return Err(InstanceProblem::Singular { det });
+    }
+    if b.is_empty() {
+        return Ok(None);
+    }
+    let wb = transform_box(&m, b);
+    if !(wb.min.is_finite() && wb.max.is_finite()) {
+        return Err(InstanceProblem::Overflow);
+    }
+    Ok(Some(wb))
+}
+
+/// Every BLAS's box, read once per build or refit rather than once per instance.
+pub(crate) fn blas_boxes(blases: &[Blas]) -> Vec<Aabb> {
+    blases.iter().map(Blas::bounds).collect()
+}
+
+/// World box of the object box `b` under `m`: per axis the smaller and larger of each column's
+/// contribution, summed in the order `transform_point3` sums (Arvo 1990). Float addition is
+/// monotonic, so the box contains every transformed corner as `transform_point3` rounds it; a
+/// relative pad of 2^-20 then covers the rounding of the ray's move to object space.
+fn transform_box(m: &Affine3A, b: Aabb) -> Aabb {
+    let (lo, hi) = (Vec3A::from(b.min), Vec3A::from(b.max));
+    let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis];
+    let (mut wlo, mut whi) = (Vec3A::ZERO, Vec3A::ZERO);
+    for (i, col) in cols.iter().enumerate() {
+        let (a, c) = (*col * lo[i], *col * hi[i]);
+        if i == 0 {
+            (wlo, whi) = (a.min(c), a.max(c));
+        } else {
+            (wlo, whi) = (wlo + a.min(c), whi + a.max(c));
+        }
+    }
+    let (wlo, whi) = (wlo + m.translation, whi + m.translation);
+    let pad = wlo.abs().max(whi.abs()) * (1.0 / 1_048_576.0);
+    Aabb::new((wlo - pad).into(), (whi + pad).into())
+}
+
+/// Every instance's reference (its world box and index), with an empty box for one the TLAS
+/// skips, into `out` (on rayon's pool for many instances). Returns how many are skipped.
+fn place_all(instances: &[Instance], blas_boxes: &[Aabb], out: &mut Vec<PrimRef>) -> usize {
+    out.clear();
+    let place = |(i, inst): (usize, &Instance)| {
+        PrimRef::new(world_box(inst, blas_boxes).ok().flatten().unwrap_or(Aabb::EMPTY), i as u32)
+    };
+    if instances.len() >= PAR_INSTANCES {
+        out.par_extend(instances.par_iter().enumerate().with_min_len(1024).map(place));
+    } else {
+        out.extend(instances.iter().enumerate().map(place));
+    }
+    out.iter().filter(|r| r.bounds().is_empty()).count()
+}
+
+impl Tlas {
+    /// Builds over `instances` (binned SAH over their world boxes). Instances whose BLAS index
+    /// is out of range, or whose transform is singular or non-finite, are skipped and listed in
+    /// [`Tlas::warnings`]; instances of empty BLASes are skipped silently. Never panics.
+    #[must_use]
+    pub fn build(instances: &[Instance], blases: &[Blas]) -> Tlas {
+        Self::build_with(instances, blases, Builder::BinnedSah { bins: 16 })
+    }
+
+    /// [`Tlas::build`] with another builder over the instance boxes (one instance per leaf).
+    /// `Builder::Lbvh` builds about 2x faster than the default binned SAH (16 bins), at some
+    /// cost in tree quality; `Builder::Ploc` measures between them (docs/benchmarks.md).
+    #[must_use]
+    pub fn build_with(instances: &[Instance], blases: &[Blas], builder: Builder) -> Tlas {
+        let mut t = Tlas::default();
+        t.rebuild(instances, &blas_boxes(blases), builder);
+        t
+    }
+
+    /// Rebuilds the tree over `instances` in place, as [`Tlas::build_with`] builds a new one
+    /// (the same tree, warnings and skipped instances), reusing this tree's buffers, so a
+    /// world that rebuilds each frame allocates nothing once they have grown.
+    /// `blas_boxes[b]` must be `blases[b].bounds()` for the BLAS slice the queries get; an
+    /// instance past its end is skipped like a missing BLAS. Never panics.
+    pub fn rebuild(&mut self, instances: &[Instance], blas_boxes: &[Aabb], builder: Builder) {
+        let mut refs = std::mem::take(&mut self.spare_refs);
+        let skipped = place_all(instances, blas_boxes, &mut refs);
+        self.warnings.clear();
+        self.skipped.clear();
+        if skipped > 0 {
+            for r in refs.iter().filter(|r| r.bounds().is_empty()) {
+                let i = r.id as usize;
+                self.skipped.push(r.id);
+                if let Err(why) = world_box(&instances[i], blas_boxes) {
+                    self.warnings.push(format!("instance {i} skipped: {why}"));
+                }
+            }
+            refs.retain(|r| !r.bounds().is_empty());
+        }
+        let config = tlas_config(builder);
+        if let Builder::BinnedSah { bins } = builder {
+            crate::build::wide_sah::build(
+                &mut refs,
+                bins as usize,
+                &crate::build::Ctx::new(&config, 1),
+                &mut self.wide,
+            );
+        } else {
+            collapse_into(&build_binary(&mut refs, &config, 1), &mut self.wide);
+        }
+        self.wide.built = Some(crate::nodes::BuiltAreas::of(&self.wide));
+        self.items.clear();
+        self.boxes.clear();
+        let item = |r: &PrimRef| Item::of(&instances[r.id as usize], r.id);
+        if refs.len() >= PAR_INSTANCES {
+            self.items.par_extend(refs.par_iter().with_min_len(1024).map(item));
+            self.boxes.par_extend(refs.par_iter().with_min_len(1024).map(PrimRef::bounds));
+        } else {
+            self.items.extend(refs.iter().map(item));
+            self.boxes.extend(refs.iter().map(PrimRef::bounds));
+        }
+        self.source_len = instances.len();
+        self.built_sah = self.sah_cost();
+        self.spare_refs = refs;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+
+    #[test]
+    fn transformed_box_contains_every_transformed_corner() {
+        let b = Aabb::new(Vec3::new(-1.0, 2.0, -3.0), Vec3::new(4.0, 5.0, 6.0));
+        for k in 0..50 {
+            let q = Quat::from_euler(glam::EulerRot::XYZ, k as f32 * 0.7, k as f32 * 1.3, k as f32 * 0.3);
+            let m = Affine3A::from_scale_rotation_translation(Vec3::new(1.0, 2.0, 0.5), q, Vec3::splat(1e5));
+            let wb = transform_box(&m, b);
+            for c in b.corners() {
+                let p = m.transform_point3(c);
+                assert!(wb.contains(&Aabb::from_point(p)), "{p} outside {wb:?}");
+            }
+            let tight = b.corners().iter().fold(Aabb::EMPTY, |a, &c| a.grow(m.transform_point3(c)));
+            assert!(wb.extent().max_element() <= tight.extent().max_element() * 1.001 + 1.0);
+        }
+    }
+}
