@@ -61,8 +61,6 @@ fn main() {
     let builders = [
         ("binned SAH", Builder::BinnedSah { bins: 16 }),
         ("LBVH", Builder::Lbvh),
-        ("PLOC r=8", Builder::Ploc { radius: 8 }),
-        ("PLOC r=16", Builder::Ploc { radius: 16 }),
     ];
     let blas_boxes: Vec<Aabb> = blases.iter().map(Blas::bounds).collect();
     for (name, builder) in builders.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| n.contains(o))) {

@@ -18,16 +18,6 @@ pub enum Builder {
     SweepSah,
     /// Linear BVH over 30-bit Morton codes of the centroids: the fast per-frame rebuild.
     Lbvh,
-    /// PLOC (Meister and Bittner 2018): bottom-up clustering of the Morton-sorted centroids,
-    /// each cluster merging with its nearest neighbour (the least union area) among the
-    /// `radius` clusters on either side (clamped to 1..=64). Leaves are chosen by the SAH.
-    /// Parallel (rayon) for inputs larger than [`BuildConfig::parallel_threshold`]; the tree
-    /// does not depend on the thread count. An input that would make a tree deeper than the
-    /// traversal allows (only pathological ones do) is built with the binned SAH instead.
-    Ploc {
-        /// Neighbours searched on each side, in Morton order.
-        radius: u32,
-    },
 }
 
 /// Knobs for a BLAS build. Use a preset ([`BuildConfig::fast`], [`BuildConfig::balanced`],

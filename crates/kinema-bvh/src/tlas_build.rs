@@ -88,8 +88,10 @@ impl Tlas {
     }
 
     /// [`Tlas::build`] with another builder over the instance boxes (one instance per leaf).
-    /// `Builder::Lbvh` builds about 2x faster than the default binned SAH (16 bins), at some
-    /// cost in tree quality; `Builder::Ploc` measures between them (docs/benchmarks.md).
+    /// The binned SAH is built straight into the 8-wide layout (`build::wide_sah`); the other
+    /// builders build a binary tree and collapse it. Measured over 16k instances
+    /// (docs/benchmarks.md), `Builder::Lbvh` takes about the binned build's time at a 2-5 %
+    /// higher SAH cost.
     #[must_use]
     pub fn build_with(instances: &[Instance], blases: &[Blas], builder: Builder) -> Tlas {
         let mut t = Tlas::default();

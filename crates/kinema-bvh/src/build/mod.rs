@@ -6,7 +6,6 @@
 
 mod binned;
 mod lbvh;
-mod ploc;
 mod small;
 mod temporal;
 pub(crate) use temporal::{build as build_temporal, PoseBoxes};
@@ -111,8 +110,6 @@ pub(crate) fn build_binary(refs: &mut [PrimRef], cfg: &BuildConfig, block: usize
         }
         Builder::SweepSah => topdown::build(&sweep::Sweep, refs, &ctx),
         Builder::Lbvh => lbvh::build(refs, &ctx),
-        Builder::Ploc { radius } => ploc::build(refs, radius as usize, &ctx)
-            .unwrap_or_else(|| topdown::build(&binned::Binned { bins: 32 }, refs, &ctx)),
     }
 }
 

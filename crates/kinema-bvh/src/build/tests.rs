@@ -7,8 +7,7 @@ fn refs_from(points: &[Vec3]) -> Vec<PrimRef> {
 }
 
 fn all_builders() -> Vec<BuildConfig> {
-    let ploc = |radius| BuildConfig { builder: Builder::Ploc { radius }, ..BuildConfig::balanced() };
-    vec![BuildConfig::fast(), BuildConfig::balanced(), BuildConfig::high(), ploc(8), ploc(16)]
+    vec![BuildConfig::fast(), BuildConfig::balanced(), BuildConfig::high()]
 }
 
 fn check(nodes: &[Node2], refs: &[PrimRef], max_leaf: usize) {
