@@ -58,10 +58,7 @@ fn main() {
             Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
         })
         .collect();
-    let builders = [
-        ("binned SAH", Builder::BinnedSah { bins: 16 }),
-        ("LBVH", Builder::Lbvh),
-    ];
+    let builders = [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)];
     let blas_boxes: Vec<Aabb> = blases.iter().map(Blas::bounds).collect();
     for (name, builder) in builders.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| n.contains(o))) {
         let mut ms: Vec<f64> =

@@ -79,12 +79,15 @@ fn place_all(instances: &[Instance], blas_boxes: &[Aabb], out: &mut Vec<PrimRef>
 }
 
 impl Tlas {
+    /// The builder of [`Tlas::build`]: binned SAH with 16 bins.
+    pub const DEFAULT_BUILDER: Builder = Builder::BinnedSah { bins: 16 };
+
     /// Builds over `instances` (binned SAH over their world boxes). Instances whose BLAS index
     /// is out of range, or whose transform is singular or non-finite, are skipped and listed in
     /// [`Tlas::warnings`]; instances of empty BLASes are skipped silently. Never panics.
     #[must_use]
     pub fn build(instances: &[Instance], blases: &[Blas]) -> Tlas {
-        Self::build_with(instances, blases, Builder::BinnedSah { bins: 16 })
+        Self::build_with(instances, blases, Self::DEFAULT_BUILDER)
     }
 
     /// [`Tlas::build`] with another builder over the instance boxes (one instance per leaf).

@@ -334,7 +334,7 @@ impl World {
         self.blas_boxes.clear();
         self.blas_boxes.extend(self.blases.iter().map(Blas::bounds));
         self.limit_instances();
-        self.tlas = Tlas::build(&self.instances, &self.blases);
+        self.tlas.rebuild(&self.instances, &self.blas_boxes, Tlas::DEFAULT_BUILDER);
         self.bounds = self.tlas.bounds();
     }
 
@@ -349,7 +349,7 @@ impl World {
         let result = match refitted.filter(|&r| r <= TLAS_REFIT_LIMIT) {
             Some(r) => (false, r),
             None => {
-                self.tlas = Tlas::build(&self.instances, &self.blases);
+                self.tlas.rebuild(&self.instances, &self.blas_boxes, Tlas::DEFAULT_BUILDER);
                 (true, ratio(&self.tlas))
             }
         };
