@@ -38,7 +38,12 @@ pub fn exercise(data: &[u8]) {
         .map(|c| Instance::new(0, Affine3A::from_cols_array(&c.try_into().unwrap_or([0.0; 12]))))
         .chain(std::iter::once(Instance::new(0, Affine3A::IDENTITY)))
         .collect();
-    let tlas = Tlas::build(&instances, &blases);
+    let mut tlas = Tlas::build(&instances, &blases);
+    assert!(tlas.validate(&blases, &instances).is_ok(), "{:?}", tlas.validate(&blases, &instances));
+    // In place, with the other builder every second input: the same checks must hold.
+    let builder = if (data[0] / 3) & 1 == 0 { Tlas::DEFAULT_BUILDER } else { kinema_bvh::Builder::Lbvh };
+    tlas.rebuild(&instances, &[blases[0].bounds()], builder);
+    assert!(tlas.validate(&blases, &instances).is_ok(), "rebuilt: {:?}", tlas.validate(&blases, &instances));
     for r in rays.chunks_exact(8).take(64) {
         let ray = Ray { origin: Vec3::new(r[0], r[1], r[2]), dir: Vec3::new(r[3], r[4], r[5]), tmin: r[6], tmax: r[7] };
         for test in [TriangleTest::Watertight, TriangleTest::MollerTrumbore] {
