@@ -125,8 +125,10 @@ fn tlas_bench(opts: &util::Opts) {
     let Some(mesh) = Mesh::load("suzanne") else { return };
     let blases = vec![Blas::build(&mesh.positions, &mesh.indices, &BuildConfig::balanced()).expect("build")];
     println!("\n## TLAS build (instances of suzanne, random rotation, scale 0.5-1.5, translation in 2000^3)\n");
-    println!("| instances | binned SAH median ms | min ms | nodes | LBVH median ms | min ms | nodes |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("In place: `Tlas::rebuild` on the last tree, as a world rebuilds; new: `Tlas::build_with`.\n");
+    let head = "in place median ms | min ms | new tree median ms | SAH | nodes";
+    println!("| instances | binned SAH {head} | LBVH {head} |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for n in [1_000u32, 16_000, 100_000] {
         let insts: Vec<Instance> = (0..n)
             .map(|i| {
@@ -136,13 +138,16 @@ fn tlas_bench(opts: &util::Opts) {
                 Instance::new(0, Affine3A::from_scale_rotation_translation(Vec3::splat(0.5 + h(6)), q, t))
             })
             .collect();
+        let boxes: Vec<_> = blases.iter().map(Blas::bounds).collect();
         let mut cells = Vec::new();
-        for builder in [Builder::BinnedSah { bins: 16 }, Builder::Lbvh] {
-            let mut samples: Vec<f64> =
-                (0..opts.runs.max(9)).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
-            let mid = median(&mut samples);
-            let nodes = Tlas::build_with(&insts, &blases, builder).node_count();
-            cells.push(format!("{mid:.3} | {:.3} | {nodes}", samples[0]));
+        for builder in [Tlas::DEFAULT_BUILDER, Builder::Lbvh] {
+            let runs = opts.runs.max(9);
+            let mut fresh: Vec<f64> = (0..runs).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
+            let mut tlas = Tlas::build_with(&insts, &blases, builder);
+            let mut again: Vec<f64> = (0..runs).map(|_| time_ms(|| tlas.rebuild(&insts, &boxes, builder)).0).collect();
+            let (mid, new) = (median(&mut again), median(&mut fresh));
+            let (sah, nodes) = (tlas.sah_cost(), tlas.node_count());
+            cells.push(format!("{mid:.3} | {:.3} | {new:.3} | {sah:.2} | {nodes}", again[0]));
         }
         println!("| {n} | {} |", cells.join(" | "));
     }
