@@ -142,7 +142,8 @@ fn tlas_bench(opts: &util::Opts) {
         let mut cells = Vec::new();
         for builder in [Tlas::DEFAULT_BUILDER, Builder::Lbvh] {
             let runs = opts.runs.max(9);
-            let mut fresh: Vec<f64> = (0..runs).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
+            let mut fresh: Vec<f64> =
+                (0..runs).map(|_| time_ms(|| Tlas::build_with(&insts, &blases, builder)).0).collect();
             let mut tlas = Tlas::build_with(&insts, &blases, builder);
             let mut again: Vec<f64> = (0..runs).map(|_| time_ms(|| tlas.rebuild(&insts, &boxes, builder)).0).collect();
             let (mid, new) = (median(&mut again), median(&mut fresh));
