@@ -7,6 +7,11 @@
 //!
 //! Nodes are made a breadth-first level at a time, which is the traced order; the nodes of a
 //! level own disjoint ranges of the references, so a level is made on rayon when it is large.
+//! A node over at least [`AHEAD_MIN`] primitives makes its top splits ahead, two at a time on
+//! rayon, before choosing which to open: splits of disjoint ranges commute. The tree does
+//! not depend on the thread count. It can differ from the collapsed binary build's tree
+//! only where no plane separates a range (all centres equal) or past [`MEDIAN_DEPTH`]: both
+//! builds then halve the range in whatever order its references have, which can differ.
 
 use super::binned::Binned;
 use super::topdown::{Split, MEDIAN_DEPTH};
