@@ -46,9 +46,16 @@ pub(crate) struct BuiltAreas {
 impl BuiltAreas {
     /// The areas of `w` as it is now.
     pub(crate) fn of(w: &Wide) -> BuiltAreas {
-        let slots = w.nodes.iter().map(|n| std::array::from_fn(|s| n.slot_box(s).half_area())).collect();
-        let root = w.nodes.first().map_or(0.0, |n| n.bounds().half_area());
-        BuiltAreas { root, slots }
+        let mut a = BuiltAreas::default();
+        a.refill(w);
+        a
+    }
+
+    /// [`BuiltAreas::of`] into `self`, reusing its buffer (a TLAS rebuilt in place).
+    pub(crate) fn refill(&mut self, w: &Wide) {
+        self.slots.clear();
+        self.slots.extend(w.nodes.iter().map(|n| std::array::from_fn(|s| n.slot_box(s).half_area())));
+        self.root = w.nodes.first().map_or(0.0, |n| n.bounds().half_area());
     }
 
     /// Bytes held.

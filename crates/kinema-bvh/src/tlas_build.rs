@@ -1,5 +1,6 @@
-//! Building a [`Tlas`]: the instances' world boxes, then a binary build over them collapsed
-//! to the traced 8-wide tree. [`Tlas::rebuild`] does it in place, reusing every buffer.
+//! Building a [`Tlas`]: the instances' world boxes, then the tree over them (the binned SAH
+//! straight into the traced 8-wide layout, other builders as a binary tree collapsed to it).
+//! [`Tlas::rebuild`] does it in place, reusing the tree's buffers.
 
 use crate::build::{build_binary, PrimRef};
 use crate::tlas::{Item, Tlas};
@@ -103,8 +104,10 @@ impl Tlas {
     }
 
     /// Rebuilds the tree over `instances` in place, as [`Tlas::build_with`] builds a new one
-    /// (the same tree, warnings and skipped instances), reusing this tree's buffers, so a
-    /// world that rebuilds each frame allocates nothing once they have grown.
+    /// (the same tree, warnings and skipped instances), reusing this tree's buffers: the
+    /// references, nodes, leaf records, boxes and built areas, so a rebuild touches no new
+    /// memory for them once they have grown (the builders' short per-level lists are still
+    /// allocated; a fresh tree costs 3-4 ms more over 16k instances, docs/benchmarks.md).
     /// `blas_boxes[b]` must be `blases[b].bounds()` for the BLAS slice the queries get; an
     /// instance past its end is skipped like a missing BLAS. Never panics.
     pub fn rebuild(&mut self, instances: &[Instance], blas_boxes: &[Aabb], builder: Builder) {
@@ -122,6 +125,7 @@ impl Tlas {
             }
             refs.retain(|r| !r.bounds().is_empty());
         }
+        let mut areas = self.wide.built.take().unwrap_or_default();
         let config = tlas_config(builder);
         if let Builder::BinnedSah { bins } = builder {
             crate::build::wide_sah::build(
@@ -133,7 +137,8 @@ impl Tlas {
         } else {
             collapse_into(&build_binary(&mut refs, &config, 1), &mut self.wide);
         }
-        self.wide.built = Some(crate::nodes::BuiltAreas::of(&self.wide));
+        areas.refill(&self.wide);
+        self.wide.built = Some(areas);
         self.items.clear();
         self.boxes.clear();
         let item = |r: &PrimRef| Item::of(&instances[r.id as usize], r.id);
