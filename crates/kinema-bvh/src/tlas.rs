@@ -40,8 +40,7 @@ pub struct Tlas {
     pub(crate) boxes: Vec<Aabb>,
     /// [`Tlas::sah_cost`] right after the build.
     pub(crate) built_sah: f32,
-    /// Buffers a refit fills before it commits, and a rebuild's scratch (kept: no
-    /// allocation once grown).
+    /// Buffers a refit fills before it commits (kept between refits: no allocation).
     pub(crate) spare_items: Vec<Item>,
     pub(crate) spare_boxes: Vec<Aabb>,
     /// A rebuild's primitive references (scratch).

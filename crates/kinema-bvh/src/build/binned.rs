@@ -161,9 +161,15 @@ impl Split for Binned {
 }
 
 thread_local! {
-    /// [`partition_refs`]'s buffer (grown, never shrunk or cleared: no per-node allocation).
+    /// [`partition_refs`]'s buffer for ranges up to [`PARTITION_KEPT`] references (grown to
+    /// that and kept: no per-node allocation where nodes are many).
     static PARTITION: RefCell<Vec<PrimRef>> = const { RefCell::new(Vec::new()) };
 }
+
+/// Largest range partitioned through the kept per-thread buffer (2 MiB of references);
+/// larger ones, a few nodes near the root of a large mesh, get a buffer of their own for the
+/// call, so no thread keeps a buffer the size of the largest mesh it ever built.
+const PARTITION_KEPT: usize = 1 << 16;
 
 /// Moves the references for which `left` holds to the front (in their order) and the rest
 /// to the back (in reverse order); returns how many went to the front. Branch-free through
@@ -171,23 +177,30 @@ thread_local! {
 /// the two places advances, so random sides cost no mispredicted branches.
 fn partition_refs(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
     let n = refs.len();
+    if n > PARTITION_KEPT {
+        return partition_through(refs, &mut vec![PrimRef::new(Aabb::EMPTY, 0); n], left);
+    }
     PARTITION.with_borrow_mut(|tmp| {
         if tmp.len() < n {
             tmp.resize(n, PrimRef::new(Aabb::EMPTY, 0));
         }
-        let tmp = &mut tmp[..n];
-        let (mut l, mut r) = (0usize, n);
-        for x in refs.iter() {
-            let go = left(x);
-            // Both places are free: [l, r) holds no settled reference, and it is not empty.
-            tmp[l] = *x;
-            tmp[r - 1] = *x;
-            l += usize::from(go);
-            r -= usize::from(!go);
-        }
-        refs.copy_from_slice(tmp);
-        l
+        partition_through(refs, &mut tmp[..n], left)
     })
+}
+
+/// [`partition_refs`] through `tmp` (as long as `refs`).
+fn partition_through(refs: &mut [PrimRef], tmp: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
+    let (mut l, mut r) = (0usize, refs.len());
+    for x in refs.iter() {
+        let go = left(x);
+        // Both places are free: [l, r) holds no settled reference, and it is not empty.
+        tmp[l] = *x;
+        tmp[r - 1] = *x;
+        l += usize::from(go);
+        r -= usize::from(!go);
+    }
+    refs.copy_from_slice(tmp);
+    l
 }
 
 /// Best (axis, first bin of the right side, sum of area * blocks) over all planes.
