@@ -135,6 +135,17 @@ fn json_matches_the_documented_schema() {
         if p["policy"] == "refit" {
             assert!(b["last_rebuild_reason"].is_null() && b["last_reason"] == "the policy never rebuilds", "{b}");
         }
+        let kept = &b["auto_kept"];
+        let n: u64 = ["refit", "rotate", "partial", "tsah"].iter().map(|k| kept[k].as_u64().unwrap()).sum();
+        if p["policy"] == "auto" {
+            // The first frame swaps the clip-aware tree in; every later update that is not a
+            // rebuild, or a background rebuild's swap, keeps the tree by one strategy.
+            let background = b["background_rebuild_frames"].as_array().unwrap().len() as u64;
+            assert_eq!(n, refits - 1 - background, "{b}");
+            assert!(kept["tsah"].as_u64().unwrap() > 0, "the tentacle's clip tree is cheapest at first: {b}");
+        } else {
+            assert_eq!(n, 0, "{b}");
+        }
     }
     assert!(report["crowd"].is_null(), "no crowd asked for");
     // A crowd: its object is documented field by field too, and says what it shares.

@@ -41,8 +41,8 @@ fn assert_agrees(file: Option<&Path>) {
     assert_eq!((frames, mismatches), (3, 0), "{text}");
     assert!(rays > 3 * 48 * 27, "primary plus follow-up rays for every preset: {text}");
     assert!(ok, "exit status 0 without mismatches: {text}");
-    assert_eq!(text.matches(" 0 mismatches").count(), 15, "one line per builder preset and policy: {text}");
-    for p in ["refit", "rotate", "tsah:8", "async", "partial:0.1"] {
+    assert_eq!(text.matches(" 0 mismatches").count(), 18, "one line per builder preset and policy: {text}");
+    for p in ["refit", "rotate", "tsah:8", "async", "partial:0.1", "auto"] {
         assert_eq!(text.matches(&format!("policy {p}: ")).count(), 3, "{p} checked for every preset: {text}");
     }
 }

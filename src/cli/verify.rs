@@ -46,7 +46,7 @@ pub struct VerifyArgs {
     pub scene: Option<usize>,
     /// Exact update policies to compare with a rebuild, comma-separated (refit, rotate,
     /// tsah[:K], async, partial[:B], every:N, sah:R, auto; `stale:N` is lossy and refused).
-    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async,partial")]
+    #[arg(long, value_delimiter = ',', default_value = "refit,rotate,tsah,async,partial,auto")]
     pub policies: Vec<UpdatePolicy>,
     /// Builder presets to check, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "fast,balanced,high")]
@@ -158,17 +158,21 @@ fn verify_preset(
         kinema_trace::prepare_policy(w, animator, policy);
     }
     let mut tallies = vec![Tally { worst_sah_ratio: 1.0, ..Default::default() }; policies.len()];
+    // Each world's last comparison time stands for its trace time: what `auto` decides on.
+    let mut traced: Vec<Option<f64>> = vec![None; policies.len()];
     for (frame, t) in frame_times(frames, animator.duration()).into_iter().enumerate() {
         animator.pose_at(t);
         let (deformed, poses) = (animator.deformed_groups(), animator.poses());
         rebuild.update(deformed, poses, &UpdatePolicy::Rebuild, None);
         let camera = Camera::for_animator(animator, rebuild.bounds(), w as f32 / h as f32);
         let rays = ray_set(&rebuild, &camera, w, h);
-        for ((world, tally), policy) in worlds.iter_mut().zip(&mut tallies).zip(policies) {
-            let stats = world.update(deformed, poses, policy, None);
+        for (((world, tally), policy), trace_ms) in worlds.iter_mut().zip(&mut tallies).zip(policies).zip(&mut traced) {
+            let stats = world.update(deformed, poses, policy, *trace_ms);
             tally.worst_sah_ratio = tally.worst_sah_ratio.max(stats.worst_sah_ratio());
             tally.invalid_trees += count_invalid(world, policy);
+            let start = std::time::Instant::now();
             let (n, first) = compare(world, &rebuild, &rays);
+            *trace_ms = Some(kinema_trace::ms_since(start));
             tally.rays += rays.len() as u64;
             for r in &rays {
                 tally.by_kind[r.kind.index()] += 1;

@@ -442,10 +442,11 @@ impl Worker {
         self.prepared = None;
     }
 
-    /// Builds the clip topology when `policy` is `tsah:K` and the world does not have it for
-    /// this clip yet (forces a new pose: the sampling moved the animator).
+    /// Builds the clip topology when `policy` is `tsah:K` (or `auto`'s clip-aware trees) and
+    /// the world does not have it for this clip yet (forces a new pose: the sampling moved
+    /// the animator).
     fn prepare(&mut self, policy: &UpdatePolicy) -> Option<(UpdatePolicy, TopologyStats)> {
-        if !matches!(policy, UpdatePolicy::TemporalSah(_)) {
+        if !matches!(policy, UpdatePolicy::TemporalSah(_) | UpdatePolicy::Auto) {
             self.prepared = None;
             return None;
         }
@@ -586,10 +587,17 @@ impl Worker {
     }
 }
 
-/// Puts `finished` in the front buffer (replacing a frame the UI has not taken) and wakes
-/// the UI.
-fn publish(shared: &Shared, finished: Finished) {
-    *lock(&shared.front) = Some(finished);
+/// Puts `finished` in the front buffer (replacing a frame the UI has not taken, whose one-off
+/// news, the clip topology built and a warning, it carries on) and wakes the UI.
+fn publish(shared: &Shared, mut finished: Finished) {
+    let mut front = lock(&shared.front);
+    // One-off news of a frame the UI never took goes on with the frame that replaces it.
+    if let Some(old) = front.take() {
+        finished.topology = finished.topology.or(old.topology);
+        finished.warning = finished.warning.or(old.warning);
+    }
+    *front = Some(finished);
+    drop(front);
     shared.changed.notify_all();
     if let Some(wake) = lock(&shared.wake).as_ref() {
         wake();

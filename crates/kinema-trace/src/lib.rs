@@ -61,9 +61,9 @@ pub use last_trace::{sample_rays, update_world_traced, LastTrace, SHARE_STRIDE};
 pub use lights::{LightSample, PunctualLight};
 pub use render::{render, render_interruptible, EnvSampling, RenderMode, RenderSettings, RenderStats, MAX_DEPTH};
 pub use world::{
-    clip_pose_samples, prepare_policy, BlasAction, BlasRecord, BlasSharing, PartialBudget, PolicyParseError, Reason,
-    Surface, Target, TopologyStats, TraceCost, UpdatePolicy, UpdateStats, World, WorldConfig, WorldHit, AUTO_FALLBACK,
-    PARTIAL_FRACTION, TLAS_REFIT_LIMIT, TSAH_POSES, WORLD_LIMIT,
+    clip_pose_samples, prepare_policy, AutoKeep, AutoRates, BlasAction, BlasRecord, BlasSharing, PartialBudget,
+    PolicyParseError, Reason, Surface, Target, TopologyStats, TraceCost, UpdatePolicy, UpdateStats, World, WorldConfig,
+    WorldHit, AUTO_FALLBACK, AUTO_REPROBE, PARTIAL_FRACTION, TLAS_REFIT_LIMIT, TSAH_POSES, WORLD_LIMIT,
 };
 
 pub use kinema_anim::{Animator, ClipSelection, CrowdSpec, PoseTimes};

@@ -60,6 +60,12 @@ fn policies_decide_as_documented() {
     assert_eq!(rebuilds(UpdatePolicy::Auto, 30, Some(0.0)), 0);
 }
 
+/// A fresh tree went in: a rebuild in the frame, or `auto`'s background rebuild swapped in
+/// (a rebuild of 0.5 ms or more, as CesiumMan's may be, runs in the background).
+fn fresh_tree(b: &kinema_trace::BlasRecord) -> bool {
+    b.action == BlasAction::Rebuild || matches!(b.reason, Reason::Swapped { .. })
+}
+
 #[test]
 fn auto_accumulates_lost_time_and_rebuilds_once_it_exceeds_the_rebuild_cost() {
     let (mut a, mut w) = start(cesium());
@@ -70,12 +76,12 @@ fn auto_accumulates_lost_time_and_rebuilds_once_it_exceeds_the_rebuild_cost() {
         // Very expensive tracing: degradation costs a lot, so Auto rebuilds soon.
         let s = update_world(&mut a, &mut w, i as f32 * 0.05, &UpdatePolicy::Auto, Some(trace));
         let b = &s.update.blas[0];
-        if s.rebuilds() > 0 {
+        if fresh_tree(b) {
             assert!(i > 1, "the first refit has no lost time to justify a rebuild");
             // A degraded tree was traced (there was time to lose), and the fresh tree starts
             // with nothing lost.
             assert!(last.blas[0].sah_ratio() > 1.0, "{:?}", last.blas[0]);
-            assert!(b.action == BlasAction::Rebuild && b.lost_ms == 0.0 && b.refits_since == 0);
+            assert!(b.lost_ms == 0.0 && b.refits_since == 0, "{b:?}");
             return;
         }
         // The loss added per frame is at most the whole trace time, times (1 - 1/ratio) of the
@@ -276,10 +282,47 @@ fn auto_rebuilds_by_the_measured_shares() {
             let _ = a.pose_at(f as f32 * 0.1);
             let s =
                 w.update_traced(a.deformed_groups(), a.poses(), &UpdatePolicy::Auto, if f == 0 { None } else { trace });
-            n += u32::from(f > 0 && s.blas[0].action == BlasAction::Rebuild);
+            n += u32::from(f > 0 && fresh_tree(&s.blas[0]));
         }
         n
     };
     assert_eq!(rebuilds_with(0.0), 0);
     assert!(rebuilds_with(1.0) > 0);
+}
+
+/// `auto` on a mesh that flies apart, under a heavy trace: it rebuilds, on a background
+/// thread when a rebuild takes long enough (and a core is free) or in the frame otherwise,
+/// and every frame's tree is valid and hits what a rebuilding world hits.
+#[test]
+fn auto_rebuilds_a_flying_mesh_and_changes_no_hit() {
+    use kinema_scene::procedural::stress::{stress_scene, StressKind};
+    let scene = || stress_scene(StressKind::Explode, 20_000);
+    let ((mut aa, mut world), (mut ra, mut rebuilt)) = (start(scene()), start(scene()));
+    let prepared = kinema_trace::prepare_policy(&mut world, &mut aa, &UpdatePolicy::Auto).expect("auto prepares");
+    assert_eq!(prepared.blases, 1);
+    let rays: Vec<Ray> = (0..400)
+        .map(|i| {
+            let (x, y) = ((i % 20) as f32 * 0.4 - 4.0, (i / 20) as f32 * 0.4 - 4.0);
+            Ray::new(glam::Vec3::new(x, y, 20.0), glam::Vec3::NEG_Z)
+        })
+        .collect();
+    let (mut rebuilds, mut swapped) = (0, 0);
+    for f in 0..40 {
+        let t = f as f32 * 0.05;
+        let s = update_world(&mut aa, &mut world, t, &UpdatePolicy::Auto, (f > 0).then_some(1e4));
+        let b = &s.update.blas[0];
+        rebuilds += u32::from(b.action == BlasAction::Rebuild);
+        swapped += u32::from(matches!(b.reason, Reason::Swapped { .. }));
+        update_world(&mut ra, &mut rebuilt, t, &UpdatePolicy::Rebuild, None);
+        world.blases()[0].validate().unwrap();
+        for r in &rays {
+            let (x, y) = (world.intersect(r), rebuilt.intersect(r));
+            assert_eq!(x.map(|h| (h.t.to_bits(), h.target)), y.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
+        }
+        // Give a background rebuild time (a frame's trace would).
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(rebuilds + swapped >= 2, "flying triangles need fresh trees: {rebuilds} + {swapped} swapped");
+    // A 20k-triangle build takes milliseconds: past BACKGROUND_MIN_MS, so off the frame.
+    assert!(swapped >= 1, "{rebuilds} rebuilt in the frame, none in the background");
 }

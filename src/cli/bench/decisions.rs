@@ -1,7 +1,7 @@
 //! What each policy decided for each deforming BLAS over a bench run, and why (the
 //! `policies[].blas` entries of the report).
 
-use kinema_trace::{BlasAction, Reason, UpdateStats};
+use kinema_trace::{AutoKeep, BlasAction, Reason, UpdateStats};
 use serde::{Deserialize, Serialize};
 
 /// One deforming BLAS under one policy, over the whole run.
@@ -22,6 +22,43 @@ pub struct BlasDecisions {
     pub last_rebuild_reason: Option<String>,
     /// Why the last frame did what it did.
     pub last_reason: String,
+    /// `auto`: the updates it kept the tree by each strategy (zeros for other policies).
+    #[serde(default)]
+    pub auto_kept: AutoKept,
+}
+
+/// How many updates `auto` kept one BLAS's tree by each exact strategy, and how many of those
+/// were run to measure the strategy rather than because it was cheapest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AutoKept {
+    /// Plain refits.
+    pub refit: u32,
+    /// Refits with rotations.
+    pub rotate: u32,
+    /// Partial rebuilds.
+    pub partial: u32,
+    /// Refits of the clip-aware (T-SAH) tree, its swaps included.
+    pub tsah: u32,
+    /// Of all of these, the ones run to measure a strategy.
+    pub probes: u32,
+}
+
+impl AutoKept {
+    /// True when `auto` kept nothing (another policy, or rebuilds only).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.refit + self.rotate + self.partial + self.tsah == 0
+    }
+
+    fn add(&mut self, keep: AutoKeep, probe: bool) {
+        *match keep {
+            AutoKeep::Refit => &mut self.refit,
+            AutoKeep::Rotate => &mut self.rotate,
+            AutoKeep::Partial => &mut self.partial,
+            AutoKeep::ClipTree => &mut self.tsah,
+        } += 1;
+        self.probes += u32::from(probe);
+    }
 }
 
 /// Adds one update's records of deforming BLASes to `acc` (in record order; a BLAS is
@@ -37,13 +74,15 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
                 background_rebuild_frames: Vec::new(),
                 last_rebuild_reason: None,
                 last_reason: String::new(),
+                auto_kept: AutoKept::default(),
             });
         }
         let d = &mut acc[i];
         match r.action {
             BlasAction::Rebuild => {
                 d.rebuilds += 1;
-                if d.rebuilds > 1 {
+                // (`auto` with a clip-aware tree makes its first build later, if ever.)
+                if r.reason != Reason::FirstPose {
                     d.last_rebuild_reason = Some(r.reason.to_string());
                 }
             }
@@ -56,6 +95,9 @@ pub fn tally(acc: &mut Vec<BlasDecisions>, update: &UpdateStats) {
             }
             BlasAction::Stale => d.stale += 1,
             BlasAction::Kept | BlasAction::Skipped => {}
+        }
+        if let Reason::Auto { keep, probe, .. } = r.reason {
+            d.auto_kept.add(keep, probe);
         }
         d.last_reason = r.reason.to_string();
     }
@@ -93,6 +135,12 @@ mod tests {
             (BlasAction::Refit, Reason::SahRatio { ratio: 1.1, limit: 1.5 }),
             (BlasAction::Swap, Reason::Swapped { frames: 3 }),
         ];
+        let rates = kinema_trace::AutoRates([0.5, 0.4, 1.0, f32::NAN]);
+        let auto = [
+            (BlasAction::Rotate, Reason::Auto { keep: AutoKeep::Rotate, probe: true, rates }),
+            (BlasAction::Refit, Reason::Auto { keep: AutoKeep::Refit, probe: false, rates }),
+            (BlasAction::Swap, Reason::Auto { keep: AutoKeep::ClipTree, probe: false, rates }),
+        ];
         for (a, r) in frames {
             tally(&mut acc, &UpdateStats { blas: vec![rec(a, r)], ..Default::default() });
         }
@@ -101,5 +149,15 @@ mod tests {
         assert_eq!(acc[0].last_rebuild_reason.as_deref(), Some("SAH ratio 1.600 > limit 1.5"));
         assert_eq!(acc[0].background_rebuild_frames, [3]);
         assert_eq!(acc[0].last_reason, "background rebuild swapped in after 3 updates");
+        assert!(acc[0].auto_kept.is_empty());
+        for (a, r) in auto {
+            tally(&mut acc, &UpdateStats { blas: vec![rec(a, r)], ..Default::default() });
+        }
+        let kept = AutoKept { refit: 1, rotate: 1, partial: 0, tsah: 1, probes: 1 };
+        assert_eq!((acc[0].auto_kept, acc[0].refits), (kept, 6));
+        assert_eq!(
+            acc[0].last_reason,
+            "clip-aware tree, cheapest per frame (refit 0.500, rotate 0.400, partial 1.000 ms)"
+        );
     }
 }

@@ -285,6 +285,23 @@ pub fn table(r: &BenchReport) -> String {
                 "{} {}: {}: {} rebuilds, {} refits; last rebuild: {why}",
                 p.policy, p.builder, b.name, b.rebuilds, b.refits
             );
+            let k = &b.auto_kept;
+            if !k.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "{} {}: {}: kept by refit {}, rotate {}, partial {}, tsah {} ({} to measure), {} rebuilds in the background; last: {}",
+                    p.policy,
+                    p.builder,
+                    b.name,
+                    k.refit,
+                    k.rotate,
+                    k.partial,
+                    k.tsah,
+                    k.probes,
+                    b.background_rebuild_frames.len(),
+                    b.last_reason
+                );
+            }
         }
         if p.blas.len() > 8 {
             let _ = writeln!(

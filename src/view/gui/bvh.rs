@@ -4,7 +4,7 @@
 use super::plot;
 use super::Session;
 use crate::view::settings::{preset_label, PolicyKind};
-use kinema_trace::{PartialBudget, Preset};
+use kinema_trace::{PartialBudget, Preset, UpdatePolicy};
 
 /// Rows shown in the per-BLAS table before "… and n more".
 const MAX_ROWS: usize = 24;
@@ -34,6 +34,15 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
             }
         }
         PolicyKind::Partial => partial_budget(ui, &mut b.partial_budget),
+        PolicyKind::Auto => {
+            ui.small("per BLAS, the cheapest of refit, rotate, partial and the clip-aware tree, rebuilt when the trace lost pays for it (reasons below)");
+            if let Some((p, t)) = session.topology.as_ref().filter(|(p, _)| *p == UpdatePolicy::Auto) {
+                ui.small(format!(
+                    "{p}: {} clip-aware trees over {} poses in {:.1} ms (+{:.1} ms sampling)",
+                    t.blases, t.poses, t.ms, t.sample_ms
+                ));
+            }
+        }
         PolicyKind::Stale => {
             ui.add(egui::Slider::new(&mut b.stale_every, 1..=30).text("update every n frames"));
             ui.small("lossy: deforming meshes keep an old shape in between (bench --trade measures the error)");

@@ -3,6 +3,7 @@
 //! a TLAS over all instances, the posed lights, and copies of the materials and textures.
 
 mod alpha;
+mod auto;
 mod background;
 mod geometry;
 mod policy;
@@ -12,7 +13,9 @@ mod sharing;
 mod surface;
 mod topology;
 mod update;
+mod update_auto;
 
+pub use auto::{AutoKeep, AutoRates, AUTO_REPROBE};
 pub(crate) use geometry::{MeshGeom, DEFAULT_MATERIAL};
 pub use policy::{
     BlasAction, PartialBudget, PolicyParseError, UpdatePolicy, AUTO_FALLBACK, PARTIAL_FRACTION, TSAH_POSES,
@@ -97,6 +100,8 @@ pub(crate) struct BlasMeta {
     pub name: std::sync::Arc<str>,
     pub kind: BlasKind,
     pub policy: PolicyState,
+    /// `auto`'s measurements and clip tree (kept across rebuilds).
+    pub auto: auto::AutoState,
 }
 
 /// One TLAS instance and what shades it.
@@ -308,7 +313,7 @@ impl World {
             animated: deform.is_some_and(|d| d.1),
             group: deform.map_or(0, |d| d.2),
         };
-        self.meta.push(BlasMeta { name: name.into(), kind, policy });
+        self.meta.push(BlasMeta { name: name.into(), kind, policy, auto: auto::AutoState::default() });
         self.blases.push(blas);
         Ok((self.blases.len() - 1, self.geoms.len() - 1))
     }
@@ -322,7 +327,12 @@ impl World {
             .map_err(|source| TraceError::Bvh { what: "the spheres".into(), source })?;
         let sah = blas.sah_cost();
         let policy = PolicyState { sah, sah_at_rebuild: sah, ..Default::default() };
-        self.meta.push(BlasMeta { name: "spheres".into(), kind: BlasKind::Spheres, policy });
+        self.meta.push(BlasMeta {
+            name: "spheres".into(),
+            kind: BlasKind::Spheres,
+            policy,
+            auto: auto::AutoState::default(),
+        });
         self.blases.push(blas);
         self.slots.push(Slot { node: None, geom: None, world_space: true, member: None, group: 0, local: None });
         self.instances.push(Instance::new(self.blases.len() as u32 - 1, Affine3A::IDENTITY));

@@ -1,6 +1,7 @@
 //! Why an update did what it did to one BLAS: the decision's inputs, for the viewer's BVH
 //! panel and `kinema bench`.
 
+use super::auto::{AutoKeep, AutoRates};
 use super::policy::{PolicyState, UpdatePolicy, AUTO_FALLBACK};
 use std::fmt;
 
@@ -12,6 +13,9 @@ pub enum Reason {
     NotDeforming,
     /// The first update of a world: its posed vertices go in by a build.
     FirstPose,
+    /// The first update of a world under `auto` with a clip-aware tree: the posed vertices
+    /// go in by refitting a copy of that tree (no build).
+    ClipTreeFirst,
     /// The policy rebuilds every frame (`rebuild`, `every:1`).
     Always,
     /// The policy never rebuilds (`refit`, `rotate`, `tsah:K`, `partial`).
@@ -52,6 +56,21 @@ pub enum Reason {
         /// Last rebuild minus last refit, ms.
         threshold_ms: f64,
     },
+    /// `auto` kept the tree by the strategy of lowest measured cost per frame (or measured
+    /// one it had not, `probe`), from the rates of all of them (see `world/auto.rs`).
+    Auto {
+        /// The strategy run.
+        keep: AutoKeep,
+        /// Run to measure it, not because it was cheapest.
+        probe: bool,
+        /// Every strategy's cost per frame, ms.
+        rates: AutoRates,
+    },
+    /// `auto` left the clip-aware tree for a rebuild: refits with rebuilds measured cheaper.
+    LeftClipTree {
+        /// Every strategy's cost per frame, ms.
+        rates: AutoRates,
+    },
     /// `stale:N`: updates left at the old pose, and N.
     Stale {
         /// Updates at the old pose so far (this one included).
@@ -84,6 +103,7 @@ impl fmt::Display for Reason {
         match *self {
             Reason::NotDeforming => f.write_str("static or rigid: never updated"),
             Reason::FirstPose => f.write_str("first pose: built"),
+            Reason::ClipTreeFirst => f.write_str("first pose: the clip-aware tree, refitted to it"),
             Reason::Always => f.write_str("the policy rebuilds every frame"),
             Reason::Never => f.write_str("the policy never rebuilds"),
             Reason::Partial { subtrees, triangles, budget, gain, top } => write!(
@@ -100,6 +120,16 @@ impl fmt::Display for Reason {
                 "trace time lost {lost_ms:.3} ms {} rebuild - refit {threshold_ms:.3} ms",
                 if lost_ms > threshold_ms { ">" } else { "<=" }
             ),
+            Reason::Auto { keep, probe: true, rates } => {
+                write!(f, "{} to measure it (per frame: {rates} ms)", keep.name())
+            }
+            Reason::Auto { keep: AutoKeep::ClipTree, rates, .. } => {
+                write!(f, "clip-aware tree, cheapest per frame ({rates} ms)")
+            }
+            Reason::Auto { keep, rates, .. } => write!(f, "{}, cheapest per frame ({rates} ms)", keep.name()),
+            Reason::LeftClipTree { rates } => {
+                write!(f, "rebuilt: refits with rebuilds cost less per frame than the clip-aware tree ({rates} ms)")
+            }
             Reason::Stale { held, n } => write!(f, "stale {held} of {} updates", n.max(1) - 1),
             Reason::Mismatch => f.write_str("the deformed mesh does not fit the BLAS: left as it was"),
             Reason::Background { frames } => write!(f, "refitted; background rebuild running for {frames} updates"),

@@ -22,7 +22,8 @@ pub struct BlasSharing {
     pub deforming_instances: usize,
     /// Triangles over the deforming BLASes.
     pub deforming_triangles: usize,
-    /// Heap bytes of the deforming BLASes (`kinema_bvh::Blas::memory_bytes`).
+    /// Heap bytes of the deforming BLASes (`kinema_bvh::Blas::memory_bytes`), with the
+    /// clip-aware trees `auto` keeps beside them (`prepare_policy`).
     pub deforming_blas_bytes: usize,
     /// Heap bytes of the deforming BLASes' shading buffers (positions, normals, texture
     /// coordinates, colours, indices, materials).
@@ -86,6 +87,7 @@ impl World {
                 s.deforming_instances += n;
                 s.deforming_triangles += self.blases[b].prim_count();
                 s.deforming_blas_bytes += self.blases[b].memory_bytes();
+                s.deforming_blas_bytes += meta.auto.clip.as_ref().map_or(0, |c| c.blas.memory_bytes());
                 s.deforming_buffer_bytes += self.geoms.get(b).map_or(0, geom_bytes);
             }
         }

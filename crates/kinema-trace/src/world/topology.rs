@@ -1,10 +1,11 @@
 //! A clip-aware topology for the deforming BLASes (`tsah:K`): each is built once over poses
 //! sampled over the clip (T-SAH), then only refitted.
 
-use super::{BlasKind, PolicyState, UpdatePolicy, World};
+use super::auto::ClipTree;
+use super::{BlasKind, MeshGeom, PolicyState, UpdatePolicy, World, TSAH_POSES};
 use crate::frame::ms_since;
 use kinema_anim::{Animator, Deformed};
-use kinema_bvh::Blas;
+use kinema_bvh::{Blas, BuildConfig};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -26,10 +27,21 @@ pub struct TopologyStats {
 /// `animator`'s clip ([`clip_pose_samples`]) and prepares `world` over them; `None` (and
 /// nothing done) for every other policy. Call it after [`World::new`] or whenever the clip
 /// or policy changes; the animator is left posed at a sampled time, so pose it again.
+///
+/// For `auto`, samples [`TSAH_POSES`] poses and makes each deforming BLAS's clip-aware tree
+/// one of the strategies `auto` chooses among ([`World::prepare_auto_clip`]).
 pub fn prepare_policy(world: &mut World, animator: &mut Animator, policy: &UpdatePolicy) -> Option<TopologyStats> {
-    let UpdatePolicy::TemporalSah(k) = *policy else { return None };
+    let k = match *policy {
+        UpdatePolicy::TemporalSah(k) => k,
+        UpdatePolicy::Auto => TSAH_POSES,
+        _ => return None,
+    };
     let (samples, sample_ms) = clip_pose_samples(animator, k);
-    Some(TopologyStats { sample_ms, ..world.prepare_clip_topology(&samples) })
+    let stats = match policy {
+        UpdatePolicy::Auto => world.prepare_auto_clip(&samples),
+        _ => world.prepare_clip_topology(&samples),
+    };
+    Some(TopologyStats { sample_ms, ..stats })
 }
 
 /// Poses `animator`'s clip at `k` times spread evenly over it, both ends included (one time,
@@ -71,15 +83,7 @@ impl World {
         let blases = work
             .filter_map(|((blas, meta), geom)| {
                 let BlasKind::Mesh { deform: Some(deform), animated: true, group } = meta.kind else { return None };
-                let mut scratch = geom.clone();
-                let mut poses = Vec::with_capacity(samples.len());
-                for s in samples {
-                    let dm = s.get(group)?.meshes.get(deform)?.as_ref()?;
-                    if !scratch.set_deformed(dm) {
-                        return None;
-                    }
-                    poses.push(scratch.posed_positions(dm).to_vec());
-                }
+                let poses = sampled_positions(samples, geom, deform, group)?;
                 let refs: Vec<&[glam::Vec3]> = poses.iter().map(Vec::as_slice).collect();
                 let built = Blas::build_over_poses(&refs, &geom.indices, &build).ok()?;
                 let reference = Blas::build(refs.first()?, &geom.indices, &build).ok()?.sah_cost();
@@ -91,4 +95,70 @@ impl World {
             .count();
         TopologyStats { blases, poses: samples.len(), ms: ms_since(start), sample_ms: 0.0 }
     }
+
+    /// Makes, for every animated deforming BLAS, the clip-aware tree `auto` may switch to: a
+    /// T-SAH build over the poses in `samples` (as [`World::prepare_clip_topology`]), kept
+    /// beside the BLAS with its quality, its mean SAH over a plain build's at each sampled
+    /// pose (the cost of one plain build per pose, in parallel). The BLASes themselves are
+    /// untouched; a BLAS whose samples do not fit its mesh gets no clip tree.
+    pub fn prepare_auto_clip(&mut self, samples: &[Vec<Deformed>]) -> TopologyStats {
+        let start = Instant::now();
+        let build = self.config.build;
+        let meshes = self.geoms.len();
+        let work = self.meta[..meshes].par_iter_mut().zip(&self.geoms);
+        let blases = work
+            .filter_map(|(meta, geom)| {
+                meta.auto.clip = None;
+                let BlasKind::Mesh { deform: Some(deform), animated: true, group } = meta.kind else { return None };
+                let poses = sampled_positions(samples, geom, deform, group)?;
+                meta.auto.clip = Some(clip_tree(&poses, &geom.indices, &build)?);
+                Some(())
+            })
+            .count();
+        TopologyStats { blases, poses: samples.len(), ms: ms_since(start), sample_ms: 0.0 }
+    }
+}
+
+/// One BLAS's vertices at every sampled pose (`None` when a sample does not fit its mesh).
+fn sampled_positions(
+    samples: &[Vec<Deformed>],
+    geom: &MeshGeom,
+    deform: usize,
+    group: usize,
+) -> Option<Vec<Vec<glam::Vec3>>> {
+    let mut scratch = geom.clone();
+    let mut poses = Vec::with_capacity(samples.len());
+    for s in samples {
+        let dm = s.get(group)?.meshes.get(deform)?.as_ref()?;
+        if !scratch.set_deformed(dm) {
+            return None;
+        }
+        poses.push(scratch.posed_positions(dm).to_vec());
+    }
+    Some(poses)
+}
+
+/// The T-SAH tree over `poses` and its mean SAH over a plain build's at each of them.
+fn clip_tree(poses: &[Vec<glam::Vec3>], indices: &[[u32; 3]], build: &BuildConfig) -> Option<ClipTree> {
+    let refs: Vec<&[glam::Vec3]> = poses.iter().map(Vec::as_slice).collect();
+    let tree = Blas::build_over_poses(&refs, indices, build).ok()?;
+    // (ratio of SAHs, build ms) at each pose
+    let measured: Vec<(f64, f64)> = refs
+        .par_iter()
+        .filter_map(|p| {
+            let start = Instant::now();
+            let fresh = Blas::build(p, indices, build).ok()?.sah_cost();
+            let ms = ms_since(start);
+            let mut fitted = tree.clone();
+            fitted.refit(p).ok()?;
+            (fresh > 0.0).then(|| (f64::from(fitted.sah_cost() / fresh), ms))
+        })
+        .collect();
+    if measured.is_empty() {
+        return None;
+    }
+    let n = measured.len() as f64;
+    let quality = measured.iter().map(|m| m.0).sum::<f64>() / n;
+    let build_ms = measured.iter().map(|m| m.1).sum::<f64>() / n;
+    Some(ClipTree { blas: Box::new(tree), quality, build_ms })
 }

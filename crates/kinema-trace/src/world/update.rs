@@ -236,6 +236,7 @@ impl World {
             None => self.estimate_shares(&mut share),
         }
         for (m, w) in self.meta.iter_mut().zip(&share) {
+            m.auto.traced(trace.ms * w);
             let ratio = f64::from(m.policy.ratio());
             if ratio > 1.0 {
                 m.policy.lost_ms += trace.ms * w * (1.0 - 1.0 / ratio);
@@ -265,12 +266,12 @@ impl World {
 }
 
 /// What every BLAS's update this frame shares.
-struct BlasJob<'a> {
-    deformed: &'a [Deformed],
-    policy: &'a UpdatePolicy,
-    calibrated: bool,
-    build: &'a BuildConfig,
-    starter: Starter,
+pub(super) struct BlasJob<'a> {
+    pub deformed: &'a [Deformed],
+    pub policy: &'a UpdatePolicy,
+    pub calibrated: bool,
+    pub build: &'a BuildConfig,
+    pub starter: Starter,
 }
 
 impl BlasJob<'_> {
@@ -306,6 +307,13 @@ impl BlasJob<'_> {
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, 0.0) };
         };
         let positions = geom.posed_positions(dm);
+        if *self.policy == UpdatePolicy::Auto && meta.policy.fresh && meta.auto.clip.is_some() {
+            // The first pose goes in by the clip tree: no build.
+            return BlasRecord { reason: Reason::ClipTreeFirst, ..self.swap_clip_tree(blas, meta, positions) };
+        }
+        if *self.policy == UpdatePolicy::Auto && self.calibrated {
+            return self.run_auto(blas, meta, (positions, &geom.indices), pending);
+        }
         let (rebuild, reason) = meta.policy.decide(self.policy, self.calibrated);
         if !rebuild && *self.policy == UpdatePolicy::Async {
             return self.run_async(blas, meta, (positions, &geom.indices), pending);
@@ -313,14 +321,29 @@ impl BlasJob<'_> {
         if let (false, UpdatePolicy::Partial(budget)) = (rebuild, self.policy) {
             return run_partial(blas, meta, positions, *budget);
         }
-        let rotate = !rebuild && *self.policy == UpdatePolicy::Rotate;
+        let op = match (rebuild, *self.policy == UpdatePolicy::Rotate) {
+            (true, _) => BlasAction::Rebuild,
+            (false, true) => BlasAction::Rotate,
+            (false, false) => BlasAction::Refit,
+        };
+        BlasRecord { reason, ..self.apply(blas, meta, positions, op) }
+    }
+
+    /// Rebuilds (`op` = `Rebuild`), refits with rotations (`Rotate`) or refits (anything
+    /// else) the BLAS to `positions`, and keeps its policy state; the record's reason is left
+    /// for the caller.
+    pub(super) fn apply(
+        &self,
+        blas: &mut Blas,
+        meta: &mut BlasMeta,
+        positions: &[glam::Vec3],
+        op: BlasAction,
+    ) -> BlasRecord {
         let start = Instant::now();
-        let (ok, rotations) = if rebuild {
-            (blas.rebuild(positions, self.build).is_ok(), 0)
-        } else if rotate {
-            blas.refit_rotate(positions).map_or((false, 0), |n| (true, n))
-        } else {
-            (blas.refit(positions).is_ok(), 0)
+        let (ok, rotations) = match op {
+            BlasAction::Rebuild => (blas.rebuild(positions, self.build).is_ok(), 0),
+            BlasAction::Rotate => blas.refit_rotate(positions).map_or((false, 0), |n| (true, n)),
+            _ => (blas.refit(positions).is_ok(), 0),
         };
         let ms = ms_since(start);
         if !ok {
@@ -329,18 +352,17 @@ impl BlasJob<'_> {
         let sah = blas.sah_cost();
         let p = &mut meta.policy;
         p.sah = sah;
-        if rebuild {
+        if op == BlasAction::Rebuild {
             *p = PolicyState { sah, sah_at_rebuild: sah, rebuild_ms: ms, refit_ms: p.refit_ms, ..Default::default() };
         } else {
             p.refits_since += 1;
             p.refit_ms = ms;
         }
-        let action = match (rebuild, rotate) {
-            (true, _) => BlasAction::Rebuild,
-            (false, true) => BlasAction::Rotate,
-            (false, false) => BlasAction::Refit,
+        let op = match op {
+            BlasAction::Rebuild | BlasAction::Rotate => op,
+            _ => BlasAction::Refit,
         };
-        BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), reason, ..record(blas, meta, action, ms) }
+        BlasRecord { rotations: u32::try_from(rotations).unwrap_or(u32::MAX), ..record(blas, meta, op, ms) }
     }
 }
 
@@ -387,7 +409,12 @@ impl BlasJob<'_> {
 }
 
 /// `partial`, past the first pose: refits and rebuilds the worst subtrees within the budget.
-fn run_partial(blas: &mut Blas, meta: &mut BlasMeta, positions: &[glam::Vec3], budget: PartialBudget) -> BlasRecord {
+pub(super) fn run_partial(
+    blas: &mut Blas,
+    meta: &mut BlasMeta,
+    positions: &[glam::Vec3],
+    budget: PartialBudget,
+) -> BlasRecord {
     let triangles = budget.triangles(blas.prim_count(), meta.policy.rebuild_ms);
     let start = Instant::now();
     let Ok(report) = blas.refit_partial(positions, triangles) else {
@@ -410,7 +437,7 @@ fn run_partial(blas: &mut Blas, meta: &mut BlasMeta, positions: &[glam::Vec3], b
 }
 
 /// The record of one BLAS after `action` took `ms`.
-fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord {
+pub(super) fn record(blas: &Blas, m: &BlasMeta, action: BlasAction, ms: f64) -> BlasRecord {
     BlasRecord {
         name: Arc::clone(&m.name),
         primitives: blas.prim_count(),
