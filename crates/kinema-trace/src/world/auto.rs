@@ -148,20 +148,20 @@ pub(crate) struct AutoPlan {
 /// a rebuild every frame, `r`.
 #[must_use]
 pub(crate) fn cost_rate(u: f64, g: f64, r: f64, v: f64) -> f64 {
-    let (r, v) = (r.max(0.0), v.max(0.0));
-    let q = (-g.max(0.0)).exp();
-    let mut best = f64::INFINITY;
-    let mut l = 1u32;
-    loop {
-        let k = f64::from(l - 1);
+    let (r, v, g) = (r.max(0.0), v.max(0.0), g.max(0.0));
+    let q = (-g).exp();
+    let at = |l: f64| {
+        let k = (l.round().clamp(1.0, f64::from(MAX_INTERVAL))) - 1.0;
         // sum of e^(-g t) for t = 1..L-1 (k terms)
         let s = if q < 1.0 { q * (1.0 - q.powf(k)) / (1.0 - q) } else { k };
-        best = best.min((r + k * u + v * (k - s)) / f64::from(l));
-        if l == MAX_INTERVAL {
-            return best;
-        }
-        l = (l + (l / 4).max(1)).min(MAX_INTERVAL);
-    }
+        (r + k * u + v * (k - s)) / (k + 1.0)
+    };
+    // The short intervals, the longest, and around the optimum of the small-growth form
+    // u + (r - u) / L + v g (L - 1) / 2, L* = sqrt(2 (r - u) / (v g)); every case is checked
+    // against all intervals in the tests.
+    let star = if v * g > 0.0 { (2.0 * (r - u).max(0.0) / (v * g)).sqrt() } else { f64::from(MAX_INTERVAL) };
+    let near = [0.5, 0.7, 0.85, 1.0, 1.2, 1.4, 2.0].map(|f| at(star * f));
+    [1.0, 2.0, 3.0, 4.0, f64::from(MAX_INTERVAL)].map(at).into_iter().chain(near).fold(f64::INFINITY, f64::min)
 }
 
 impl AutoState {
@@ -309,13 +309,32 @@ mod tests {
         // Fast growth and a heavy trace: rebuilding every frame is the best interval.
         assert_eq!(cost_rate(1.0, 5.0, 2.0, 1000.0), 2.0);
         // Against every interval summed term by term: the sampled intervals come within 1 %.
-        for (u, g, r, v) in [(1.0, 1.0, 30.0, 20.0), (0.3, 0.002, 40.0, 10.0), (0.5, 0.05, 3.0, 8.0)] {
-            let brute = (1..=MAX_INTERVAL)
-                .map(|l| {
-                    let lost: f64 = (1..l).map(|t| v * (1.0 - (-g * f64::from(t)).exp())).sum();
-                    (r + f64::from(l - 1) * u + lost) / f64::from(l)
-                })
-                .fold(f64::INFINITY, f64::min);
+        // A spread of cases (a fixed pseudo-random sweep: u, g, r and v over decades) ...
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |lo: f64, hi: f64| {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            lo * (hi / lo).powf((x >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let sweep: Vec<(f64, f64, f64, f64)> =
+            (0..60).map(|_| (next(0.01, 10.0), next(1e-5, 3.0), next(0.1, 500.0), next(0.01, 100.0))).collect();
+        // ... and some by hand.
+        let cases = [
+            (1.0, 1.0, 30.0, 20.0),
+            (0.3, 0.002, 40.0, 10.0),
+            (0.5, 0.05, 3.0, 8.0),
+            (0.2, 2.5, 50.0, 5.0),
+            (0.1, 1e-5, 300.0, 4.0),
+            (2.0, 0.02, 1.0, 30.0),
+            (0.05, 0.3, 0.4, 1.0),
+            (7.0, 0.0005, 290.0, 3.2),
+        ];
+        for (u, g, r, v) in cases.into_iter().chain(sweep) {
+            // Every interval L, its lost time summed term by term (a running sum over t).
+            let (mut lost, mut brute) = (0.0, r);
+            for l in 2..=MAX_INTERVAL {
+                lost += v * (1.0 - (-g * f64::from(l - 1)).exp());
+                brute = f64::min(brute, (r + f64::from(l - 1) * u + lost) / f64::from(l));
+            }
             let a = cost_rate(u, g, r, v);
             assert!(a >= brute - 1e-9 && a <= brute * 1.01, "{a} against {brute}");
         }
@@ -468,13 +487,17 @@ mod tests {
                     // The refit keeps its measured time (which the clip tree's stands on).
                     *t = Trial { growth: 0.5, samples: 2, at: updates, ..*t };
                 }
+                auto.trials[AutoKeep::Partial.index()].ms = 1.0;
                 auto.trace_ms = 1e4;
                 if let Some(c) = auto.clip.as_mut() {
                     c.quality = 1.0;
                 }
             }
             let t = f as f32 * 0.17;
-            let trace = (f > 0).then_some(1e4);
+            // A trace time too small to lose anything: no rebuild, in the frame or the
+            // background, however fast this machine rebuilds (the rates come from the state
+            // forced above).
+            let trace = (f > 0).then_some(1e-6);
             let s = update_world(&mut a, &mut w, t, &UpdatePolicy::Auto, trace);
             update_world(&mut ra, &mut rebuilt, t, &UpdatePolicy::Rebuild, None);
             let b = &s.update.blas[0];
@@ -492,11 +515,11 @@ mod tests {
         }
         assert_eq!(seen.first().map(|s| (s.0, s.1)), Some((1, AutoKeep::ClipTree)), "{seen:?}");
         let mut partial = seen.iter().filter(|s| (5..10).contains(&s.0));
-        // (Frames the lost-time rule rebuilds are not kept by any strategy.)
-        assert!(partial.clone().count() >= 3 && partial.all(|s| s.1 == AutoKeep::Partial), "{seen:?}");
+        assert!(partial.clone().count() == 5 && partial.all(|s| s.1 == AutoKeep::Partial), "{seen:?}");
         let swap = seen.iter().position(|s| s.0 == 10).expect("frame 10 kept by auto");
         assert_eq!((seen[swap].1, seen[swap].3), (AutoKeep::ClipTree, BlasAction::Swap), "{seen:?}");
-        // From then on it keeps the clip tree (swapped in again after a lost-time rebuild).
-        assert!(seen[swap + 1..].iter().all(|s| s.1 == AutoKeep::ClipTree), "{seen:?}");
+        // From then on it keeps the clip tree, by refits.
+        assert!(seen[swap + 1..].iter().all(|s| (s.1, s.3) == (AutoKeep::ClipTree, BlasAction::Refit)), "{seen:?}");
+        assert_eq!(seen.len(), 19, "every frame after the first kept by a strategy: {seen:?}");
     }
 }
