@@ -60,15 +60,18 @@ fn policies_decide_as_documented() {
     assert_eq!(rebuilds(UpdatePolicy::Auto, 30, Some(0.0)), 0);
 }
 
-/// A fresh tree went in: a rebuild in the frame, or `auto`'s background rebuild swapped in
-/// (a rebuild of 0.5 ms or more, as CesiumMan's may be, runs in the background).
-fn fresh_tree(b: &kinema_trace::BlasRecord) -> bool {
-    b.action == BlasAction::Rebuild || matches!(b.reason, Reason::Swapped { .. })
+/// An animator and a world for `scene`'s first clip whose rebuilds are all made in the frame
+/// (none in the background, so what the cost model decides shows at once).
+fn start_in_frame(scene: Scene) -> (Animator, World) {
+    let a = Animator::new(Arc::new(scene), ClipSelection::One(0)).unwrap();
+    let config = WorldConfig { background_rebuilds: false, ..WorldConfig::default() };
+    let w = World::new(a.scene(), a.plan(), &config).unwrap();
+    (a, w)
 }
 
 #[test]
 fn auto_accumulates_lost_time_and_rebuilds_once_it_exceeds_the_rebuild_cost() {
-    let (mut a, mut w) = start(cesium());
+    let (mut a, mut w) = start_in_frame(cesium());
     let _ = update_world(&mut a, &mut w, 0.0, &UpdatePolicy::Auto, None);
     let trace = 1e4;
     let mut last = UpdateStats::default();
@@ -76,12 +79,12 @@ fn auto_accumulates_lost_time_and_rebuilds_once_it_exceeds_the_rebuild_cost() {
         // Very expensive tracing: degradation costs a lot, so Auto rebuilds soon.
         let s = update_world(&mut a, &mut w, i as f32 * 0.05, &UpdatePolicy::Auto, Some(trace));
         let b = &s.update.blas[0];
-        if fresh_tree(b) {
+        if s.rebuilds() > 0 {
             assert!(i > 1, "the first refit has no lost time to justify a rebuild");
             // A degraded tree was traced (there was time to lose), and the fresh tree starts
             // with nothing lost.
             assert!(last.blas[0].sah_ratio() > 1.0, "{:?}", last.blas[0]);
-            assert!(b.lost_ms == 0.0 && b.refits_since == 0, "{b:?}");
+            assert!(b.action == BlasAction::Rebuild && b.lost_ms == 0.0 && b.refits_since == 0, "{b:?}");
             return;
         }
         // The loss added per frame is at most the whole trace time, times (1 - 1/ratio) of the
@@ -274,7 +277,7 @@ fn trace_shares_attribute_traversal_work_to_blases() {
 #[test]
 fn auto_rebuilds_by_the_measured_shares() {
     let rebuilds_with = |share: f64| {
-        let (mut a, mut w) = start(default_scene());
+        let (mut a, mut w) = start_in_frame(default_scene());
         let shares: Vec<f64> = (0..w.blas_count()).map(|i| if i == 0 { share } else { 0.0 }).collect();
         let trace = Some(TraceCost { ms: 1000.0, blas_shares: Some(&shares) });
         let mut n = 0;
@@ -282,7 +285,7 @@ fn auto_rebuilds_by_the_measured_shares() {
             let _ = a.pose_at(f as f32 * 0.1);
             let s =
                 w.update_traced(a.deformed_groups(), a.poses(), &UpdatePolicy::Auto, if f == 0 { None } else { trace });
-            n += u32::from(f > 0 && fresh_tree(&s.blas[0]));
+            n += u32::from(f > 0 && s.blas[0].action == BlasAction::Rebuild);
         }
         n
     };
@@ -307,7 +310,10 @@ fn auto_rebuilds_a_flying_mesh_and_changes_no_hit() {
         })
         .collect();
     let (mut rebuilds, mut swapped) = (0, 0);
-    for f in 0..40 {
+    // 40 frames, then more (at most 300) until a background rebuild has been swapped in: on a
+    // loaded machine the background thread, at the lowest priority, may wait long.
+    let mut f = 0;
+    while f < 300 && (f < 40 || swapped == 0) {
         let t = f as f32 * 0.05;
         let s = update_world(&mut aa, &mut world, t, &UpdatePolicy::Auto, (f > 0).then_some(1e4));
         let b = &s.update.blas[0];
@@ -320,9 +326,21 @@ fn auto_rebuilds_a_flying_mesh_and_changes_no_hit() {
             assert_eq!(x.map(|h| (h.t.to_bits(), h.target)), y.map(|h| (h.t.to_bits(), h.target)), "frame {f}");
         }
         // Give a background rebuild time (a frame's trace would).
-        std::thread::sleep(std::time::Duration::from_millis(10));
+        std::thread::sleep(std::time::Duration::from_millis(if f < 40 { 10 } else { 30 }));
+        f += 1;
     }
     assert!(rebuilds + swapped >= 2, "flying triangles need fresh trees: {rebuilds} + {swapped} swapped");
     // A 20k-triangle build takes milliseconds: past BACKGROUND_MIN_MS, so off the frame.
     assert!(swapped >= 1, "{rebuilds} rebuilt in the frame, none in the background");
+    // Without background rebuilds the same clip rebuilds in the frame, and never swaps.
+    let (mut aa, mut world) = start_in_frame(scene());
+    kinema_trace::prepare_policy(&mut world, &mut aa, &UpdatePolicy::Auto).expect("auto prepares");
+    let actions: Vec<(BlasAction, Reason)> = (0..12)
+        .map(|f| {
+            let s = update_world(&mut aa, &mut world, f as f32 * 0.05, &UpdatePolicy::Auto, (f > 0).then_some(1e4));
+            (s.update.blas[0].action, s.update.blas[0].reason)
+        })
+        .collect();
+    assert!(actions.iter().any(|a| a.0 == BlasAction::Rebuild), "{actions:?}");
+    assert!(!actions.iter().any(|a| matches!(a.1, Reason::Swapped { .. })), "{actions:?}");
 }

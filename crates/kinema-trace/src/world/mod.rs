@@ -66,11 +66,19 @@ pub struct WorldConfig {
     pub triangle_test: TriangleTest,
     /// Add a directional light when the scene has no lights.
     pub default_light: bool,
+    /// Let `auto` make its rebuilds of 0.5 ms or more on a background thread (true); false
+    /// makes every rebuild in the frame, as a test of the cost model wants.
+    pub background_rebuilds: bool,
 }
 
 impl Default for WorldConfig {
     fn default() -> Self {
-        WorldConfig { build: BuildConfig::balanced(), triangle_test: TriangleTest::Watertight, default_light: true }
+        WorldConfig {
+            build: BuildConfig::balanced(),
+            triangle_test: TriangleTest::Watertight,
+            default_light: true,
+            background_rebuilds: true,
+        }
     }
 }
 

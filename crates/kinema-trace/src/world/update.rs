@@ -154,7 +154,14 @@ impl World {
             self.background = Background::new(meshes);
         }
         let starter = self.background.starter();
-        let job = BlasJob { deformed, policy, calibrated: self.calibrated, build: &self.config.build, starter };
+        let job = BlasJob {
+            deformed,
+            policy,
+            calibrated: self.calibrated,
+            build: &self.config.build,
+            starter,
+            background: self.config.background_rebuilds,
+        };
         let (mesh_blases, rest) = self.blases.split_at_mut(meshes);
         let (mesh_meta, rest_meta) = self.meta.split_at_mut(meshes);
         let work = mesh_blases
@@ -272,6 +279,8 @@ pub(super) struct BlasJob<'a> {
     pub calibrated: bool,
     pub build: &'a BuildConfig,
     pub starter: Starter,
+    /// `auto` may rebuild in the background ([`super::WorldConfig::background_rebuilds`]).
+    pub background: bool,
 }
 
 impl BlasJob<'_> {

@@ -41,7 +41,7 @@ impl BlasJob<'_> {
         // tree is swapped in when done), else here; none while one is in flight. Off the frame,
         // a rebuild costs the frames only its swap, a refit: it pays once the trace has lost
         // that much.
-        let offload = !in_flight && meta.policy.rebuild_ms >= BACKGROUND_MIN_MS;
+        let offload = self.background && !in_flight && meta.policy.rebuild_ms >= BACKGROUND_MIN_MS;
         let pays_off_frame = meta.auto.current != AutoKeep::ClipTree && meta.policy.lost_ms > meta.policy.refit_ms;
         let background = offload && (rebuild || pays_off_frame) && {
             *pending = self.starter.start(positions, indices, self.build);
