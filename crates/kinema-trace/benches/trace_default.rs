@@ -47,6 +47,11 @@ fn main() {
     let scene = Arc::new(kinema_scene::procedural::default_scene());
     let mut animator = Animator::new(scene, ClipSelection::One(0)).expect("default scene");
     let mut world = World::new(animator.scene(), animator.plan(), &WorldConfig::default()).expect("default scene");
+    // What the policy needs once the clip is chosen (`tsah:K`'s and `auto`'s clip-aware trees).
+    // (It leaves the animator at a sampled time: posed again at 0 for the camera.)
+    if kinema_trace::prepare_policy(&mut world, &mut animator, &policy).is_some() {
+        animator.pose_at(0.0);
+    }
     let settings = RenderSettings { mode, ..Default::default() };
     let mut film = Film::new(w, h);
     let camera =
