@@ -38,7 +38,7 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
             ui.small("per BLAS, the cheapest of refit, rotate, partial and the clip-aware tree, rebuilt when the trace lost pays for it (reasons below)");
             if let Some((p, t)) = session.topology.as_ref().filter(|(p, _)| *p == UpdatePolicy::Auto) {
                 ui.small(format!(
-                    "{p}: {} clip-aware trees over {} poses in {:.1} ms (+{:.1} ms sampling)",
+                    "{p}: clip-aware trees for {} BLAS, over {} poses, in {:.1} ms (+{:.1} ms sampling)",
                     t.blases, t.poses, t.ms, t.sample_ms
                 ));
             }

@@ -7,9 +7,10 @@
 //! measures each update it runs, on that BLAS: its time `u` (ms) and how fast it lets the
 //! tree's SAH grow, `g` (the mean per-update change of `ln SAH`). With `R` the measured cost of
 //! a rebuild and `V` the trace time spent in that BLAS per frame (ms), a strategy rebuilt
-//! every `L` frames costs per frame
+//! every `L` frames (one rebuild, nothing lost that frame, then `L - 1` updates) costs per
+//! frame
 //!
-//! `A(L) = (R + sum over t = 1..L of (u + V (1 - e^(-g t)))) / L`
+//! `A(L) = (R + sum over t = 1..L-1 of (u + V (1 - e^(-g t)))) / L`
 //!
 //! (a tree `e^(g t)` times its fresh cost wastes that fraction of its trace time), and its
 //! rate is the least `A(L)`. The T-SAH tree is made for the whole clip, so it is not rebuilt on
@@ -111,8 +112,9 @@ struct Trial {
 /// The clip-aware tree `auto` may switch to.
 #[derive(Clone, Debug)]
 pub(crate) struct ClipTree {
-    /// The tree as built over the sampled poses (placed at the first).
-    pub blas: Box<Blas>,
+    /// The tree as built over the sampled poses; `None` while it is the BLAS's own tree (moved
+    /// in, no copy), until `auto` leaves it ([`AutoState::stash_clip_tree`]).
+    pub blas: Option<Box<Blas>>,
     /// Its mean SAH over a fresh build's at the sampled poses.
     pub quality: f64,
     /// The mean time of those fresh builds, ms: the rebuild cost until one is measured.
@@ -264,6 +266,19 @@ impl AutoState {
         self.trace_ms * (1.0 - (-g).exp()) > cost_ms
     }
 
+    /// Before the tree in place changes other than by a refit (a rebuild, a background
+    /// rebuild's swap, rotations, partial rebuilds): when it is the clip tree, a copy of it is
+    /// kept for a later swap back. Refits change no topology, so the copy taken now is the
+    /// clip tree (its boxes are recomputed at the swap).
+    pub fn stash_clip_tree(&mut self, in_place: &Blas) {
+        if self.current != AutoKeep::ClipTree {
+            return;
+        }
+        if let Some(clip) = self.clip.as_mut().filter(|c| c.blas.is_none()) {
+            clip.blas = Some(Box::new(in_place.clone()));
+        }
+    }
+
     /// Records one run of `keep`: its time and the SAH before and after.
     pub fn record(&mut self, keep: AutoKeep, ms: f64, sah_before: f32, sah_after: f32) {
         let growth = if sah_before > 0.0 && sah_after > 0.0 && sah_before.is_finite() && sah_after.is_finite() {
@@ -397,7 +412,7 @@ mod tests {
         );
         let mut s = AutoState {
             trace_ms: 50.0,
-            clip: Some(ClipTree { blas, quality: 1.02, build_ms: 1.0 }),
+            clip: Some(ClipTree { blas: Some(blas), quality: 1.02, build_ms: 1.0 }),
             ..Default::default()
         };
         for k in &AutoKeep::ALL[..3] {
@@ -504,6 +519,9 @@ mod tests {
             if f == 0 {
                 assert_eq!((b.action, b.reason), (BlasAction::Swap, Reason::ClipTreeFirst), "no first build");
             }
+            // The clip tree is moved in (no copy) while in use, and copied out when left.
+            let stored = w.meta[0].auto.clip.as_ref().is_some_and(|c| c.blas.is_some());
+            assert_eq!(stored, (5..10).contains(&f), "frame {f}: a copy kept only while partial is used");
             if let Reason::Auto { keep, probe, .. } = b.reason {
                 seen.push((f, keep, probe, b.action));
             }

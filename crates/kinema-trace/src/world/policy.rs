@@ -231,6 +231,15 @@ impl PolicyState {
         }
     }
 
+    /// A new tree went in at SAH cost `sah` by a refit of `refit_ms` (a background rebuild
+    /// swapped in, or `auto`'s clip tree): its degradation is measured from `reference` (the
+    /// SAH a fresh build would have here), nothing is lost yet, and the measured rebuild cost
+    /// is kept.
+    pub fn restart(&mut self, sah: f32, reference: f32, refit_ms: f64) {
+        *self =
+            PolicyState { sah, sah_at_rebuild: reference, rebuild_ms: self.rebuild_ms, refit_ms, ..Default::default() };
+    }
+
     /// True when `policy` leaves the BLAS at its old pose this update (`stale:N` between its
     /// refits; never before the first pose is in).
     pub fn stays_stale(&self, policy: &UpdatePolicy) -> bool {

@@ -23,7 +23,8 @@ pub struct BlasSharing {
     /// Triangles over the deforming BLASes.
     pub deforming_triangles: usize,
     /// Heap bytes of the deforming BLASes (`kinema_bvh::Blas::memory_bytes`), with the
-    /// clip-aware trees `auto` keeps beside them (`prepare_policy`).
+    /// clip-aware trees `auto` keeps beside them (`prepare_policy`; none while a BLAS uses its
+    /// own).
     pub deforming_blas_bytes: usize,
     /// Heap bytes of the deforming BLASes' shading buffers (positions, normals, texture
     /// coordinates, colours, indices, materials).
@@ -87,7 +88,8 @@ impl World {
                 s.deforming_instances += n;
                 s.deforming_triangles += self.blases[b].prim_count();
                 s.deforming_blas_bytes += self.blases[b].memory_bytes();
-                s.deforming_blas_bytes += meta.auto.clip.as_ref().map_or(0, |c| c.blas.memory_bytes());
+                let stored = meta.auto.clip.as_ref().and_then(|c| c.blas.as_ref());
+                s.deforming_blas_bytes += stored.map_or(0, |b| b.memory_bytes());
                 s.deforming_buffer_bytes += self.geoms.get(b).map_or(0, geom_bytes);
             }
         }

@@ -160,5 +160,5 @@ fn clip_tree(poses: &[Vec<glam::Vec3>], indices: &[[u32; 3]], build: &BuildConfi
     let n = measured.len() as f64;
     let quality = measured.iter().map(|m| m.0).sum::<f64>() / n;
     let build_ms = measured.iter().map(|m| m.1).sum::<f64>() / n;
-    Some(ClipTree { blas: Box::new(tree), quality, build_ms })
+    Some(ClipTree { blas: Some(Box::new(tree)), quality, build_ms })
 }

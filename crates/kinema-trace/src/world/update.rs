@@ -408,7 +408,7 @@ impl BlasJob<'_> {
         p.sah = sah;
         if action == BlasAction::Swap {
             // The new tree, fitted to this pose, is the reference its degradation is measured from.
-            *p = PolicyState { sah, sah_at_rebuild: sah, refit_ms: ms, ..Default::default() };
+            p.restart(sah, sah, ms);
         } else {
             p.refits_since += 1;
             p.refit_ms = ms;

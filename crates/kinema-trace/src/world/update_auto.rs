@@ -3,7 +3,7 @@
 
 use super::background::{poll, Pending, Polled};
 use super::update::{record, run_partial, BlasJob, BlasRecord};
-use super::{AutoKeep, BlasAction, BlasMeta, PartialBudget, PolicyState, Reason, PARTIAL_FRACTION};
+use super::{AutoKeep, BlasAction, BlasMeta, PartialBudget, Reason, PARTIAL_FRACTION};
 use crate::frame::ms_since;
 use kinema_bvh::Blas;
 use std::time::Instant;
@@ -48,11 +48,15 @@ impl BlasJob<'_> {
             pending.is_some()
         };
         if rebuild && !in_flight && !background {
+            meta.auto.stash_clip_tree(blas);
             meta.auto.rebuilt();
             return BlasRecord { reason, ..self.apply(blas, meta, positions, BlasAction::Rebuild) };
         }
         let before = meta.policy.sah;
         let swap = plan.keep == AutoKeep::ClipTree && meta.auto.current != AutoKeep::ClipTree;
+        if matches!(plan.keep, AutoKeep::Partial | AutoKeep::Rotate) {
+            meta.auto.stash_clip_tree(blas);
+        }
         let mut rec = match plan.keep {
             AutoKeep::Partial => run_partial(blas, meta, positions, PartialBudget::Fraction(PARTIAL_FRACTION)),
             AutoKeep::Rotate => self.apply(blas, meta, positions, BlasAction::Rotate),
@@ -68,25 +72,31 @@ impl BlasJob<'_> {
         rec
     }
 
-    /// `auto` switching to the clip-aware tree: a copy of it refitted to `positions`, whose
-    /// SAH over its measured quality stands for a fresh build's at this pose.
+    /// `auto` switching to the clip-aware tree: the stored tree, moved in (no copy) and
+    /// refitted to `positions`, whose SAH over its measured quality stands for a fresh build's
+    /// at this pose. Without a stored tree the tree in place is refitted.
     pub(super) fn swap_clip_tree(&self, blas: &mut Blas, meta: &mut BlasMeta, positions: &[glam::Vec3]) -> BlasRecord {
         let start = Instant::now();
-        let Some(clip) = meta.auto.clip.as_ref() else {
+        let Some(clip) = meta.auto.clip.as_mut() else {
             return self.apply(blas, meta, positions, BlasAction::Refit);
         };
-        let mut tree = (*clip.blas).clone();
+        let Some(mut tree) = clip.blas.take() else {
+            return self.apply(blas, meta, positions, BlasAction::Refit);
+        };
         if tree.refit(positions).is_err() {
+            clip.blas = Some(tree);
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, ms_since(start)) };
         }
-        *blas = tree;
+        *blas = *tree;
         let ms = ms_since(start);
         let sah = blas.sah_cost();
         let reference = (f64::from(sah) / clip.quality.max(1.0)) as f32;
         let p = &mut meta.policy;
+        p.restart(sah, reference, ms);
         // Until a rebuild is measured, the fresh builds made beside the clip tree price one.
-        let rebuild_ms = if p.rebuild_ms > 0.0 { p.rebuild_ms } else { clip.build_ms };
-        *p = PolicyState { sah, sah_at_rebuild: reference, rebuild_ms, refit_ms: ms, ..Default::default() };
+        if p.rebuild_ms <= 0.0 {
+            p.rebuild_ms = clip.build_ms;
+        }
         meta.auto.current = AutoKeep::ClipTree;
         record(blas, meta, BlasAction::Swap, ms)
     }
@@ -105,11 +115,11 @@ impl BlasJob<'_> {
         if built.refit(positions).is_err() {
             return self.apply(blas, meta, positions, BlasAction::Refit);
         }
+        meta.auto.stash_clip_tree(blas);
         *blas = built;
         let ms = ms_since(start);
         let sah = blas.sah_cost();
-        let p = &mut meta.policy;
-        *p = PolicyState { sah, sah_at_rebuild: sah, rebuild_ms: p.rebuild_ms, refit_ms: ms, ..Default::default() };
+        meta.policy.restart(sah, sah, ms);
         meta.auto.rebuilt();
         BlasRecord { reason: Reason::Swapped { frames }, ..record(blas, meta, BlasAction::Swap, ms) }
     }
