@@ -235,6 +235,13 @@ fn trade_table_rows_agree_where_they_must() {
     assert_eq!(influences.len(), 2, "top 2 and top 1: {text}");
     assert!(influences[1] >= influences[0] && influences[0] >= num(exact[0]), "{influences:?}: {text}");
     assert!(influences[1] > num(exact[0]), "one influence per vertex changes the image: {text}");
+    // 16-bit vertices move each vertex by at most half a grid step: an image within a hair of
+    // the exact one (at 32x18, usually the same to five digits), and the note compares times.
+    let vertices = rmse("vertices");
+    assert_eq!(vertices.len(), 2, "f32 and u16: {text}");
+    assert_eq!(vertices[0], policies[0], "f32 is the baseline: {text}");
+    assert!((num(vertices[1]) - num(vertices[0])).abs() < 2e-3, "{vertices:?}: {text}");
+    assert!(text.contains("| vertices | u16 |") && text.contains("BLAS updates"), "{text}");
     let spp: Vec<f64> = rmse("spp").iter().map(|e| e.parse().unwrap()).collect();
     assert!(spp.windows(2).all(|w| w[1] <= w[0]), "more samples, less error: {spp:?}");
     assert!(text.contains("(watertight: 0)"), "no edge ray slips past the watertight test: {text}");

@@ -106,3 +106,31 @@ fn every_kernel_path_gives_the_same_checksums() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("--isa \"neon\": not a kernel path (one of portable, sse2, avx2, avx512)"), "{err}");
 }
+
+/// `--vertices u16` traces the mesh snapped to a 16-bit grid: the checksums stay within a few
+/// rays (and 1e-4 of the sum of t) of Embree's exact figures, the report says which storage
+/// ran, and an unknown precision is a clear error.
+#[test]
+fn sixteen_bit_vertices_stay_close_to_the_exact_checksums() {
+    let Some(path) = bench_mesh("sphereflake_d3.glb") else { return };
+    let file = path.to_str().expect("utf-8");
+    let exact = raybench("sphereflake_d3.glb", &path);
+    assert_eq!(exact["vertices"], "f32");
+    let out = kinema(&["raybench", file, "--json", "--runs", "1", "--vertices", "u16"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(r["vertices"], "u16");
+    let (hits, sum_t, occluded, diffuse) = reference("sphereflake_d3.glb");
+    let h = r["primary"]["hits"].as_u64().expect("hits");
+    assert!(h.abs_diff(hits) <= 10, "primary hits {h} vs {hits}");
+    let s = r["primary"]["sum_t"].as_f64().expect("sum_t");
+    assert!(((s - sum_t) / sum_t).abs() < 1e-4, "sum t {s} vs {sum_t}");
+    assert!(s != exact["primary"]["sum_t"].as_f64().expect("sum_t"), "the snapped mesh is another mesh");
+    let o = r["shadow"]["hits"].as_u64().expect("occluded");
+    assert!(o.abs_diff(occluded) <= 60, "occluded {o} vs {occluded}");
+    let d = r["diffuse"]["hits"].as_u64().expect("diffuse");
+    assert!(d.abs_diff(diffuse) <= 60, "diffuse hits {d} vs {diffuse}");
+    let bad = kinema(&["raybench", file, "--vertices", "f16"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown vertex precision"));
+}

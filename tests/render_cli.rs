@@ -58,6 +58,28 @@ fn renders_a_numbered_sequence_of_an_asset() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("frames: 3"));
 }
 
+/// `--vertices u16` renders the snapped meshes: an image, not black, within a few grey levels
+/// of the exact render on every pixel, and the job's manifest records the storage (an exact
+/// job's leaves it out).
+#[test]
+fn sixteen_bit_vertices_render_nearly_the_same_image() {
+    let dir = scratch("render_cli_vertices");
+    for v in ["f32", "u16"] {
+        let out = dir.join(format!("{v}.png"));
+        let args = ["render", "--out", out.to_str().unwrap(), "--size", "96x54", "--frames", "3..=3", "--fps", "2"];
+        let o = kinema(&[&args[..], &["--vertices", v]].concat());
+        assert!(o.status.success(), "{v}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (exact, snapped) = (dir.join("f32_0003.png"), dir.join("u16_0003.png"));
+    assert!(not_black(&snapped));
+    let (a, b) = (image::open(&exact).unwrap().to_rgb8(), image::open(&snapped).unwrap().to_rgb8());
+    let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(differ * 20 < 96 * 54, "{differ} of {} pixels changed", 96 * 54);
+    let job = |png: &Path| std::fs::read_to_string(png.with_extension("json")).expect("sidecar");
+    assert!(job(&snapped).contains("\"vertices\": \"u16\""), "{}", job(&snapped));
+    assert!(!job(&exact).contains("vertices"), "{}", job(&exact));
+}
+
 #[test]
 fn bad_arguments_fail_with_a_message() {
     let dir = scratch("render_cli_bad");

@@ -21,7 +21,7 @@ use args::{frame_times, parse_size};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kinema_anim::{ClipSelection, CrowdSpec};
-use kinema_trace::{Animator, Preset, RenderMode, RenderSettings, UpdatePolicy, World, WorldConfig};
+use kinema_trace::{Animator, Preset, RenderMode, RenderSettings, UpdatePolicy, VertexPrecision, World, WorldConfig};
 use measure::{run_interleaved, RunSpec};
 use report::{fill_ratios, BenchReport, PolicySummary};
 use std::path::PathBuf;
@@ -52,6 +52,10 @@ pub struct BenchArgs {
     /// BLAS builder presets, comma-separated: fast, balanced, high.
     #[arg(long, value_delimiter = ',', default_value = "balanced")]
     pub builders: Vec<Preset>,
+    /// How every run's BLASes store the vertices they trace: f32 (exact) or u16 (lossy:
+    /// snapped to a 16-bit grid over each mesh's box; see docs/accuracy.md).
+    #[arg(long, default_value = "f32")]
+    pub vertices: VertexPrecision,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "320x180")]
     pub size: String,
@@ -139,6 +143,7 @@ struct SpecParts {
     times: Vec<f32>,
     size: (u32, u32),
     settings: RenderSettings,
+    vertices: VertexPrecision,
 }
 
 impl SpecParts {
@@ -148,7 +153,8 @@ impl SpecParts {
         clip: ClipSelection,
         crowd: Option<CrowdSpec>,
     ) -> RunSpec<'a> {
-        RunSpec { scene, clip, crowd, times: &self.times, size: self.size, settings: self.settings, count_stride: 2 }
+        let (times, size, settings, vertices) = (&self.times, self.size, self.settings, self.vertices);
+        RunSpec { scene, clip, crowd, times, size, settings, vertices, count_stride: 2 }
     }
 }
 
@@ -167,7 +173,7 @@ fn prepare(
     let settings =
         RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
     let size = parse_size(&a.size)?;
-    Ok(((probe, probe_world), SpecParts { times, size, settings }))
+    Ok(((probe, probe_world), SpecParts { times, size, settings, vertices: a.vertices }))
 }
 
 /// The bench report of the first `policies` policies (with every builder) for `crowd`.
@@ -191,6 +197,7 @@ fn bench_report(
         mode: a.mode.to_string(),
         threads: rayon::current_num_threads(),
         repeat: a.repeat,
+        vertices: a.vertices.to_string(),
         crowd: report::CrowdReport::new(&probe, &probe_world),
         policies: measure_all(a, &spec, policies)?,
     })

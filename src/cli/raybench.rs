@@ -1,4 +1,4 @@
-//! `kinema raybench FILE [--builder P] [--threads N] [--json]`: build a BLAS
+//! `kinema raybench FILE [--builder P] [--vertices f32|u16] [--threads N] [--json]`: build a BLAS
 //! over the file's rest-pose world-space triangles and trace the standard
 //! rays of `shared/bench/MANIFEST.md` (primary small batch, shadow, diffuse).
 
@@ -8,7 +8,7 @@ use clap::Args;
 use glam::Vec3;
 use kinema_bench_support::standard_rays::{self as sr, Checksum, StandardView};
 use kinema_bench_support::{median, time_ms};
-use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest};
+use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest, VertexPrecision};
 use kinema_scene::Scene;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -25,6 +25,10 @@ pub struct RaybenchArgs {
     /// Builder preset: fast, balanced or high.
     #[arg(long, default_value = "balanced")]
     pub builder: Preset,
+    /// How the BLAS stores the vertices it traces: f32 (exact) or u16 (snapped to a 16-bit
+    /// grid over the mesh's box: lossy).
+    #[arg(long, default_value = "f32")]
+    pub vertices: VertexPrecision,
     /// Which of the file's scenes to read (default: the file's `scene`, else the first).
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
@@ -53,6 +57,8 @@ struct Report {
     file: String,
     triangles: usize,
     builder: String,
+    /// `f32` or `u16` (`--vertices`).
+    vertices: String,
     threads: usize,
     /// The BVH kernel path the rays took (`kinema_bvh::kernel_isa`).
     isa: &'static str,
@@ -131,7 +137,7 @@ fn checksum(hits: &[Option<(f32, Vec3)>]) -> Checksum {
 fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
     let (pos, idx) = world_triangles(scene);
     anyhow::ensure!(!idx.is_empty(), "{}: no triangles to trace", scene.name);
-    let config = BuildConfig::preset(args.builder);
+    let config = BuildConfig { vertices: args.vertices, ..BuildConfig::preset(args.builder) };
     let (build_ms, blas) = time_ms(|| Blas::build(&pos, &idx, &config));
     let mut blas = blas.with_context(|| format!("{}: BVH build", scene.name))?;
     let (refit_ms, refit) = time_ms(|| blas.refit(&pos));
@@ -164,6 +170,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
         file: scene.name.clone(),
         triangles: idx.len(),
         builder: args.builder.to_string(),
+        vertices: args.vertices.to_string(),
         threads: args.threads,
         isa: kinema_bvh::kernel_isa(),
         build_ms,
@@ -190,8 +197,8 @@ pub fn run(args: &RaybenchArgs) -> anyhow::Result<ExitCode> {
     } else {
         let r = &report;
         println!(
-            "{}: {} triangles, builder {}, {} thread(s), kernels {}",
-            r.file, r.triangles, r.builder, r.threads, r.isa
+            "{}: {} triangles, builder {}, {} vertices, {} thread(s), kernels {}",
+            r.file, r.triangles, r.builder, r.vertices, r.threads, r.isa
         );
         println!("build {:.2} ms  refit {:.2} ms  SAH {:.2}  nodes {}", r.build_ms, r.refit_ms, r.sah, r.nodes);
         for (name, k) in [("primary", &r.primary), ("shadow", &r.shadow), ("diffuse", &r.diffuse)] {

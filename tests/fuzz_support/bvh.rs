@@ -3,14 +3,14 @@
 //! file), so a replayed crasher runs exactly what the fuzzer ran.
 
 use glam::{Affine3A, Vec3};
-use kinema_bvh::{Blas, BuildConfig, Hit, Instance, Ray, Tlas, TriangleTest};
+use kinema_bvh::{Blas, BuildConfig, Hit, Instance, Ray, Tlas, TriangleTest, VertexPrecision};
 
 fn floats(data: &[u8]) -> Vec<f32> {
     data.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
 }
 
 /// Builds, refits and traverses BLAS and TLAS from arbitrary bytes: byte 0
-/// picks the preset, byte 1 the geometry length; the rest are rays and
+/// picks the preset, the TLAS builder and the vertex precision, byte 1 the geometry length; the rest are rays and
 /// instance transforms. Panics only on a broken invariant.
 pub fn exercise(data: &[u8]) {
     if data.len() < 8 {
@@ -21,6 +21,9 @@ pub fn exercise(data: &[u8]) {
         1 => BuildConfig::balanced(),
         _ => BuildConfig::high(),
     };
+    // Every fourth input snaps the vertices to a 16-bit grid (huge boxes fall back to f32).
+    let vertices = if (data[0] / 6) & 3 == 0 { VertexPrecision::Grid16 } else { VertexPrecision::Exact };
+    let config = BuildConfig { vertices, ..config };
     let split = (data[1] as usize * 4).min(data.len() - 2) + 2;
     let (geometry, rays) = (floats(&data[2..split]), floats(&data[split..]));
     let positions: Vec<Vec3> = geometry.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();

@@ -22,6 +22,7 @@ use kinema_bench_support::standard_rays::Checksum;
 use kinema_bench_support::standard_rays::{self as sr, StandardView};
 use kinema_bvh::{
     with_kernel_isa, Blas, BuildConfig, Builder, Hit, Instance, KernelIsa, Ray, Tlas, TraversalStats, TriangleTest,
+    VertexPrecision,
 };
 use util::{median, median_of, time_ms, Mesh, Row, Tracer};
 
@@ -90,6 +91,11 @@ fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + '
         ("kinema fast (lbvh)", BuildConfig::fast(), best),
         ("kinema balanced (binned 32)", BuildConfig::balanced(), best),
         ("kinema high (sweep)", BuildConfig::high(), best),
+        (
+            "kinema balanced, u16 vertices",
+            BuildConfig { vertices: VertexPrecision::Grid16, ..BuildConfig::balanced() },
+            best,
+        ),
     ];
     for isa in KernelIsa::supported().into_iter().rev().filter(|&k| k != best) {
         runs.push(("kinema balanced (binned 32)", BuildConfig::balanced(), isa));

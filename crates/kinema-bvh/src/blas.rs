@@ -2,6 +2,7 @@
 
 use crate::build::Node2;
 use crate::build::{build_binary, PrimRef};
+use crate::quant::{snap_for, QuantTris};
 use crate::refit::refit;
 use crate::tri4::Tri4;
 use crate::wide::{collapse, Wide, MAX_PRIMS};
@@ -16,7 +17,15 @@ pub(crate) enum Prims {
     /// (`slot_indices[4 * packet + lane]`, zeros for padding lanes): a refit reads it in one
     /// sequential pass. [`Blas::caller_indices`] gives it back in the caller's order.
     /// `slots[prim]` is the slot of the caller's triangle `prim` (the inverse of `prim_ids`).
-    Triangles { packets: Vec<Tri4>, slot_indices: Vec<[u32; 3]>, slots: Vec<u32>, vertex_count: usize },
+    /// `quant` is the traversal's 16-bit copy under [`crate::VertexPrecision::Grid16`] (the
+    /// packets then hold the snapped positions).
+    Triangles {
+        packets: Vec<Tri4>,
+        slot_indices: Vec<[u32; 3]>,
+        slots: Vec<u32>,
+        vertex_count: usize,
+        quant: Option<Box<QuantTris>>,
+    },
     /// Spheres as `(centre, radius)`.
     Spheres(Vec<Vec4>),
 }
@@ -110,11 +119,16 @@ impl Blas {
         check_count(indices.len())?;
         check_finite(positions)?;
         check_indices(indices, positions.len())?;
+        let par = config.parallel_threshold > 0 && indices.len() >= config.parallel_threshold;
+        let snapped = snap_for(config, positions, par);
+        let positions = snapped.as_ref().map_or(positions, |s| &s.positions[..]);
         let boxes = indices.iter().map(|t| Aabb::from_points(&gather(positions, t))).collect();
         let mut refs = prim_refs(boxes);
         let mut bin = build_binary(&mut refs, config, 4);
         let packets = packetize(&mut bin, &refs, |id| gather(positions, &indices[id as usize]));
-        Ok(Blas::from_packets(&bin, packets, indices, positions.len(), config))
+        let mut blas = Blas::from_packets(&bin, packets, indices, positions.len(), config);
+        blas.set_quant(snapped);
+        Ok(blas)
     }
 
     /// A triangle BLAS from its binary tree and leaf packets (in BVH order) over the caller's
@@ -130,7 +144,7 @@ impl Blas {
         let prim_ids: Vec<u32> = packets.iter().flat_map(|p| p.ids).collect();
         let slot_indices = slot_order(indices, &prim_ids);
         let slots = slots_of(&prim_ids, indices.len());
-        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count };
+        let prims = Prims::Triangles { packets, slot_indices, slots, vertex_count, quant: None };
         let wide = collapse(bin);
         Blas {
             wide,
@@ -181,16 +195,24 @@ impl Blas {
 
     /// Copies `positions` into the triangle packets (same length as at build) and records each
     /// packet's new box in `packet_boxes`, in the same pass; returns whether the mesh is large
-    /// enough to be worked on in parallel. On error nothing changed.
+    /// enough to be worked on in parallel. Under [`crate::VertexPrecision::Grid16`] the
+    /// positions are snapped to a new grid over them and both copies of the packets moved
+    /// ([`Blas::move_to_grid`]). On error nothing changed.
     pub(crate) fn move_vertices(&mut self, positions: &[Vec3]) -> Result<bool, BvhError> {
         let par = self.prim_count() >= self.config.parallel_threshold.max(1) && self.config.parallel_threshold > 0;
-        let Prims::Triangles { packets, slot_indices, vertex_count, .. } = &mut self.prims else {
+        let Prims::Triangles { vertex_count, .. } = &self.prims else {
             return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
         };
         if positions.len() != *vertex_count {
             return Err(BvhError::CountMismatch { expected: *vertex_count, got: positions.len() });
         }
         check_finite(positions)?;
+        if self.config.vertices == crate::VertexPrecision::Grid16 && self.move_to_grid(positions, par) {
+            return Ok(par);
+        }
+        let Prims::Triangles { packets, slot_indices, .. } = &mut self.prims else {
+            return Err(BvhError::WrongPrimitiveKind { requested: "triangles", actual: "spheres" });
+        };
         let boxes = &mut self.packet_boxes;
         boxes.resize(packets.len(), Aabb::EMPTY);
         let isa = crate::KernelIsa::current();
@@ -306,8 +328,8 @@ impl Blas {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
         let prims = match &self.prims {
-            Prims::Triangles { packets, slot_indices, .. } => {
-                size_of_val(&packets[..]) + size_of_val(&slot_indices[..])
+            Prims::Triangles { packets, slot_indices, quant, .. } => {
+                size_of_val(&packets[..]) + size_of_val(&slot_indices[..]) + quant.as_ref().map_or(0, |q| q.bytes())
             }
             Prims::Spheres(s) => size_of_val(&s[..]),
         };

@@ -1,6 +1,6 @@
 //! Ray queries on a BLAS.
 
-use crate::leaves::{SphereLeaves, TriLeaves};
+use crate::leaves::{QuantTriLeaves, SphereLeaves, TriLeaves};
 use crate::prep::RayPrep;
 use crate::ray::{NoStats, StatsSink};
 use crate::slab::Kernel;
@@ -8,13 +8,21 @@ use crate::traverse::{any, any_isa, closest, closest_isa};
 use crate::{blas::Prims, Blas, Hit, Ray, TraversalStats, TriangleTest};
 
 /// Runs `$body` with `$nodes` bound to the BLAS's traced nodes and `$leaves` to its leaf
-/// tests (triangles under `$test`, or spheres) reporting instance `$inst`: one body, three leaf
-/// types, each its own monomorphised traversal.
+/// tests (triangles under `$test`, exact or 16-bit, or spheres) reporting instance `$inst`: one
+/// body, five leaf types, each its own monomorphised traversal.
 macro_rules! on_leaves {
     ($blas:expr, $inst:expr, $test:expr, |$nodes:ident, $leaves:ident| $body:expr) => {{
         let blas: &Blas = $blas;
         let (inst, $nodes) = ($inst, &blas.wide.nodes[..]);
         match (&blas.prims, $test) {
+            (Prims::Triangles { quant: Some(q), .. }, TriangleTest::Watertight) => {
+                let $leaves = &QuantTriLeaves::<true> { packets: &q.packets, grid: q.lanes, inst };
+                $body
+            }
+            (Prims::Triangles { quant: Some(q), .. }, TriangleTest::MollerTrumbore) => {
+                let $leaves = &QuantTriLeaves::<false> { packets: &q.packets, grid: q.lanes, inst };
+                $body
+            }
             (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {
                 let $leaves = &TriLeaves::<true> { packets, inst };
                 $body

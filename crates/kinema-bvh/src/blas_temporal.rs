@@ -35,14 +35,21 @@ impl Blas {
             check_finite(p)?;
         }
         check_indices(indices, first.len())?;
+        // The tree is placed at the first pose, snapped to its grid under `Grid16`.
+        let par = config.parallel_threshold > 0 && indices.len() >= config.parallel_threshold;
+        let snapped = crate::quant::snap_for(config, first, par);
+        let first = snapped.as_ref().map_or(*first, |s| &s.positions[..]);
         let k = poses.len();
         let mut boxes = Vec::with_capacity(indices.len() * k);
         for t in indices {
-            boxes.extend(poses.iter().map(|p| Aabb::from_points(&gather(p, t))));
+            boxes.push(Aabb::from_points(&gather(first, t)));
+            boxes.extend(poses[1..].iter().map(|p| Aabb::from_points(&gather(p, t))));
         }
         let ctx = Ctx::new(config, 4);
         let (mut bin, refs) = build_temporal(&PoseBoxes { boxes: &boxes, k }, &ctx);
         let packets = packetize(&mut bin, &refs, |id| gather(first, &indices[id as usize]));
-        Ok(Blas::from_packets(&bin, packets, indices, first.len(), config))
+        let mut blas = Blas::from_packets(&bin, packets, indices, first.len(), config);
+        blas.set_quant(snapped);
+        Ok(blas)
     }
 }

@@ -34,6 +34,46 @@ pub struct BuildConfig {
     pub intersection_cost: f32,
     /// Inputs with at least this many primitives build (and refit) with rayon; 0 = never.
     pub parallel_threshold: usize,
+    /// How the traversal's copy of a triangle BLAS's vertices is stored: exact `f32` (the
+    /// default) or snapped to a 16-bit grid (lossy, see [`VertexPrecision::Grid16`]).
+    /// Ignored by sphere BLASes and the TLAS.
+    pub vertices: VertexPrecision,
+}
+
+/// How a triangle BLAS stores the vertices its traversal reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum VertexPrecision {
+    /// The caller's `f32` positions, bit for bit: 160 bytes per four triangles.
+    #[default]
+    Exact,
+    /// Lossy: every vertex snapped to the nearest point of a grid of 65 536 steps per axis over
+    /// the box of the positions given (at each build and each update), the traversal reading
+    /// 16-bit grid coordinates (88 bytes per four triangles). A vertex moves by at most half a
+    /// step (the box's extent / 131 070 per axis); vertices shared by triangles stay shared,
+    /// so meshes stay watertight. Hits are those of an exact BLAS over the snapped positions
+    /// ([`crate::Blas::triangle`] gives them), bit for bit. A box whose extent overflows `f32`
+    /// falls back to [`VertexPrecision::Exact`].
+    Grid16,
+}
+
+impl FromStr for VertexPrecision {
+    type Err = BvhError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "f32" | "exact" => Ok(VertexPrecision::Exact),
+            "u16" | "grid16" => Ok(VertexPrecision::Grid16),
+            _ => Err(BvhError::UnknownVertexPrecision(s.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for VertexPrecision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            VertexPrecision::Exact => "f32",
+            VertexPrecision::Grid16 => "u16",
+        })
+    }
 }
 
 impl Default for BuildConfig {
@@ -58,6 +98,7 @@ impl BuildConfig {
             traversal_cost: 1.0,
             intersection_cost: 1.0,
             parallel_threshold: 16_384,
+            vertices: VertexPrecision::Exact,
         }
     }
 
@@ -130,5 +171,15 @@ mod tests {
         }
         assert!("medium".parse::<Preset>().is_err());
         assert_eq!(BuildConfig::preset(Preset::High).builder, Builder::SweepSah);
+    }
+
+    #[test]
+    fn vertex_precisions_round_trip() {
+        for v in [VertexPrecision::Exact, VertexPrecision::Grid16] {
+            assert_eq!(v.to_string().parse::<VertexPrecision>().unwrap(), v);
+        }
+        assert_eq!("grid16".parse::<VertexPrecision>().unwrap(), VertexPrecision::Grid16);
+        assert!("f16".parse::<VertexPrecision>().is_err());
+        assert_eq!(BuildConfig::default().vertices, VertexPrecision::Exact);
     }
 }

@@ -68,6 +68,9 @@ pub enum BvhError {
     /// A preset name that is not "fast", "balanced" or "high".
     #[error("unknown preset {0:?} (expected fast, balanced or high)")]
     UnknownPreset(String),
+    /// A vertex precision name that is not "f32" or "u16".
+    #[error("unknown vertex precision {0:?} (expected f32 or u16)")]
+    UnknownVertexPrecision(String),
 }
 
 /// A broken invariant found by [`crate::Blas::validate`] or [`crate::Tlas::validate`]: which
@@ -175,6 +178,13 @@ pub enum ValidateError {
     EmptyInstance {
         /// The instance index.
         instance: u32,
+    },
+    /// A reduced-precision packet ([`crate::VertexPrecision::Grid16`]) that does not stand for
+    /// its `f32` packet, or a missing one.
+    #[error("packet {packet}: the 16-bit copy differs from the f32 one")]
+    QuantMismatch {
+        /// Packet index (BVH order).
+        packet: usize,
     },
 }
 

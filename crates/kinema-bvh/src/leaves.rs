@@ -1,6 +1,7 @@
-//! Leaf tests of a BLAS: triangles (two tests) and spheres.
+//! Leaf tests of a BLAS: triangles (two tests, exact or 16-bit vertices) and spheres.
 
 use crate::prep::RayPrep;
+use crate::quant::{GridLanes, Tri4Q};
 use crate::ray::StatsSink;
 use crate::slab::Kernel;
 use crate::sphere::{sphere_t, sphere_uv};
@@ -13,6 +14,14 @@ use glam::Vec4;
 /// Triangle packets in BVH order; `WT` picks the watertight test over Möller–Trumbore.
 pub(crate) struct TriLeaves<'a, const WT: bool> {
     pub packets: &'a [Tri4],
+    pub inst: u32,
+}
+
+/// Triangle packets at 16-bit precision in BVH order, on the grid `grid`; each packet is
+/// dequantized and then tested as [`TriLeaves`] tests an exact one.
+pub(crate) struct QuantTriLeaves<'a, const WT: bool> {
+    pub packets: &'a [Tri4Q],
+    pub grid: GridLanes,
     pub inst: u32,
 }
 
@@ -33,25 +42,58 @@ fn record(t: (f32, f32, f32), prim: u32, inst: u32, hit: &mut Hit) -> bool {
     }
 }
 
-impl<const WT: bool> TriLeaves<'_, WT> {
-    /// The lanes of packet `i` hit within `[tmin, tmax]`.
+/// The lanes of packet `p` hit within `[tmin, tmax]`, by the watertight test when `WT`.
+#[inline(always)]
+fn test_packet<const WT: bool>(p: &Tri4, r: &RayPrep, tmax: f32) -> Hit4 {
+    if WT {
+        return watertight4(r, p, tmax);
+    }
+    let mut h = Hit4 { mask: 0, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
+    let mut lanes = p.valid();
+    while lanes != 0 {
+        let l = lanes.trailing_zeros() as usize;
+        lanes &= lanes - 1;
+        if let Some((t, u, v)) = moller_trumbore(r, p.get(l), tmax) {
+            (h.t[l], h.u[l], h.v[l]) = (t, u, v);
+            h.mask |= 1 << l;
+        }
+    }
+    h
+}
+
+/// Records the closest of packet `p`'s hits `h` into `hit`; true when it changed.
+#[inline(always)]
+fn record_closest(h: &Hit4, p: &Tri4, inst: u32, hit: &mut Hit) -> bool {
+    let mut found = false;
+    let mut m = h.mask;
+    while m != 0 {
+        let l = m.trailing_zeros() as usize;
+        m &= m - 1;
+        found |= record((h.t[l], h.u[l], h.v[l]), p.ids[l], inst, hit);
+    }
+    found
+}
+
+impl<const WT: bool> Leaves for QuantTriLeaves<'_, WT> {
     #[inline(always)]
-    fn test(&self, i: usize, r: &RayPrep, tmax: f32) -> Hit4 {
-        let p = &self.packets[i];
-        if WT {
-            return watertight4(r, p, tmax);
-        }
-        let mut h = Hit4 { mask: 0, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
-        let mut lanes = p.valid();
-        while lanes != 0 {
-            let l = lanes.trailing_zeros() as usize;
-            lanes &= lanes - 1;
-            if let Some((t, u, v)) = moller_trumbore(r, p.get(l), tmax) {
-                (h.t[l], h.u[l], h.v[l]) = (t, u, v);
-                h.mask |= 1 << l;
-            }
-        }
-        h
+    unsafe fn closest<S: StatsSink, I: Kernel>(
+        &self,
+        i: usize,
+        r: &RayPrep,
+        tmax: f32,
+        hit: &mut Hit,
+        s: &mut S,
+    ) -> bool {
+        let p = self.packets[i].dequantize(&self.grid);
+        s.prims(p.valid().count_ones());
+        record_closest(&test_packet::<WT>(&p, r, tmax), &p, self.inst, hit)
+    }
+
+    #[inline(always)]
+    unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
+        let p = self.packets[i].dequantize(&self.grid);
+        s.prims(p.valid().count_ones());
+        test_packet::<WT>(&p, r, tmax).mask != 0
     }
 }
 
@@ -65,22 +107,16 @@ impl<const WT: bool> Leaves for TriLeaves<'_, WT> {
         hit: &mut Hit,
         s: &mut S,
     ) -> bool {
-        s.prims(self.packets[i].valid().count_ones());
-        let h = self.test(i, r, tmax);
-        let mut found = false;
-        let mut m = h.mask;
-        while m != 0 {
-            let l = m.trailing_zeros() as usize;
-            m &= m - 1;
-            found |= record((h.t[l], h.u[l], h.v[l]), self.packets[i].ids[l], self.inst, hit);
-        }
-        found
+        let p = &self.packets[i];
+        s.prims(p.valid().count_ones());
+        record_closest(&test_packet::<WT>(p, r, tmax), p, self.inst, hit)
     }
 
     #[inline(always)]
     unsafe fn any<S: StatsSink, I: Kernel>(&self, i: usize, r: &RayPrep, tmax: f32, s: &mut S) -> bool {
-        s.prims(self.packets[i].valid().count_ones());
-        self.test(i, r, tmax).mask != 0
+        let p = &self.packets[i];
+        s.prims(p.valid().count_ones());
+        test_packet::<WT>(p, r, tmax).mask != 0
     }
 }
 

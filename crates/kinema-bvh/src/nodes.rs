@@ -128,7 +128,7 @@ impl Blas {
     /// passed on.
     pub fn fresh_rebuild(&self) -> Result<Blas, BvhError> {
         match &self.prims {
-            crate::blas::Prims::Triangles { packets, vertex_count, .. } => {
+            crate::blas::Prims::Triangles { packets, vertex_count, quant, .. } => {
                 let mut soup = vec![glam::Vec3::ZERO; self.count * 3];
                 for p in packets {
                     for (lane, &id) in p.ids.iter().enumerate() {
@@ -139,12 +139,19 @@ impl Blas {
                 }
                 let soup_indices: Vec<[u32; 3]> =
                     (0..self.count as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-                let mut fresh = Blas::build(&soup, &soup_indices, &self.config)?;
+                // The soup holds the vertices as stored (snapped, under a grid): built exactly,
+                // then given this BLAS's grid, so it traces the same triangles.
+                let exact = crate::BuildConfig { vertices: crate::VertexPrecision::Exact, ..self.config };
+                let mut fresh = Blas::build(&soup, &soup_indices, &exact)?;
+                fresh.config = self.config;
                 let caller = self.caller_indices();
-                if let crate::blas::Prims::Triangles { slot_indices, vertex_count: v, .. } = &mut fresh.prims {
+                if let crate::blas::Prims::Triangles { slot_indices, vertex_count: v, quant: q, .. } = &mut fresh.prims
+                {
                     *slot_indices = crate::blas::slot_order(&caller, &fresh.prim_ids);
                     *v = *vertex_count;
+                    q.clone_from(quant);
                 }
+                fresh.requantize();
                 Ok(fresh)
             }
             crate::blas::Prims::Spheres(sorted) => {

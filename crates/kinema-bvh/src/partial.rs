@@ -301,6 +301,10 @@ impl Blas {
         }
         self.bin = Some(bin);
         self.partial = Some(Box::new(state));
+        // A rebuilt subtree moved packets to other slots.
+        if report.subtrees > 0 || report.top {
+            self.requantize();
+        }
         Ok(report)
     }
 }

@@ -45,7 +45,7 @@ impl Blas {
         if let Some(missing) = seen.iter().position(|s| !s) {
             return Err(ValidateError::Unstored { primitive: missing });
         }
-        Ok(())
+        self.validate_quant()
     }
 }
 

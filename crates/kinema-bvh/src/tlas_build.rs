@@ -14,7 +14,14 @@ pub(crate) const PAR_INSTANCES: usize = 4096;
 
 /// The TLAS builder settings: `builder`, one instance per leaf.
 fn tlas_config(builder: Builder) -> BuildConfig {
-    BuildConfig { builder, max_leaf_size: 1, traversal_cost: 1.0, intersection_cost: 1.0, parallel_threshold: 4096 }
+    BuildConfig {
+        builder,
+        max_leaf_size: 1,
+        traversal_cost: 1.0,
+        intersection_cost: 1.0,
+        parallel_threshold: 4096,
+        vertices: crate::VertexPrecision::Exact,
+    }
 }
 
 /// The world box of `inst` (its BLAS's box, `blas_boxes[inst.blas]`, through the transform),

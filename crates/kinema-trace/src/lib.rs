@@ -67,4 +67,4 @@ pub use world::{
 };
 
 pub use kinema_anim::{Animator, ClipSelection, CrowdSpec, PoseTimes};
-pub use kinema_bvh::{Preset, Ray, TraversalStats, TriangleTest};
+pub use kinema_bvh::{Preset, Ray, TraversalStats, TriangleTest, VertexPrecision};

@@ -7,7 +7,7 @@ use anyhow::Context;
 use kinema_scene::Scene;
 use kinema_trace::{
     prepare_policy, render, Animator, Camera, ClipSelection, CrowdSpec, Film, FrameRecord, LastTrace, Preset,
-    RenderSettings, RenderStats, UpdatePolicy, World, WorldConfig,
+    RenderSettings, RenderStats, UpdatePolicy, VertexPrecision, World, WorldConfig,
 };
 use std::sync::Arc;
 
@@ -26,6 +26,8 @@ pub struct RunSpec<'a> {
     pub size: (u32, u32),
     /// Render settings (mode, spp, depth, seed).
     pub settings: RenderSettings,
+    /// How the BLASes store their vertices.
+    pub vertices: VertexPrecision,
     /// Primary rays through every `stride`-th pixel are counted for nodes/primitives per ray.
     pub count_stride: u32,
 }
@@ -66,8 +68,9 @@ pub fn run_interleaved(
         Animator::playing(Arc::clone(spec.scene), spec.clip, spec.crowd).context("cannot prepare the clips")?;
     let mut runs = Vec::with_capacity(pairs.len());
     for &(b, policy) in pairs {
-        let mut world = World::new(animator.scene(), animator.plan(), &WorldConfig::with_preset(b))
-            .context("cannot prepare the scene")?;
+        let mut config = WorldConfig::with_preset(b);
+        config.build.vertices = spec.vertices;
+        let mut world = World::new(animator.scene(), animator.plan(), &config).context("cannot prepare the scene")?;
         let prepare_ms = prepare_policy(&mut world, &mut animator, &policy).map_or(0.0, |s| s.ms + s.sample_ms);
         let frames = Vec::with_capacity(spec.times.len());
         runs.push(Run {

@@ -36,10 +36,18 @@ pub struct BenchReport {
     pub threads: usize,
     /// Renders per frame and policy; the fastest is reported.
     pub repeat: u32,
+    /// How the BLASes stored their vertices: `f32` or `u16` (`--vertices`; `f32` when read
+    /// from a report written before the field).
+    #[serde(default = "exact_vertices")]
+    pub vertices: String,
     /// The crowd played (`--crowd`), or `null`.
     pub crowd: Option<CrowdReport>,
     /// One entry per (builder, policy).
     pub policies: Vec<PolicySummary>,
+}
+
+fn exact_vertices() -> String {
+    "f32".to_string()
 }
 
 /// What a crowd is made of, and what its deforming members cost in memory.

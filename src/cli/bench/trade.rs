@@ -10,7 +10,7 @@ use glam::Vec3;
 use kinema_scene::Scene;
 use kinema_trace::{
     render, update_world_traced, Animator, Camera, ClipSelection, CrowdSpec, Display, Film, LastTrace, Preset,
-    RenderMode, RenderSettings, TriangleTest, UpdatePolicy, World, WorldConfig,
+    RenderMode, RenderSettings, TriangleTest, UpdatePolicy, VertexPrecision, World, WorldConfig,
 };
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -33,6 +33,8 @@ pub struct Knobs {
     pub scale: f32,
     /// Skin influences kept per vertex (the largest, renormalised); 0 keeps them all.
     pub influences: u32,
+    /// How the BLASes store the vertices they trace.
+    pub vertices: VertexPrecision,
 }
 
 /// The settings every row starts from.
@@ -44,6 +46,7 @@ pub const BASELINE: Knobs = Knobs {
     max_depth: 6,
     scale: 1.0,
     influences: 0,
+    vertices: VertexPrecision::Exact,
 };
 
 /// The high-quality reference every row is measured against.
@@ -55,6 +58,7 @@ pub const REFERENCE: Knobs = Knobs {
     max_depth: 10,
     scale: 1.0,
     influences: 0,
+    vertices: VertexPrecision::Exact,
 };
 
 /// What the trade is run on.
@@ -98,18 +102,23 @@ fn rows() -> Vec<(&'static str, String, Knobs)> {
     for influences in [2, 1] {
         out.push(("influences", format!("top {influences}"), Knobs { influences, ..BASELINE }));
     }
+    for vertices in [VertexPrecision::Exact, VertexPrecision::Grid16] {
+        out.push(("vertices", vertices.to_string(), Knobs { vertices, ..BASELINE }));
+    }
     for scale in [1.0, 0.5, 0.25] {
         out.push(("resolution", format!("x{scale}"), Knobs { scale, ..BASELINE }));
     }
     out
 }
 
-/// Mean frame time and mean deform (skinning and morphing) time of one rendering of a clip,
-/// ms.
+/// Mean frame, deform (skinning and morphing), BLAS update and trace times of one rendering of
+/// a clip, ms.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ClipMs {
     frame: f64,
     deform: f64,
+    blas: f64,
+    trace: f64,
 }
 
 /// [`render_clip`] `spec.repeat` times: the images and the fastest run's times (noise on a
@@ -127,7 +136,8 @@ fn render_repeated(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>
 
 /// The clip under `k`: display values at the output size per frame, and its times.
 fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, ClipMs)> {
-    let config = WorldConfig { triangle_test: k.test, ..WorldConfig::with_preset(k.builder) };
+    let mut config = WorldConfig { triangle_test: k.test, ..WorldConfig::with_preset(k.builder) };
+    config.build.vertices = k.vertices;
     let scene = if k.influences > 0 {
         let mut limited = Scene::clone(spec.scene);
         kinema_anim::influences::limit_influences(&mut limited, k.influences as usize);
@@ -143,7 +153,8 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, C
     let (sw, sh) = (((w as f32 * k.scale).round() as u32).max(1), ((h as f32 * k.scale).round() as u32).max(1));
     let settings =
         RenderSettings { mode: RenderMode::Whitted, spp: k.spp, max_depth: k.max_depth, ..RenderSettings::default() };
-    let (mut images, mut ms, mut deform, mut last) = (Vec::new(), 0.0, 0.0, LastTrace::default());
+    let (mut images, mut last) = (Vec::new(), LastTrace::default());
+    let (mut ms, mut deform, mut blas, mut trace) = (0.0, 0.0, 0.0, 0.0);
     for &t in spec.times {
         let mut frame = update_world_traced(&mut animator, &mut world, t, &k.policy, &last);
         let camera = Camera::for_animator(&animator, world.bounds(), w as f32 / h as f32);
@@ -152,10 +163,12 @@ fn render_clip(spec: &TradeSpec, k: &Knobs) -> anyhow::Result<(Vec<Vec<Vec3>>, C
         last.record(&world, &camera, (sw, sh), frame.trace_ms(), &k.policy);
         ms += frame.total_ms();
         deform += frame.deform_ms;
+        blas += frame.blas_ms();
+        trace += frame.trace_ms();
         images.push(upscaled(&film, w, h));
     }
     let n = spec.times.len().max(1) as f64;
-    Ok((images, ClipMs { frame: ms / n, deform: deform / n }))
+    Ok((images, ClipMs { frame: ms / n, deform: deform / n, blas: blas / n, trace: trace / n }))
 }
 
 /// `film` as display values at `w x h` (nearest neighbour).
@@ -254,6 +267,13 @@ pub fn trade_table(spec: &TradeSpec, mut tick: impl FnMut(&str)) -> anyhow::Resu
         let note = if k.test == TriangleTest::MollerTrumbore { test_note(spec)? } else { note };
         let note = match done.iter().find(|d| d.0 == BASELINE).filter(|_| k.influences > 0) {
             Some(base) => format!("skinning {:.3} ms/frame (all influences: {:.3})", ms.deform, base.1.deform),
+            None => note,
+        };
+        let note = match done.iter().find(|d| d.0 == BASELINE).filter(|_| k.vertices != BASELINE.vertices) {
+            Some(base) => format!(
+                "trace {:.2} ms/frame, BLAS updates {:.3} (f32: {:.2}, {:.3})",
+                ms.trace, ms.blas, base.1.trace, base.1.blas
+            ),
             None => note,
         };
         let _ = writeln!(s, "| {knob} | {value} | {:.2} | {:.5} | {:.2} | {note} |", ms.frame, err.0, err.1);

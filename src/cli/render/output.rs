@@ -51,6 +51,10 @@ pub struct Job {
     /// The `--overlay` drawn (absent without one, so a plain job's id is what it was).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overlay: Option<String>,
+    /// `--vertices` when not the exact f32 (it changes the image; absent otherwise, so an
+    /// exact job's id is what it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertices: Option<String>,
     /// The `--env` map (file, CRC-32, rotation, intensity; absent without one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub env: Option<String>,
