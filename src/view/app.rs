@@ -81,6 +81,9 @@ impl App {
         if let Some(policy) = opts.policy {
             session.bvh.set_policy(policy);
         }
+        if let Some(vertices) = opts.vertices {
+            session.bvh.vertices = vertices;
+        }
         if let Some(overlay) = opts.overlay {
             session.overlay = overlay;
         }

@@ -133,7 +133,7 @@ impl Session {
             },
         };
         let crowd = animator.plan().crowd.as_ref().map(|c| (c.members.len(), c.groups.len()));
-        let tracer = Tracer::start(animator, world, (bvh.preset, render.triangle_test));
+        let tracer = Tracer::start(animator, world, bvh.build_choice(render.triangle_test));
         let morph_nodes = super::morph::morph_nodes(&scene);
         Ok(Session {
             scene,
@@ -355,7 +355,7 @@ impl Session {
         }
         if let Some(w) = f.warning.take() {
             self.warning = Some(w);
-            (self.bvh.preset, self.render.triangle_test) = f.applied;
+            (self.bvh.preset, self.render.triangle_test, self.bvh.vertices) = f.applied;
         }
         if f.posed {
             self.last_update = f.record.update.clone();

@@ -3,7 +3,8 @@
 //! configuration.
 
 use kinema_trace::{
-    Display, PartialBudget, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, WorldConfig,
+    Display, PartialBudget, Preset, RenderMode, RenderSettings, ToneMap, TriangleTest, UpdatePolicy, VertexPrecision,
+    WorldConfig,
 };
 
 /// Most samples per pixel per traced frame (`kinema view --spp` and the panel's slider).
@@ -169,6 +170,10 @@ impl PolicyKind {
     }
 }
 
+/// What a world is built with (changing any of it makes a new world): builder preset,
+/// triangle test, vertex storage.
+pub type BuildChoice = (Preset, TriangleTest, VertexPrecision);
+
 /// BVH settings chosen in the panel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BvhControls {
@@ -185,6 +190,8 @@ pub struct BvhControls {
     pub partial_budget: PartialBudget,
     /// Builder preset (changing it rebuilds the BVHs).
     pub preset: Preset,
+    /// How the BLASes store their vertices (changing it rebuilds the BVHs; `u16` is lossy).
+    pub vertices: VertexPrecision,
 }
 
 impl Default for BvhControls {
@@ -197,6 +204,7 @@ impl Default for BvhControls {
             tsah_poses: kinema_trace::TSAH_POSES,
             partial_budget: PartialBudget::Fraction(kinema_trace::PARTIAL_FRACTION),
             preset: Preset::default(),
+            vertices: VertexPrecision::Exact,
         }
     }
 }
@@ -250,10 +258,18 @@ impl BvhControls {
         };
     }
 
-    /// The world configuration for this preset and `test`.
+    /// The world configuration for this preset, vertex storage and `test`.
     #[must_use]
     pub fn config(&self, test: TriangleTest) -> WorldConfig {
-        WorldConfig { triangle_test: test, ..WorldConfig::with_preset(self.preset) }
+        let mut config = WorldConfig { triangle_test: test, ..WorldConfig::with_preset(self.preset) };
+        config.build.vertices = self.vertices;
+        config
+    }
+
+    /// What a world is built with: preset, triangle test, vertex storage.
+    #[must_use]
+    pub fn build_choice(&self, test: TriangleTest) -> BuildChoice {
+        (self.preset, test, self.vertices)
     }
 }
 
@@ -279,6 +295,16 @@ pub fn test_label(t: TriangleTest) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_vertex_storage_reaches_the_world_config_and_the_build_choice() {
+        let mut b = BvhControls::default();
+        assert_eq!(b.config(TriangleTest::Watertight).build.vertices, VertexPrecision::Exact);
+        let exact = b.build_choice(TriangleTest::Watertight);
+        b.vertices = VertexPrecision::Grid16;
+        assert_eq!(b.config(TriangleTest::Watertight).build.vertices, VertexPrecision::Grid16);
+        assert_ne!(b.build_choice(TriangleTest::Watertight), exact, "a change makes a new world");
+    }
 
     #[test]
     fn every_policy_round_trips_through_the_menu() {

@@ -10,13 +10,13 @@
 //! swaps it into the slot the UI takes from.
 
 use super::camera::OrbitCamera;
-use super::settings::{BvhControls, RenderControls};
+use super::settings::{BuildChoice, BvhControls, RenderControls};
 use kinema_scene::guard::catch_panic;
 use kinema_trace::envmap::EnvMap;
 use kinema_trace::overlay::{OverlayLines, OverlaySpec, OverlayStats};
 use kinema_trace::{
     prepare_policy, render_interruptible, update_world_traced, Animator, Camera, ClipSelection, Film, FrameRecord,
-    LastTrace, Preset, TopologyStats, TriangleTest, UpdatePolicy, World, WorldConfig,
+    LastTrace, TopologyStats, UpdatePolicy, World, WorldConfig,
 };
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
@@ -87,7 +87,7 @@ pub struct Finished {
     /// The world was updated to a new pose for this frame.
     pub posed: bool,
     /// Builder preset and triangle test of the world that traced it.
-    pub applied: (Preset, TriangleTest),
+    pub applied: BuildChoice,
     /// A problem to show (a world that could not be rebuilt for new settings).
     pub warning: Option<String>,
     /// The clip topology `tsah:K` built before this frame (policy and what it did).
@@ -147,8 +147,8 @@ pub struct Tracer {
 
 impl Tracer {
     /// Starts the render thread over `animator` and `world` (made for its plan), built with
-    /// `applied` (builder preset, triangle test).
-    pub fn start(animator: Animator, world: World, applied: (Preset, TriangleTest)) -> Tracer {
+    /// `applied` (builder preset, triangle test, vertex storage).
+    pub fn start(animator: Animator, world: World, applied: BuildChoice) -> Tracer {
         let shared = Arc::new(Shared {
             front: Mutex::new(None),
             changed: Condvar::new(),
@@ -319,7 +319,7 @@ struct Worker {
     animator: Animator,
     world: World,
     film: Film,
-    applied: (Preset, TriangleTest),
+    applied: BuildChoice,
     /// Clip time and policy of the pose the world is at.
     posed: Option<(f32, UpdatePolicy)>,
     /// The last traced pass (its time and, under `auto`, the BLAS shares sampled after it),
@@ -462,7 +462,7 @@ impl Worker {
     /// Rebuilds the world when the request's preset or triangle test differs; on failure
     /// keeps the old world and returns the problem.
     fn sync_config(&mut self, r: &FrameRequest) -> Option<String> {
-        let wanted = (r.bvh.preset, r.render.triangle_test);
+        let wanted = r.bvh.build_choice(r.render.triangle_test);
         if wanted == self.applied {
             return None;
         }
@@ -605,6 +605,8 @@ fn publish(shared: &Shared, mut finished: Finished) {
 }
 
 /// The world configuration of `(preset, triangle test)`.
-fn config_of((preset, test): (Preset, TriangleTest)) -> WorldConfig {
-    WorldConfig { triangle_test: test, ..WorldConfig::with_preset(preset) }
+fn config_of((preset, test, vertices): BuildChoice) -> WorldConfig {
+    let mut config = WorldConfig { triangle_test: test, ..WorldConfig::with_preset(preset) };
+    config.build.vertices = vertices;
+    config
 }

@@ -4,6 +4,7 @@
 use super::plot;
 use super::Session;
 use crate::view::settings::{preset_label, PolicyKind};
+use kinema_trace::VertexPrecision;
 use kinema_trace::{PartialBudget, Preset, UpdatePolicy};
 
 /// Rows shown in the per-BLAS table before "… and n more".
@@ -55,6 +56,14 @@ pub fn show(ui: &mut egui::Ui, session: &mut Session) {
             ui.selectable_value(&mut b.preset, p, preset_label(p));
         }
     });
+    ui.horizontal(|ui| {
+        ui.label("vertices");
+        ui.selectable_value(&mut b.vertices, VertexPrecision::Exact, "f32");
+        ui.selectable_value(&mut b.vertices, VertexPrecision::Grid16, "u16 (lossy)");
+    });
+    if b.vertices == VertexPrecision::Grid16 {
+        ui.small("snapped to a 16-bit grid per mesh; measured slower than f32 (docs/accuracy.md)");
+    }
     table(ui, session);
     let ratios: Vec<f32> = session.history.iter().map(|s| s.sah_ratio).collect();
     ui.label("worst SAH ratio (now / after last rebuild)");
