@@ -182,6 +182,8 @@ impl Blas {
     /// Moves the vertices to `positions` (same length and index buffer as at build) and
     /// recomputes every box of the traced 8-wide tree in one bottom-up sweep; the topology is
     /// kept, so quality can degrade (see [`Blas::sah_cost`]). Parallel for large meshes.
+    /// Under [`crate::VertexPrecision::Grid16`] the positions are first snapped to a new grid
+    /// over their box.
     ///
     /// # Errors
     /// [`BvhError::CountMismatch`] for a different vertex count, [`BvhError::NonFinite`],
@@ -265,7 +267,8 @@ impl Blas {
     }
 
     /// The vertices of the caller's triangle `prim` as the BLAS holds them now (given at the
-    /// last build, refit or rebuild), bit for bit; `None` for a sphere BLAS or `prim` out of
+    /// last build, refit or rebuild), bit for bit (under [`crate::VertexPrecision::Grid16`]
+    /// the snapped vertices, the ones the rays hit); `None` for a sphere BLAS or `prim` out of
     /// range. Shading can read a deforming mesh's posed triangle here instead of keeping its
     /// own copy of the vertices.
     #[must_use]
@@ -323,7 +326,8 @@ impl Blas {
     /// Bytes the BLAS holds on the heap: nodes, level table, primitive packets or spheres, the
     /// copy of the index buffer, the order map and its inverse, the refit's packet and node boxes, and
     /// the binary tree kept for rotations once [`Blas::refit_rotate`] or [`Blas::refit_partial`]
-    /// has run, with the latter's per-node state (capacity not counted).
+    /// has run, with the latter's per-node state, and under [`crate::VertexPrecision::Grid16`]
+    /// the 16-bit packets and grid coordinates (capacity not counted).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;

@@ -23,8 +23,9 @@ impl Blas {
     /// Checks the invariants of the traced tree: every child after its parent and referenced
     /// once, every slot box equal to the union of what it holds (tight, hence containing it),
     /// unused slots empty, every primitive slot referenced by exactly one leaf (an all-padding
-    /// packet left by [`Blas::refit_partial`] by at most one), and the order
-    /// map a permutation. Returns the first violation found. Costs O(nodes + primitives).
+    /// packet left by [`Blas::refit_partial`] by at most one), the order map a permutation,
+    /// and under [`crate::VertexPrecision::Grid16`] each 16-bit packet standing for its `f32`
+    /// packet bit for bit. Returns the first violation found. Costs O(nodes + primitives).
     ///
     /// # Errors
     /// The first broken invariant, naming the node and slot or the primitive.
