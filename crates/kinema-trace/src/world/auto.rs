@@ -96,6 +96,13 @@ const ROTATE_FLOOR: f64 = 1.5;
 /// Longest rebuild interval the rate considers, updates.
 const MAX_INTERVAL: u32 = 4096;
 
+/// The first pose goes in by the clip tree (no build) only when its SAH is within this
+/// factor of a fresh build's at every sampled pose: the clip's start (where play starts) is
+/// one of them, and a clip that starts far from where it spends its time (an explosion: 43x
+/// at the compact first pose, 1.4x mid-flight) would trace its first frames through a poor
+/// tree.
+pub(crate) const CLIP_FIRST_WORST: f64 = 1.5;
+
 /// What `auto` has measured of one strategy on one BLAS.
 #[derive(Clone, Copy, Debug, Default)]
 struct Trial {
@@ -117,6 +124,8 @@ pub(crate) struct ClipTree {
     pub blas: Option<Box<Blas>>,
     /// Its mean SAH over a fresh build's at the sampled poses.
     pub quality: f64,
+    /// Its largest SAH over a fresh build's at one sampled pose.
+    pub worst: f64,
     /// The mean time of those fresh builds, ms: the rebuild cost until one is measured.
     pub build_ms: f64,
 }
@@ -164,6 +173,13 @@ pub(crate) fn cost_rate(u: f64, g: f64, r: f64, v: f64) -> f64 {
     let star = if v * g > 0.0 { (2.0 * (r - u).max(0.0) / (v * g)).sqrt() } else { f64::from(MAX_INTERVAL) };
     let near = [0.5, 0.7, 0.85, 1.0, 1.2, 1.4, 2.0].map(|f| at(star * f));
     [1.0, 2.0, 3.0, 4.0, f64::from(MAX_INTERVAL)].map(at).into_iter().chain(near).fold(f64::INFINITY, f64::min)
+}
+
+impl ClipTree {
+    /// True when the first pose may go in by this tree ([`CLIP_FIRST_WORST`]).
+    pub fn fits_the_first_pose(&self) -> bool {
+        self.worst <= CLIP_FIRST_WORST
+    }
 }
 
 impl AutoState {
@@ -412,7 +428,7 @@ mod tests {
         );
         let mut s = AutoState {
             trace_ms: 50.0,
-            clip: Some(ClipTree { blas: Some(blas), quality: 1.02, build_ms: 1.0 }),
+            clip: Some(ClipTree { blas: Some(blas), quality: 1.02, worst: 1.05, build_ms: 1.0 }),
             ..Default::default()
         };
         for k in &AutoKeep::ALL[..3] {
@@ -539,5 +555,28 @@ mod tests {
         // From then on it keeps the clip tree, by refits.
         assert!(seen[swap + 1..].iter().all(|s| (s.1, s.3) == (AutoKeep::ClipTree, BlasAction::Refit)), "{seen:?}");
         assert_eq!(seen.len(), 19, "every frame after the first kept by a strategy: {seen:?}");
+    }
+
+    /// A clip tree much worse than a fresh build at one sampled pose (an explosion's compact
+    /// start) is not how the first pose goes in: that pose is built, the clip tree is kept for
+    /// later, and the world hits what a rebuilding one hits.
+    #[test]
+    fn a_clip_tree_poor_at_some_pose_does_not_take_the_first_pose() {
+        use crate::{prepare_policy, update_world, Reason, UpdatePolicy, World, WorldConfig};
+        use kinema_anim::{Animator, ClipSelection};
+        let scene = std::sync::Arc::new(kinema_scene::procedural::default_scene());
+        let mut a = Animator::new(std::sync::Arc::clone(&scene), ClipSelection::One(0)).expect("the default clip");
+        let mut w = World::new(a.scene(), a.plan(), &WorldConfig::default()).expect("the default world");
+        prepare_policy(&mut w, &mut a, &UpdatePolicy::Auto).expect("auto prepares");
+        let clip = w.meta[0].auto.clip.as_mut().expect("a clip tree");
+        assert!(clip.fits_the_first_pose(), "the tentacle's clip tree fits every pose ({})", clip.worst);
+        clip.worst = 43.0;
+        assert!(!clip.fits_the_first_pose());
+        let s = update_world(&mut a, &mut w, 0.0, &UpdatePolicy::Auto, None);
+        assert_ne!(s.update.blas[0].reason, Reason::ClipTreeFirst, "{:?}", s.update.blas[0]);
+        assert!(w.meta[0].auto.clip.as_ref().is_some_and(|c| c.blas.is_some()), "the clip tree is kept");
+        w.blases()[0].validate().expect("a valid tree");
+        let fresh = w.blases()[0].fresh_rebuild().expect("a rebuild");
+        assert!(w.blases()[0].sah_cost() <= fresh.sah_cost() * 1.0001, "a build of the first pose");
     }
 }

@@ -98,8 +98,8 @@ impl World {
 
     /// Makes, for every animated deforming BLAS, the clip-aware tree `auto` may switch to: a
     /// T-SAH build over the poses in `samples` (as [`World::prepare_clip_topology`]), kept
-    /// beside the BLAS with its quality, its mean SAH over a plain build's at each sampled
-    /// pose (the cost of one plain build per pose, in parallel). The BLASes themselves are
+    /// beside the BLAS with its quality, its mean (and worst) SAH over a plain build's at each
+    /// sampled pose (the cost of one plain build per pose, in parallel). The BLASes themselves are
     /// untouched; a BLAS whose samples do not fit its mesh gets no clip tree.
     pub fn prepare_auto_clip(&mut self, samples: &[Vec<Deformed>]) -> TopologyStats {
         let start = Instant::now();
@@ -138,7 +138,7 @@ fn sampled_positions(
     Some(poses)
 }
 
-/// The T-SAH tree over `poses` and its mean SAH over a plain build's at each of them.
+/// The T-SAH tree over `poses` and its mean and largest SAH over a plain build's at them.
 fn clip_tree(poses: &[Vec<glam::Vec3>], indices: &[[u32; 3]], build: &BuildConfig) -> Option<ClipTree> {
     let refs: Vec<&[glam::Vec3]> = poses.iter().map(Vec::as_slice).collect();
     let tree = Blas::build_over_poses(&refs, indices, build).ok()?;
@@ -159,6 +159,7 @@ fn clip_tree(poses: &[Vec<glam::Vec3>], indices: &[[u32; 3]], build: &BuildConfi
     }
     let n = measured.len() as f64;
     let quality = measured.iter().map(|m| m.0).sum::<f64>() / n;
+    let worst = measured.iter().map(|m| m.0).fold(1.0, f64::max);
     let build_ms = measured.iter().map(|m| m.1).sum::<f64>() / n;
-    Some(ClipTree { blas: Some(Box::new(tree)), quality, build_ms })
+    Some(ClipTree { blas: Some(Box::new(tree)), quality, worst, build_ms })
 }

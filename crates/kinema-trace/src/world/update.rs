@@ -316,7 +316,8 @@ impl BlasJob<'_> {
             return BlasRecord { reason: Reason::Mismatch, ..record(blas, meta, BlasAction::Skipped, 0.0) };
         };
         let positions = geom.posed_positions(dm);
-        if *self.policy == UpdatePolicy::Auto && meta.policy.fresh && meta.auto.clip.is_some() {
+        let clip_first = meta.auto.clip.as_ref().is_some_and(super::auto::ClipTree::fits_the_first_pose);
+        if *self.policy == UpdatePolicy::Auto && meta.policy.fresh && clip_first {
             // The first pose goes in by the clip tree: no build.
             return BlasRecord { reason: Reason::ClipTreeFirst, ..self.swap_clip_tree(blas, meta, positions) };
         }
