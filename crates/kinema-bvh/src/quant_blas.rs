@@ -131,12 +131,14 @@ impl Blas {
                 .zip(qpackets.par_chunks_mut(CHUNK))
                 .zip(slot_indices.par_chunks(4 * CHUNK))
                 .zip(boxes.par_chunks_mut(CHUNK))
-                .for_each(|(((p, qp), idx), b)| move_packets(p, qp, idx, b, vq, &grid));
+                .for_each(|(((packets, qpackets), slot_indices), boxes)| {
+                    move_packets(Run { packets, qpackets, slot_indices, boxes }, vq, &grid);
+                });
         } else {
             for (o, &p) in vertex_q.iter_mut().zip(positions) {
                 *o = grid.coords(p);
             }
-            move_packets(packets, qpackets, slot_indices, boxes, vertex_q, &grid);
+            move_packets(Run { packets, qpackets, slot_indices, boxes }, vertex_q, &grid);
         }
         true
     }
@@ -164,23 +166,22 @@ impl Blas {
     }
 }
 
-/// [`move_packet`] over runs of packets, their slots' index triples and boxes, on the thread's
+/// A run of packets being moved: both copies, their slots' index triples, their boxes.
+struct Run<'a> {
+    packets: &'a mut [Tri4],
+    qpackets: &'a mut [Tri4Q],
+    slot_indices: &'a [[u32; 3]],
+    boxes: &'a mut [Aabb],
+}
+
+/// [`move_packet`] over `run`, from the grid coordinates `vertex_q` on `g`, on the thread's
 /// kernel path (AVX2 code where it runs; the same operations, so the same bits, either way).
-fn move_packets(
-    packets: &mut [Tri4],
-    qpackets: &mut [Tri4Q],
-    slot_indices: &[[u32; 3]],
-    boxes: &mut [Aabb],
-    vertex_q: &[[u16; 3]],
-    g: &VertexGrid,
-) {
+fn move_packets(run: Run, vertex_q: &[[u16; 3]], g: &VertexGrid) {
     match crate::KernelIsa::current() {
         // SAFETY: `current` only returns paths the CPU supports.
         #[cfg(target_arch = "x86_64")]
-        crate::KernelIsa::Avx2 | crate::KernelIsa::Avx512 => unsafe {
-            move_packets_avx2(packets, qpackets, slot_indices, boxes, vertex_q, g);
-        },
-        _ => move_packets_body(packets, qpackets, slot_indices, boxes, vertex_q, g),
+        crate::KernelIsa::Avx2 | crate::KernelIsa::Avx512 => unsafe { move_packets_avx2(run, vertex_q, g) },
+        _ => move_packets_body(run, vertex_q, g),
     }
 }
 
@@ -190,26 +191,13 @@ fn move_packets(
 /// The CPU must support AVX2, FMA, BMI1/2 and LZCNT.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt")]
-unsafe fn move_packets_avx2(
-    packets: &mut [Tri4],
-    qpackets: &mut [Tri4Q],
-    slot_indices: &[[u32; 3]],
-    boxes: &mut [Aabb],
-    vertex_q: &[[u16; 3]],
-    g: &VertexGrid,
-) {
-    move_packets_body(packets, qpackets, slot_indices, boxes, vertex_q, g);
+unsafe fn move_packets_avx2(run: Run, vertex_q: &[[u16; 3]], g: &VertexGrid) {
+    move_packets_body(run, vertex_q, g);
 }
 
 #[inline(always)]
-fn move_packets_body(
-    packets: &mut [Tri4],
-    qpackets: &mut [Tri4Q],
-    slot_indices: &[[u32; 3]],
-    boxes: &mut [Aabb],
-    vertex_q: &[[u16; 3]],
-    g: &VertexGrid,
-) {
+fn move_packets_body(run: Run, vertex_q: &[[u16; 3]], g: &VertexGrid) {
+    let Run { packets, qpackets, slot_indices, boxes } = run;
     let work = packets.iter_mut().zip(qpackets.iter_mut()).zip(slot_indices.chunks(4)).zip(boxes.iter_mut());
     for (((p, qp), idx), b) in work {
         *b = move_packet(p, qp, idx, vertex_q, g);
