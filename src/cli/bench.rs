@@ -52,10 +52,8 @@ pub struct BenchArgs {
     /// BLAS builder presets, comma-separated: fast, balanced, high.
     #[arg(long, value_delimiter = ',', default_value = "balanced")]
     pub builders: Vec<Preset>,
-    /// How every run's BLASes store the vertices they trace: f32 (exact) or u16 (lossy:
-    /// snapped to a 16-bit grid over each mesh's box; see docs/accuracy.md).
-    #[arg(long, default_value = "f32")]
-    pub vertices: VertexPrecision,
+    #[command(flatten)]
+    pub vertices: super::VertexArgs,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "320x180")]
     pub size: String,
@@ -173,7 +171,7 @@ fn prepare(
     let settings =
         RenderSettings { mode: a.mode, spp: a.spp.max(1), max_depth: a.max_depth, ..RenderSettings::default() };
     let size = parse_size(&a.size)?;
-    Ok(((probe, probe_world), SpecParts { times, size, settings, vertices: a.vertices }))
+    Ok(((probe, probe_world), SpecParts { times, size, settings, vertices: a.vertices.vertices }))
 }
 
 /// The bench report of the first `policies` policies (with every builder) for `crowd`.
@@ -197,7 +195,7 @@ fn bench_report(
         mode: a.mode.to_string(),
         threads: rayon::current_num_threads(),
         repeat: a.repeat,
-        vertices: a.vertices.to_string(),
+        vertices: a.vertices.vertices.to_string(),
         crowd: report::CrowdReport::new(&probe, &probe_world),
         policies: measure_all(a, &spec, policies)?,
     })

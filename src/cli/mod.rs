@@ -13,6 +13,7 @@ mod morph_args;
 mod raybench;
 mod render;
 mod verify;
+mod vertex_args;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,7 @@ pub use crowd::CrowdArgs;
 pub use env_args::EnvArgs;
 pub use load::{load_scene, parse_clip_offsets, parse_size, select_clip};
 pub use morph_args::MorphArgs;
+pub use vertex_args::VertexArgs;
 
 /// Kinema: a ray tracer for animated glTF scenes on a two-level BVH.
 #[derive(Parser, Debug)]

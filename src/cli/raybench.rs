@@ -8,7 +8,7 @@ use clap::Args;
 use glam::Vec3;
 use kinema_bench_support::standard_rays::{self as sr, Checksum, StandardView};
 use kinema_bench_support::{median, time_ms};
-use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest, VertexPrecision};
+use kinema_bvh::{Aabb, Blas, BuildConfig, Hit, Preset, Ray, TriangleTest};
 use kinema_scene::Scene;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -25,10 +25,8 @@ pub struct RaybenchArgs {
     /// Builder preset: fast, balanced or high.
     #[arg(long, default_value = "balanced")]
     pub builder: Preset,
-    /// How the BLAS stores the vertices it traces: f32 (exact) or u16 (snapped to a 16-bit
-    /// grid over the mesh's box: lossy).
-    #[arg(long, default_value = "f32")]
-    pub vertices: VertexPrecision,
+    #[command(flatten)]
+    pub vertices: super::VertexArgs,
     /// Which of the file's scenes to read (default: the file's `scene`, else the first).
     #[arg(long, value_name = "N")]
     pub scene: Option<usize>,
@@ -137,7 +135,7 @@ fn checksum(hits: &[Option<(f32, Vec3)>]) -> Checksum {
 fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
     let (pos, idx) = world_triangles(scene);
     anyhow::ensure!(!idx.is_empty(), "{}: no triangles to trace", scene.name);
-    let config = BuildConfig { vertices: args.vertices, ..BuildConfig::preset(args.builder) };
+    let config = BuildConfig { vertices: args.vertices.vertices, ..BuildConfig::preset(args.builder) };
     let (build_ms, blas) = time_ms(|| Blas::build(&pos, &idx, &config));
     let mut blas = blas.with_context(|| format!("{}: BVH build", scene.name))?;
     let (refit_ms, refit) = time_ms(|| blas.refit(&pos));
@@ -170,7 +168,7 @@ fn bench(args: &RaybenchArgs, scene: &Scene) -> anyhow::Result<Report> {
         file: scene.name.clone(),
         triangles: idx.len(),
         builder: args.builder.to_string(),
-        vertices: args.vertices.to_string(),
+        vertices: args.vertices.vertices.to_string(),
         threads: args.threads,
         isa: kinema_bvh::kernel_isa(),
         build_ms,

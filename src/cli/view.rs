@@ -32,10 +32,9 @@ pub struct ViewArgs {
     /// sah:R, auto, stale:N); the panel's menu changes it.
     #[arg(long)]
     pub policy: Option<kinema_trace::UpdatePolicy>,
-    /// Initial vertex storage of the BLASes: f32 (exact) or u16 (lossy, snapped to a 16-bit
-    /// grid); the panel's BVH section changes it.
-    #[arg(long)]
-    pub vertices: Option<kinema_trace::VertexPrecision>,
+    // The initial vertex storage; the panel's BVH section changes it.
+    #[command(flatten)]
+    pub vertices: crate::cli::VertexArgs,
     /// Initial overlay (as `kinema render --overlay`: bvh[:DEPTH|leaves], tlas:/blas:,
     /// rebuilt:blend|side, only:N, skeleton, nolegend); the panel's BVH section changes it.
     #[arg(long)]
@@ -85,7 +84,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         mode: args.mode,
         spp: args.spp,
         policy: args.policy,
-        vertices: args.vertices,
+        vertices: args.vertices.vertices,
         overlay: args.overlay,
         env: args.env.env.clone(),
         env_rotation: args.env.env_rotation,

@@ -81,9 +81,7 @@ impl App {
         if let Some(policy) = opts.policy {
             session.bvh.set_policy(policy);
         }
-        if let Some(vertices) = opts.vertices {
-            session.bvh.vertices = vertices;
-        }
+        session.bvh.vertices = opts.vertices;
         if let Some(overlay) = opts.overlay {
             session.overlay = overlay;
         }

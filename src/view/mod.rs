@@ -47,8 +47,8 @@ pub struct ViewOptions {
     pub spp: Option<u32>,
     /// Initial BVH update policy.
     pub policy: Option<kinema_trace::UpdatePolicy>,
-    /// Initial vertex storage of the BLASes (default: f32).
-    pub vertices: Option<kinema_trace::VertexPrecision>,
+    /// Initial vertex storage of the BLASes.
+    pub vertices: kinema_trace::VertexPrecision,
     /// Initial overlay.
     pub overlay: Option<kinema_trace::overlay::OverlaySpec>,
     /// Environment map to light the scene with.

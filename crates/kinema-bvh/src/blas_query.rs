@@ -2,6 +2,7 @@
 
 use crate::leaves::{QuantTriLeaves, SphereLeaves, TriLeaves};
 use crate::prep::RayPrep;
+use crate::quant::GridLanes;
 use crate::ray::{NoStats, StatsSink};
 use crate::slab::Kernel;
 use crate::traverse::{any, any_isa, closest, closest_isa};
@@ -16,11 +17,11 @@ macro_rules! on_leaves {
         let (inst, $nodes) = ($inst, &blas.wide.nodes[..]);
         match (&blas.prims, $test) {
             (Prims::Triangles { quant: Some(q), .. }, TriangleTest::Watertight) => {
-                let $leaves = &QuantTriLeaves::<true> { packets: &q.packets, grid: q.lanes, inst };
+                let $leaves = &QuantTriLeaves::<true> { packets: &q.packets, grid: GridLanes::from(&q.grid), inst };
                 $body
             }
             (Prims::Triangles { quant: Some(q), .. }, TriangleTest::MollerTrumbore) => {
-                let $leaves = &QuantTriLeaves::<false> { packets: &q.packets, grid: q.lanes, inst };
+                let $leaves = &QuantTriLeaves::<false> { packets: &q.packets, grid: GridLanes::from(&q.grid), inst };
                 $body
             }
             (Prims::Triangles { packets, .. }, TriangleTest::Watertight) => {

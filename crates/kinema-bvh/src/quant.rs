@@ -9,7 +9,7 @@
 //! the snapping and in the leaf test, so the traced triangles are the snapped ones bit for bit.
 
 use crate::tri4::{Tri4, NO_PRIM};
-use crate::{BuildConfig, VertexPrecision};
+use crate::{Aabb, BuildConfig, VertexPrecision};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -32,10 +32,7 @@ impl VertexGrid {
     /// (or last grid point) overflows `f32`. The positions must be finite.
     #[must_use]
     pub fn over(positions: &[Vec3]) -> Option<VertexGrid> {
-        let (lo, hi) = positions.iter().fold((glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY), |(lo, hi), &p| {
-            (lo.min(p.into()), hi.max(p.into()))
-        });
-        let (lo, hi) = (Vec3::from(lo), Vec3::from(hi));
+        let Aabb { min: lo, max: hi } = Aabb::from_points(positions);
         let step = (hi - lo) / GRID_MAX;
         let inv_step = Vec3::select(step.cmpgt(Vec3::ZERO), step.recip(), Vec3::ZERO);
         let grid = VertexGrid { origin: lo, step, inv_step };
@@ -147,7 +144,6 @@ impl From<&VertexGrid> for GridLanes {
 #[derive(Clone, Debug)]
 pub(crate) struct QuantTris {
     pub grid: VertexGrid,
-    pub lanes: GridLanes,
     pub vertex_q: Vec<[u16; 3]>,
     pub packets: Vec<Tri4Q>,
 }

@@ -12,18 +12,6 @@ use rayon::prelude::*;
 /// Packets per parallel work item of a refit.
 const CHUNK: usize = 256;
 
-/// Keeps `snapped`'s grid and coordinates in `quant` (reusing its packets' allocation), or
-/// drops the copy for exact storage; the packets are rewritten by [`Blas::requantize`].
-pub(crate) fn store_grid(quant: &mut Option<Box<QuantTris>>, snapped: Option<Snapped>) {
-    match (snapped, quant.as_mut()) {
-        (Some(s), Some(q)) => {
-            (q.grid, q.lanes, q.vertex_q) = (s.grid, GridLanes::from(&s.grid), s.vertex_q);
-        }
-        (Some(s), None) => *quant = Some(Box::new(QuantTris::new(s.grid, s.vertex_q))),
-        (None, _) => *quant = None,
-    }
-}
-
 /// Lane `l`'s grid vertices (`idx[l]` into `vertex_q`), or `None` for a padding lane.
 #[inline(always)]
 fn lane_coords(id: u32, idx: Option<&[u32; 3]>, vertex_q: &[[u16; 3]]) -> Option<[[u16; 3]; 3]> {
@@ -71,15 +59,16 @@ fn move_packet(p: &mut Tri4, qp: &mut Tri4Q, idx: &[[u32; 3]], vertex_q: &[[u16;
 
 impl QuantTris {
     fn new(grid: VertexGrid, vertex_q: Vec<[u16; 3]>) -> Self {
-        QuantTris { grid, lanes: GridLanes::from(&grid), vertex_q, packets: Vec::new() }
+        QuantTris { grid, vertex_q, packets: Vec::new() }
     }
 }
 
 impl Blas {
-    /// Installs (or, for `None`, drops) the reduced-precision copy and fills its packets.
+    /// Installs (or, for `None`, drops) the reduced-precision copy of a new build and fills
+    /// its packets.
     pub(crate) fn set_quant(&mut self, snapped: Option<Snapped>) {
         let Prims::Triangles { quant, .. } = &mut self.prims else { return };
-        store_grid(quant, snapped);
+        *quant = snapped.map(|s| Box::new(QuantTris::new(s.grid, s.vertex_q)));
         self.requantize();
     }
 
@@ -117,7 +106,7 @@ impl Blas {
         };
         let Prims::Triangles { packets, slot_indices, quant, .. } = &mut self.prims else { return false };
         let q = quant.get_or_insert_with(|| Box::new(QuantTris::new(grid, Vec::new())));
-        (q.grid, q.lanes) = (grid, GridLanes::from(&grid));
+        q.grid = grid;
         q.vertex_q.resize(positions.len(), [0; 3]);
         q.packets.resize(packets.len(), Tri4Q::EMPTY);
         let boxes = &mut self.packet_boxes;
@@ -159,7 +148,8 @@ impl Blas {
         if q.packets.len() != packets.len() {
             return Err(ValidateError::QuantMismatch { packet: q.packets.len().min(packets.len()) });
         }
-        match packets.iter().zip(&q.packets).position(|(p, qp)| !qp.stands_for(p, &q.lanes)) {
+        let lanes = GridLanes::from(&q.grid);
+        match packets.iter().zip(&q.packets).position(|(p, qp)| !qp.stands_for(p, &lanes)) {
             Some(packet) => Err(ValidateError::QuantMismatch { packet }),
             None => Ok(()),
         }

@@ -57,10 +57,8 @@ pub struct RenderArgs {
     /// BLAS builder preset: fast, balanced or high.
     #[arg(long, default_value = "balanced")]
     pub builder: Preset,
-    /// How the BLASes store the vertices they trace: f32 (exact) or u16 (lossy: snapped to a
-    /// 16-bit grid over each mesh's box; see docs/accuracy.md).
-    #[arg(long, default_value = "f32")]
-    pub vertices: VertexPrecision,
+    #[command(flatten)]
+    pub vertices: crate::cli::VertexArgs,
     /// Image seed (same seed, same image, on any number of threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -176,7 +174,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let name = scene.name.clone();
     let mut config = WorldConfig::with_preset(args.builder);
-    config.build.vertices = args.vertices;
+    config.build.vertices = args.vertices.vertices;
     let prepare = || -> anyhow::Result<(Animator, World)> {
         let mut animator = args.crowd.animator(scene, clip, args.seed)?;
         for (node, weights) in args.morph.resolve(animator.scene())? {
@@ -265,7 +263,7 @@ fn job_of(args: &RenderArgs, (w, h): (u32, u32), spp: u32, range: &std::ops::Ran
         policy: args.policy.to_string(),
         builder: args.builder.to_string(),
         overlay: (!args.overlay.is_empty()).then(|| args.overlay.to_string()),
-        vertices: (args.vertices != VertexPrecision::Exact).then(|| args.vertices.to_string()),
+        vertices: (args.vertices.vertices != VertexPrecision::Exact).then(|| args.vertices.vertices.to_string()),
         env: args.env.describe()?,
         morph: (!args.morph.morph.is_empty()).then(|| args.morph.morph.join(" ")),
         clip_offset: (!args.clip_offset.is_empty()).then(|| args.clip_offset.join(" ")),
