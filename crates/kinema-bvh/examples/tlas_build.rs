@@ -24,6 +24,9 @@ struct Args {
     /// jitter, a random turn about +Y, scale 0.8-1.2), not scattered through a 2000^3 cube.
     #[arg(long)]
     grid: bool,
+    /// Time only the in-place rebuilds (no new trees, no refit): the steadiest figure.
+    #[arg(long)]
+    in_place: bool,
 }
 
 fn hash(mut x: u32) -> f32 {
@@ -36,7 +39,7 @@ fn hash(mut x: u32) -> f32 {
 }
 
 fn main() {
-    let Args { n, repeats, only, grid } = Args::parse();
+    let Args { n, repeats, only, grid, in_place } = Args::parse();
     let side = (n as f32).sqrt().ceil() as u32;
     let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
     let indices = vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
@@ -61,8 +64,9 @@ fn main() {
     let builders = [("binned SAH", Builder::BinnedSah { bins: 16 }), ("LBVH", Builder::Lbvh)];
     let blas_boxes: Vec<Aabb> = blases.iter().map(Blas::bounds).collect();
     for (name, builder) in builders.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| n.contains(o))) {
+        let new_runs = if in_place { 1 } else { repeats.max(1) };
         let mut ms: Vec<f64> =
-            (0..repeats.max(1)).map(|_| time_ms(|| Tlas::build_with(&instances, &blases, builder)).0).collect();
+            (0..new_runs).map(|_| time_ms(|| Tlas::build_with(&instances, &blases, builder)).0).collect();
         let mid = median(&mut ms);
         // In place, as a world rebuilds: the buffers of the last build are reused.
         let mut tlas = Tlas::build_with(&instances, &blases, builder);
@@ -76,6 +80,9 @@ fn main() {
             again[0],
             tlas.sah_cost()
         );
+    }
+    if in_place {
+        return;
     }
     // Refit, as a crowd's frames do: every instance moved a little (1% of the spread) and
     // turned, the tree refitted; SAH against a fresh binned build over the moved instances.

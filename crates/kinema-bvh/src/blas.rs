@@ -359,6 +359,13 @@ impl Blas {
     pub fn config(&self) -> &BuildConfig {
         &self.config
     }
+
+    /// Sets the size from which this BLAS's refits and rebuilds run on rayon
+    /// ([`BuildConfig::parallel_threshold`]; 0 = never) without rebuilding it: a tree built
+    /// on one thread (a background rebuild) then refits in parallel like the one it replaces.
+    pub fn set_parallel_threshold(&mut self, primitives: usize) {
+        self.config.parallel_threshold = primitives;
+    }
 }
 
 fn sphere_box(s: Vec4) -> Aabb {

@@ -6,7 +6,7 @@
 //! node `i` slot `s` is the same subtree frame after frame and the ratio is refit's bloat. A
 //! tree whose topology changed after its build (rotations) has no reference: growth is `None`.
 
-use crate::wide::{is_leaf, Wide, EMPTY, W};
+use crate::wide::{is_leaf, WNode, Wide, EMPTY, W};
 use crate::{Aabb, Blas, BvhError, Tlas};
 
 /// Which boxes of a tree to list.
@@ -54,7 +54,7 @@ impl BuiltAreas {
     /// [`BuiltAreas::of`] into `self`, reusing its buffer (a TLAS rebuilt in place).
     pub(crate) fn refill(&mut self, w: &Wide) {
         self.slots.clear();
-        self.slots.extend(w.nodes.iter().map(|n| std::array::from_fn(|s| n.slot_box(s).half_area())));
+        self.slots.extend(w.nodes.iter().map(WNode::slot_half_areas));
         self.root = w.nodes.first().map_or(0.0, |n| n.bounds().half_area());
     }
 

@@ -55,10 +55,10 @@ pub(crate) fn sah(w: &Wide, ct: f32, ci: f32) -> f32 {
     let mut cost = 0.0f64;
     for n in &w.nodes {
         cost += f64::from(ct) * f64::from(n.bounds().half_area());
-        for i in 0..W {
-            if n.child[i] != EMPTY && is_leaf(n.child[i]) {
-                let count = leaf_range(n.child[i]).1 as f64;
-                cost += f64::from(ci) * f64::from(n.slot_box(i).half_area()) * count;
+        for (&c, area) in n.child.iter().zip(n.slot_half_areas()) {
+            if c != EMPTY && is_leaf(c) {
+                let count = leaf_range(c).1 as f64;
+                cost += f64::from(ci) * f64::from(area) * count;
             }
         }
     }

@@ -74,16 +74,37 @@ fn transform_box(m: &Affine3A, b: Aabb) -> Aabb {
 /// Every instance's reference (its world box and index), with an empty box for one the TLAS
 /// skips, into `out` (on rayon's pool for many instances). Returns how many are skipped.
 fn place_all(instances: &[Instance], blas_boxes: &[Aabb], out: &mut Vec<PrimRef>) -> usize {
-    out.clear();
-    let place = |(i, inst): (usize, &Instance)| {
+    let place = |i: usize, inst: &Instance| {
         PrimRef::new(world_box(inst, blas_boxes).ok().flatten().unwrap_or(Aabb::EMPTY), i as u32)
     };
-    if instances.len() >= PAR_INSTANCES {
-        out.par_extend(instances.par_iter().enumerate().with_min_len(1024).map(place));
-    } else {
-        out.extend(instances.iter().enumerate().map(place));
-    }
+    fill_from(out, instances, PrimRef::new(Aabb::EMPTY, 0), place);
     out.iter().filter(|r| r.bounds().is_empty()).count()
+}
+
+/// Instances per task of [`fill_from`].
+const FILL_CHUNK: usize = 2048;
+
+/// Sets `out` to `f(i, &src[i])` for every `i`, written in place (its buffer reused; on
+/// rayon's pool from [`PAR_INSTANCES`] items, in chunks of [`FILL_CHUNK`]). `blank` only
+/// pads the buffer before it is overwritten.
+pub(crate) fn fill_from<S: Sync, T: Copy + Send>(
+    out: &mut Vec<T>,
+    src: &[S],
+    blank: T,
+    f: impl Fn(usize, &S) -> T + Sync,
+) {
+    out.truncate(src.len());
+    out.resize(src.len(), blank);
+    let chunk = |(c, (dst, from)): (usize, (&mut [T], &[S]))| {
+        for (k, (d, s)) in dst.iter_mut().zip(from).enumerate() {
+            *d = f(c * FILL_CHUNK + k, s);
+        }
+    };
+    if src.len() >= PAR_INSTANCES {
+        out.par_chunks_mut(FILL_CHUNK).zip(src.par_chunks(FILL_CHUNK)).enumerate().for_each(chunk);
+    } else {
+        out.chunks_mut(FILL_CHUNK).zip(src.chunks(FILL_CHUNK)).enumerate().for_each(chunk);
+    }
 }
 
 impl Tlas {
@@ -146,16 +167,13 @@ impl Tlas {
         }
         areas.refill(&self.wide);
         self.wide.built = Some(areas);
-        self.items.clear();
-        self.boxes.clear();
-        let item = |r: &PrimRef| Item::of(&instances[r.id as usize], r.id);
-        if refs.len() >= PAR_INSTANCES {
-            self.items.par_extend(refs.par_iter().with_min_len(1024).map(item));
-            self.boxes.par_extend(refs.par_iter().with_min_len(1024).map(PrimRef::bounds));
+        if let Some(first) = instances.first() {
+            let item = |_, r: &PrimRef| Item::of(&instances[r.id as usize], r.id);
+            fill_from(&mut self.items, &refs, Item::of(first, 0), item);
         } else {
-            self.items.extend(refs.iter().map(item));
-            self.boxes.extend(refs.iter().map(PrimRef::bounds));
+            self.items.clear();
         }
+        fill_from(&mut self.boxes, &refs, Aabb::EMPTY, |_, r| r.bounds());
         self.source_len = instances.len();
         self.built_sah = self.sah_cost();
         self.spare_refs = refs;

@@ -76,6 +76,20 @@ impl WNode {
         }
     }
 
+    /// Half the area of each slot's box, bit for bit `slot_box(i).half_area()` (0 for an
+    /// empty slot), four slots at a time.
+    #[inline(always)]
+    pub fn slot_half_areas(&self) -> [f32; W] {
+        let mut out = [0.0; W];
+        for (h, four) in out.chunks_exact_mut(4).enumerate() {
+            let b = |row: usize| self.b[row][h];
+            let (ex, ey, ez) = (b(1) - b(0), b(3) - b(2), b(5) - b(4));
+            let empty = ex.cmplt(Vec4::ZERO) | ey.cmplt(Vec4::ZERO) | ez.cmplt(Vec4::ZERO);
+            four.copy_from_slice(&Vec4::select(empty, Vec4::ZERO, ex * ey + ey * ez + ez * ex).to_array());
+        }
+        out
+    }
+
     /// Union of the slot boxes.
     #[inline(always)]
     pub fn bounds(&self) -> Aabb {
@@ -191,6 +205,13 @@ mod tests {
         assert_eq!(n.slot_box(6), a);
         assert!(n.slot_box(5).is_empty());
         assert_eq!(n.bounds(), a);
+        let flat = Aabb::new(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 5.0, 7.0));
+        n.set_slot_box(1, flat);
+        let areas = n.slot_half_areas();
+        for (i, &got) in areas.iter().enumerate() {
+            assert_eq!(got.to_bits(), n.slot_box(i).half_area().to_bits(), "slot {i}");
+        }
+        assert_eq!((areas[6], areas[1], areas[0]), (9.0 + 9.0 + 9.0, 12.0, 0.0));
     }
 
     #[test]

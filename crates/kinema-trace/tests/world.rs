@@ -246,6 +246,11 @@ fn background_rebuilds_are_swapped_in_and_change_no_hit() {
     let swap = actions.iter().find(|a| a.0 == BlasAction::Swap).expect("a background rebuild was swapped in");
     assert!(matches!(swap.1, kinema_trace::Reason::Swapped { frames } if frames >= 1), "{actions:?}");
     assert!(actions.iter().all(|a| a.0 != BlasAction::Rebuild || a.1 == kinema_trace::Reason::FirstPose));
+    // Built on one thread, the swapped-in tree refits (and rebuilds) in parallel as the
+    // world's configuration says, like the tree it replaced.
+    let threshold = world.config().build.parallel_threshold;
+    assert_eq!(world.blases()[0].config().parallel_threshold, threshold);
+    assert!(threshold > 0);
     // A clone has no rebuild in flight: it refits and starts its own.
     let mut copy = world.clone();
     let s = update_world(&mut aa, &mut copy, 1.0, &UpdatePolicy::Async, None);

@@ -295,6 +295,21 @@ impl AutoState {
         }
     }
 
+    /// [`AutoState::stash_clip_tree`] of a tree that is being replaced: moved into the stash
+    /// when it wants one (no copy), else given back.
+    pub fn stash_replaced(&mut self, old: Blas) -> Option<Blas> {
+        if self.current != AutoKeep::ClipTree {
+            return Some(old);
+        }
+        match self.clip.as_mut().filter(|c| c.blas.is_none()) {
+            Some(clip) => {
+                clip.blas = Some(Box::new(old));
+                None
+            }
+            None => Some(old),
+        }
+    }
+
     /// Records one run of `keep`: its time and the SAH before and after.
     pub fn record(&mut self, keep: AutoKeep, ms: f64, sah_before: f32, sah_after: f32) {
         let growth = if sah_before > 0.0 && sah_after > 0.0 && sah_before.is_finite() && sah_after.is_finite() {

@@ -4,6 +4,7 @@
 use glam::{Vec2, Vec3, Vec4};
 use kinema_anim::DeformedMesh;
 use kinema_scene::Mesh;
+use std::sync::Arc;
 
 /// Marks a triangle that uses the default material.
 pub(crate) const DEFAULT_MATERIAL: u32 = u32::MAX;
@@ -24,8 +25,9 @@ pub(crate) struct MeshGeom {
     /// The file's TANGENTs (object space, `w` the handedness) when every primitive has them;
     /// empty otherwise, and for posed meshes (their tangents would need deforming too).
     pub tangents: Vec<Vec4>,
-    /// Triangles, indices into the concatenated vertices; the BLAS's primitive order.
-    pub indices: Vec<[u32; 3]>,
+    /// Triangles, indices into the concatenated vertices; the BLAS's primitive order. Shared
+    /// (never changed after the world is made) so a background rebuild takes them uncopied.
+    pub indices: Arc<[[u32; 3]]>,
     /// Material index per triangle, or [`DEFAULT_MATERIAL`].
     pub tri_material: Vec<u32>,
     /// First vertex of each primitive in the concatenated list.
@@ -41,6 +43,7 @@ impl MeshGeom {
     /// the default material.
     pub fn from_mesh(mesh: &Mesh, material_count: usize) -> Self {
         let mut g = MeshGeom::default();
+        let mut indices: Vec<[u32; 3]> = Vec::new();
         let all_normals = mesh.primitives.iter().all(|p| p.normals.len() == p.positions.len());
         let all_tangents = mesh.primitives.iter().all(|p| p.tangents.len() == p.positions.len());
         let any_uvs1 = mesh.primitives.iter().any(|p| !p.uvs1.is_empty());
@@ -74,9 +77,10 @@ impl MeshGeom {
             let material = p.material.filter(|&m| m < material_count).map_or(DEFAULT_MATERIAL, |m| m as u32);
             let base = base as u32;
             // Saturating: an index past the end stays out of range, and the BVH build rejects it.
-            g.indices.extend(p.indices.iter().map(|t| t.map(|i| i.saturating_add(base))));
-            g.tri_material.resize(g.indices.len(), material);
+            indices.extend(p.indices.iter().map(|t| t.map(|i| i.saturating_add(base))));
+            g.tri_material.resize(indices.len(), material);
         }
+        g.indices = indices.into();
         g
     }
 

@@ -384,7 +384,7 @@ impl BlasJob<'_> {
         &self,
         blas: &mut Blas,
         meta: &mut BlasMeta,
-        mesh: (&[glam::Vec3], &[[u32; 3]]),
+        mesh: (&[glam::Vec3], &Arc<[[u32; 3]]>),
         pending: &mut Option<Pending>,
     ) -> BlasRecord {
         let (positions, indices) = mesh;

@@ -6,6 +6,7 @@ use super::update::{record, run_partial, BlasJob, BlasRecord};
 use super::{AutoKeep, BlasAction, BlasMeta, PartialBudget, Reason, PARTIAL_FRACTION};
 use crate::frame::ms_since;
 use kinema_bvh::Blas;
+use std::sync::Arc;
 use std::time::Instant;
 
 impl BlasJob<'_> {
@@ -16,7 +17,7 @@ impl BlasJob<'_> {
         &self,
         blas: &mut Blas,
         meta: &mut BlasMeta,
-        mesh: (&[glam::Vec3], &[[u32; 3]]),
+        mesh: (&[glam::Vec3], &Arc<[[u32; 3]]>),
         pending: &mut Option<Pending>,
     ) -> BlasRecord {
         let (positions, indices) = mesh;
@@ -115,8 +116,8 @@ impl BlasJob<'_> {
         if built.refit(positions).is_err() {
             return self.apply(blas, meta, positions, BlasAction::Refit);
         }
-        meta.auto.stash_clip_tree(blas);
-        *blas = built;
+        // The tree in place goes into the clip-tree stash if that wants it (moved, not copied).
+        drop(meta.auto.stash_replaced(std::mem::replace(blas, built)));
         let ms = ms_since(start);
         let sah = blas.sah_cost();
         meta.policy.restart(sah, sah, ms);
