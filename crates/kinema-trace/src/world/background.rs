@@ -130,8 +130,8 @@ impl Starter {
 
 /// Makes the calling thread the last the OS runs (nice 19), so a background rebuild takes
 /// the cores the trace leaves idle instead of slowing it. Linux only (elsewhere a no-op);
-/// failure is harmless and ignored. (`SCHED_IDLE` was measured worse on 2 cores: frames
-/// 1.23x a refit's against 1.08x, docs/benchmarks.md.)
+/// failure is harmless and ignored. (`SCHED_IDLE` was tried and was no better within the
+/// noise of whole-frame runs on 2 cores, docs/benchmarks.md.)
 fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority only reads its integer arguments; `who = 0` with PRIO_PROCESS names
