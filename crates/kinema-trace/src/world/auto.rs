@@ -287,27 +287,29 @@ impl AutoState {
     /// kept for a later swap back. Refits change no topology, so the copy taken now is the
     /// clip tree (its boxes are recomputed at the swap).
     pub fn stash_clip_tree(&mut self, in_place: &Blas) {
-        if self.current != AutoKeep::ClipTree {
-            return;
-        }
-        if let Some(clip) = self.clip.as_mut().filter(|c| c.blas.is_none()) {
-            clip.blas = Some(Box::new(in_place.clone()));
+        if let Some(stash) = self.empty_stash() {
+            *stash = Some(Box::new(in_place.clone()));
         }
     }
 
     /// [`AutoState::stash_clip_tree`] of a tree that is being replaced: moved into the stash
     /// when it wants one (no copy), else given back.
     pub fn stash_replaced(&mut self, old: Blas) -> Option<Blas> {
-        if self.current != AutoKeep::ClipTree {
-            return Some(old);
-        }
-        match self.clip.as_mut().filter(|c| c.blas.is_none()) {
-            Some(clip) => {
-                clip.blas = Some(Box::new(old));
+        match self.empty_stash() {
+            Some(stash) => {
+                *stash = Some(Box::new(old));
                 None
             }
             None => Some(old),
         }
+    }
+
+    /// The clip tree's empty stash while the clip tree is the tree in place, else `None`.
+    fn empty_stash(&mut self) -> Option<&mut Option<Box<Blas>>> {
+        if self.current != AutoKeep::ClipTree {
+            return None;
+        }
+        self.clip.as_mut().map(|c| &mut c.blas).filter(|b| b.is_none())
     }
 
     /// Records one run of `keep`: its time and the SAH before and after.
