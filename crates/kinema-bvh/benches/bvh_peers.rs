@@ -26,11 +26,16 @@ use kinema_bvh::{
 };
 use util::{median, median_of, time_ms, Mesh, Row, Tracer};
 
+/// The label of the balanced tree traced with the Möller-Trumbore test.
+const MOLLER: &str = "kinema balanced, Möller-Trumbore";
+
 struct Kinema<'a> {
     blas: Blas,
     mesh: &'a Mesh,
     /// The kernel path every batch runs on.
     isa: KernelIsa,
+    /// The triangle test every query uses.
+    test: TriangleTest,
 }
 
 impl Kinema<'_> {
@@ -43,16 +48,16 @@ impl Tracer for Kinema<'_> {
     #[inline]
     fn closest(&self, r: &Ray) -> Option<(f32, Vec3)> {
         let mut h = Hit::NONE;
-        self.blas.intersect(r, &mut h, TriangleTest::Watertight).then(|| (h.t, self.mesh.normal(h.prim as usize)))
+        self.blas.intersect(r, &mut h, self.test).then(|| (h.t, self.mesh.normal(h.prim as usize)))
     }
     #[inline]
     fn closest_t(&self, r: &Ray) -> Option<f32> {
         let mut h = Hit::NONE;
-        self.blas.intersect(r, &mut h, TriangleTest::Watertight).then_some(h.t)
+        self.blas.intersect(r, &mut h, self.test).then_some(h.t)
     }
     #[inline]
     fn occluded(&self, r: &Ray) -> bool {
-        self.blas.occluded(r, TriangleTest::Watertight)
+        self.blas.occluded(r, self.test)
     }
     fn closest_batch(&self, rays: &[Ray]) -> Checksum {
         self.on_path(|| sr::trace_closest(rays, |r| self.closest_t(r)))
@@ -87,21 +92,26 @@ fn main() {
 /// kernel path, and the balanced preset once more on every other path this CPU runs.
 fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + 'a>)> {
     let best = KernelIsa::best();
+    let w = TriangleTest::Watertight;
     let mut runs = vec![
-        ("kinema fast (lbvh)", BuildConfig::fast(), best),
-        ("kinema balanced (binned 32)", BuildConfig::balanced(), best),
-        ("kinema high (sweep)", BuildConfig::high(), best),
+        ("kinema fast (lbvh)", BuildConfig::fast(), best, w),
+        ("kinema balanced (binned 32)", BuildConfig::balanced(), best, w),
+        ("kinema high (sweep)", BuildConfig::high(), best, w),
         (
             "kinema balanced, u16 vertices",
             BuildConfig { vertices: VertexPrecision::Grid16, ..BuildConfig::balanced() },
             best,
+            w,
         ),
+        // Embree's default triangle test is Möller-Trumbore (not watertight): this row does
+        // the same job; `embree3 MEDIUM robust` is the like of the watertight rows.
+        (MOLLER, BuildConfig::balanced(), best, TriangleTest::MollerTrumbore),
     ];
     for isa in KernelIsa::supported().into_iter().rev().filter(|&k| k != best) {
-        runs.push(("kinema balanced (binned 32)", BuildConfig::balanced(), isa));
+        runs.push(("kinema balanced (binned 32)", BuildConfig::balanced(), isa, w));
     }
     let mut out: Vec<(Row, Box<dyn Tracer + 'a>)> = Vec::new();
-    for (label, cfg, isa) in runs {
+    for (label, cfg, isa, test) in runs {
         let cfg = util::env_overrides(cfg);
         let on_path = |f: &mut dyn FnMut()| with_kernel_isa(isa, f).expect("a supported kernel path");
         let mut build = 0.0;
@@ -118,10 +128,10 @@ fn kinema<'a>(mesh: &'a Mesh, opts: &util::Opts) -> Vec<(Row, Box<dyn Tracer + '
         row.refit_ms = Some(refit);
         let mut st = TraversalStats::default();
         for r in StandardView::of_points(&mesh.positions).small_batch() {
-            blas.intersect_counted(&r, &mut Hit::default(), TriangleTest::Watertight, &mut st);
+            blas.intersect_counted(&r, &mut Hit::default(), test, &mut st);
         }
         row.per_ray = Some((st.nodes_per_ray(), st.prims_per_ray()));
-        out.push((row, Box::new(Kinema { blas, mesh, isa })));
+        out.push((row, Box::new(Kinema { blas, mesh, isa, test })));
     }
     out
 }

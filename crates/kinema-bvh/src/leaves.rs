@@ -1,12 +1,12 @@
 //! Leaf tests of a BLAS: triangles (two tests, exact or 16-bit vertices) and spheres.
 
+use crate::moller4::moller4;
 use crate::prep::RayPrep;
 use crate::quant::{GridLanes, Tri4Q};
 use crate::ray::StatsSink;
 use crate::slab::Kernel;
 use crate::sphere::{sphere_t, sphere_uv};
 use crate::traverse::Leaves;
-use crate::tri::moller_trumbore;
 use crate::tri4::{watertight4, Hit4, Tri4};
 use crate::Hit;
 use glam::Vec4;
@@ -46,19 +46,10 @@ fn record(t: (f32, f32, f32), prim: u32, inst: u32, hit: &mut Hit) -> bool {
 #[inline(always)]
 fn test_packet<const WT: bool>(p: &Tri4, r: &RayPrep, tmax: f32) -> Hit4 {
     if WT {
-        return watertight4(r, p, tmax);
+        watertight4(r, p, tmax)
+    } else {
+        moller4(r, p, tmax)
     }
-    let mut h = Hit4 { mask: 0, t: [0.0; 4], u: [0.0; 4], v: [0.0; 4] };
-    let mut lanes = p.valid();
-    while lanes != 0 {
-        let l = lanes.trailing_zeros() as usize;
-        lanes &= lanes - 1;
-        if let Some((t, u, v)) = moller_trumbore(r, p.get(l), tmax) {
-            (h.t[l], h.u[l], h.v[l]) = (t, u, v);
-            h.mask |= 1 << l;
-        }
-    }
-    h
 }
 
 /// Records the closest of packet `p`'s hits `h` into `hit`; true when it changed.

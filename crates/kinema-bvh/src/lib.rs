@@ -39,6 +39,7 @@ mod error;
 mod instance;
 mod kernel;
 mod leaves;
+mod moller4;
 mod nodes;
 mod partial;
 mod partial_rebuild;

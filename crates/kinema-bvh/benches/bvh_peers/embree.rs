@@ -1,5 +1,5 @@
 //! Embree 3 (Debian's libembree-dev through the `embree3` crate): MEDIUM and HIGH scene
-//! builds, single rays (`rtcIntersect1` / `rtcOccluded1`), and the configuration in which
+//! builds, MEDIUM with `RTC_SCENE_FLAG_ROBUST` (its watertight configuration), single rays (`rtcIntersect1` / `rtcOccluded1`), and the configuration in which
 //! Embree 3 refits: a LOW-quality scene with `RTC_SCENE_FLAG_DYNAMIC` holding a geometry of
 //! `RTC_BUILD_QUALITY_REFIT`. In any other configuration a commit after a vertex update is a
 //! full rebuild, so only that row carries a refit time (and it is checked to be one).
@@ -11,15 +11,32 @@ use embree3::{
 use glam::Vec3;
 use kinema_bench_support::standard_rays::StandardView;
 
-/// A one-geometry scene of `mesh`. `refit`: the dynamic configuration (LOW scene quality,
-/// `DYNAMIC` flag, geometry quality `REFIT`); `quality` is then ignored.
-fn scene(device: &Device, mesh: &Mesh, quality: BuildQuality, refit: bool) -> Scene<'static> {
+/// How a scene is configured.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    /// Embree's defaults at a build quality: Möller-Trumbore triangles, fast traversal.
+    Static(BuildQuality),
+    /// `RTC_SCENE_FLAG_ROBUST` at a build quality: Embree's watertight configuration (robust
+    /// node tests, Plücker triangles over `Triangle4v`), the like of Kinema's watertight test.
+    Robust(BuildQuality),
+    /// The dynamic configuration: LOW scene quality, `DYNAMIC` flag, geometry quality `REFIT`.
+    Refit,
+}
+
+/// A one-geometry scene of `mesh` configured as `kind`.
+fn scene(device: &Device, mesh: &Mesh, kind: Kind) -> Scene<'static> {
     let mut scene = device.create_scene().expect("scene");
-    if refit {
-        scene.set_flags(SceneFlags::DYNAMIC);
-        scene.set_build_quality(BuildQuality::LOW);
-    } else {
-        scene.set_build_quality(quality);
+    let refit = kind == Kind::Refit;
+    match kind {
+        Kind::Static(q) => scene.set_build_quality(q),
+        Kind::Robust(q) => {
+            scene.set_flags(SceneFlags::ROBUST);
+            scene.set_build_quality(q);
+        }
+        Kind::Refit => {
+            scene.set_flags(SceneFlags::DYNAMIC);
+            scene.set_build_quality(BuildQuality::LOW);
+        }
     }
     let mut g = device.create_geometry(GeometryKind::TRIANGLE).expect("geometry");
     let nv = mesh.positions.len();
@@ -100,9 +117,9 @@ fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64,
         }
     }
     let shuffled_mesh = Mesh { positions: shuffled, indices: mesh.indices.clone() };
-    let mut rs = scene(device, mesh, BuildQuality::LOW, true);
+    let mut rs = scene(device, mesh, Kind::Refit);
     update(&mut rs, &shuffled_mesh.positions.iter().map(|p| p.to_array()).collect::<Vec<_>>());
-    let fresh = scene(device, &shuffled_mesh, BuildQuality::LOW, true);
+    let fresh = scene(device, &shuffled_mesh, Kind::Refit);
     let trace = |scene: Scene<'static>| {
         let e = Embree { scene };
         time_ms(|| probe.iter().filter(|r| e.closest(r).is_some()).count()).0
@@ -113,13 +130,17 @@ fn refit_probe(device: &Device, mesh: &Mesh, probe: &[kinema_bvh::Ray]) -> (f64,
 pub fn build(mesh: &Mesh, opts: &Opts) -> Vec<(Row, Box<dyn Tracer + 'static>)> {
     let device = Device::with_config(Config { threads: opts.threads as u32, ..Config::default() }).expect("device");
     let mut out: Vec<(Row, Box<dyn Tracer>)> = Vec::new();
-    for (label, q) in [("embree3 MEDIUM", BuildQuality::MEDIUM), ("embree3 HIGH", BuildQuality::HIGH)] {
-        let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, q, false)).0);
-        out.push((Row::new(label, build), Box::new(Embree { scene: scene(&device, mesh, q, false) })));
+    for (label, kind) in [
+        ("embree3 MEDIUM", Kind::Static(BuildQuality::MEDIUM)),
+        ("embree3 MEDIUM robust", Kind::Robust(BuildQuality::MEDIUM)),
+        ("embree3 HIGH", Kind::Static(BuildQuality::HIGH)),
+    ] {
+        let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, kind)).0);
+        out.push((Row::new(label, build), Box::new(Embree { scene: scene(&device, mesh, kind) })));
     }
     let label = "embree3 LOW dynamic (refit)";
-    let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, BuildQuality::LOW, true)).0);
-    let mut rs = scene(&device, mesh, BuildQuality::LOW, true);
+    let build = median_of(opts.runs, || time_ms(|| scene(&device, mesh, Kind::Refit)).0);
+    let mut rs = scene(&device, mesh, Kind::Refit);
     let mut row = Row::new(label, build);
     row.refit_ms = Some(refit_ms(&mut rs, mesh, opts.runs));
     let all = StandardView::of_points(&mesh.positions).small_batch();

@@ -216,24 +216,40 @@ pub fn print_rows(rows: &[Row]) {
     // Ratios of the balanced Kinema tree against every peer (above 1: Kinema is faster).
     let Some(k) = rows.iter().find(|r| r.label.contains("balanced")) else { return };
     for p in rows.iter().filter(|r| !r.label.starts_with("kinema")) {
-        let ratio = |a: Option<(f64, Checksum)>, b: Option<(f64, Checksum)>| match (a, b) {
-            (Some(a), Some(b)) => format!("{:.2}x", b.0 / a.0),
-            _ => "-".into(),
-        };
-        let refit = match (k.refit_ms, p.refit_ms) {
-            (Some(k), Some(p)) => format!(", refit {:.2}x", p / k),
-            _ => String::new(),
-        };
-        println!(
-            "\nkinema balanced vs {}: primary {}, shadow {}, diffuse {}, build {:.2}x{refit}",
-            p.label,
-            ratio(k.primary, p.primary),
-            ratio(k.shadow, p.shadow),
-            ratio(k.diffuse, p.diffuse),
-            p.build_ms / k.build_ms
-        );
+        print_ratio("kinema balanced", k, p);
+    }
+    // The like-for-like pairs: the same triangle test on both sides.
+    let find = |label: &str| rows.iter().find(|r| r.label.starts_with(label));
+    println!("\nLike for like (the same kind of triangle test):");
+    for (ours, theirs, what) in [
+        ("kinema balanced (binned 32)", "embree3 MEDIUM robust", "watertight"),
+        ("kinema balanced, Möller-Trumbore", "embree3 MEDIUM", "Möller-Trumbore"),
+    ] {
+        if let (Some(k), Some(p)) = (find(ours), rows.iter().find(|r| r.label == theirs)) {
+            print_ratio(&format!("{what}: {}", k.label), k, p);
+        }
     }
     println!();
+}
+
+/// One line of Kinema row `k`'s speed over peer `p`'s (above 1: Kinema is faster).
+fn print_ratio(name: &str, k: &Row, p: &Row) {
+    let ratio = |a: Option<(f64, Checksum)>, b: Option<(f64, Checksum)>| match (a, b) {
+        (Some(a), Some(b)) => format!("{:.2}x", b.0 / a.0),
+        _ => "-".into(),
+    };
+    let refit = match (k.refit_ms, p.refit_ms) {
+        (Some(k), Some(p)) => format!(", refit {:.2}x", p / k),
+        _ => String::new(),
+    };
+    println!(
+        "\n{name} vs {}: primary {}, shadow {}, diffuse {}, build {:.2}x{refit}",
+        p.label,
+        ratio(k.primary, p.primary),
+        ratio(k.shadow, p.shadow),
+        ratio(k.diffuse, p.diffuse),
+        p.build_ms / k.build_ms
+    );
 }
 
 /// `KINEMA_LEAF`, `KINEMA_CT`, `KINEMA_CI` override the leaf size and SAH costs (for tuning).
