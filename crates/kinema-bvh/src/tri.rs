@@ -12,7 +12,8 @@ pub enum TriangleTest {
     /// shared edge or vertex of a closed mesh slips between the triangles. Default.
     #[default]
     Watertight,
-    /// Möller–Trumbore (1997): a little cheaper, not watertight (rays can miss at edges).
+    /// Möller–Trumbore (1997): not watertight (rays can miss at edges); 4-wide like the
+    /// watertight test and measured within 5 % of its speed (docs/benchmarks.md).
     MollerTrumbore,
 }
 
