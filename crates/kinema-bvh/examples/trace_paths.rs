@@ -1,7 +1,8 @@
 //! Times single-ray traversal of the standard rays (../shared/bench/MANIFEST.md: the small
 //! batch of primary rays, one shadow and one diffuse ray per primary hit) on every kernel path
 //! this CPU runs, the paths interleaved round by round (so load on a shared machine hits all
-//! alike), and prints each path's median and best Mrays/s with the rays' checksums.
+//! alike), and prints each path's median and best Mrays/s (and, once, the primary rays' hits
+//! and sum of `t`: every path returns the same, `tests/kernel_paths.rs`).
 //!
 //! `cargo run --release -p kinema-bvh --example trace_paths -- MESH.glb [ROUNDS]` (for instance
 //! `../shared/bench/bunny.glb`). One thread; the BLAS is built with `BuildConfig::balanced()`.
