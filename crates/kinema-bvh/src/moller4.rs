@@ -1,9 +1,9 @@
 //! The 4-wide Möller–Trumbore test of a triangle packet.
 //!
-//! Each lane runs exactly the arithmetic of the scalar reference
-//! [`crate::tri::moller_trumbore`] (glam's `cross` and `dot` term for term, left to right, no
-//! fused multiply-add), so a packet's hits are bit for bit the scalar test's: brute force
-//! through [`crate::intersect_triangle`] reproduces a BVH's `t, u, v`.
+//! Each lane runs exactly the arithmetic of the textbook scalar form on glam's `Vec3` (its
+//! `cross` and `dot` term for term, left to right, no fused multiply-add); the tests check
+//! every lane against that scalar form bit for bit. [`crate::intersect_triangle`] runs lane 0
+//! of this test, so brute force reproduces a BVH's `t, u, v`.
 
 use crate::prep::RayPrep;
 use crate::tri4::{Hit4, Tri4};
@@ -63,10 +63,34 @@ pub(crate) fn moller4(r: &RayPrep, p: &Tri4, tmax: f32) -> Hit4 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tri::moller_trumbore;
     use crate::Ray;
     use glam::Vec3;
     use proptest::prelude::*;
+
+    /// Möller and Trumbore (1997) written out on one triangle with glam's `Vec3`: the
+    /// reference each lane must reproduce bit for bit.
+    fn scalar_reference(r: &RayPrep, tri: [Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
+        let e1 = tri[1] - tri[0];
+        let e2 = tri[2] - tri[0];
+        let p = r.dir.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let s = r.org - tri[0];
+        let u = s.dot(p) * inv;
+        if !(0.0..=1.0).contains(&u) {
+            return None;
+        }
+        let q = s.cross(e1);
+        let v = r.dir.dot(q) * inv;
+        if v < 0.0 || u + v > 1.0 {
+            return None;
+        }
+        let t = e2.dot(q) * inv;
+        (t.is_finite() && t >= r.tmin && t <= tmax).then_some((t, u, v))
+    }
 
     fn coord() -> impl Strategy<Value = f32> {
         prop_oneof![-4.0f32..4.0, Just(0.0), Just(1.0), Just(-1.0), Just(0.5)]
@@ -77,7 +101,7 @@ mod tests {
     }
 
     proptest! {
-        /// Every lane gives exactly what the scalar reference gives for its triangle, with
+        /// Every lane gives exactly what the scalar form gives for its triangle, with
         /// the padding lane never hit (shared vertices and axis-aligned rays included).
         #[test]
         fn lanes_match_the_scalar_test_bit_for_bit(
@@ -94,7 +118,7 @@ mod tests {
             let h = moller4(&r, &p, tmax);
             prop_assert_eq!(h.mask & 0b1000, 0);
             for (lane, t) in tris.iter().enumerate() {
-                let want = moller_trumbore(&r, *t, tmax).map(|(t, u, v)| (t.to_bits(), u.to_bits(), v.to_bits()));
+                let want = scalar_reference(&r, *t, tmax).map(|(t, u, v)| (t.to_bits(), u.to_bits(), v.to_bits()));
                 let got = (h.mask >> lane & 1 == 1)
                     .then(|| (h.t[lane].to_bits(), h.u[lane].to_bits(), h.v[lane].to_bits()));
                 prop_assert_eq!(got, want, "lane {}", lane);

@@ -1,6 +1,7 @@
 //! Ray/triangle tests. Both compute `t, u, v` from the vertices in the caller's index order,
 //! so the result never depends on the BVH layout.
 
+use crate::moller4::moller4;
 use crate::prep::RayPrep;
 use crate::tri4::{watertight4, Tri4};
 use glam::Vec3;
@@ -25,33 +26,14 @@ pub(crate) fn watertight1(r: &RayPrep, v: [Vec3; 3], tmax: f32) -> Option<(f32, 
     (h.mask & 1 != 0).then_some((h.t[0], h.u[0], h.v[0]))
 }
 
-/// Möller–Trumbore; `Some((t, u, v))` for a finite `t` in `[tmin, tmax]`.
+/// Möller–Trumbore on one triangle: lane 0 of [`moller4`], as [`watertight1`] is of the
+/// watertight test. `Some((t, u, v))` for a finite `t` in `[tmin, tmax]`.
 #[inline(always)]
-pub(crate) fn moller_trumbore(r: &RayPrep, tri: [Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
-    let e1 = tri[1] - tri[0];
-    let e2 = tri[2] - tri[0];
-    let p = r.dir.cross(e2);
-    let det = e1.dot(p);
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = r.org - tri[0];
-    let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = r.dir.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(q) * inv;
-    if t.is_finite() && t >= r.tmin && t <= tmax {
-        Some((t, u, v))
-    } else {
-        None
-    }
+pub(crate) fn moller1(r: &RayPrep, v: [Vec3; 3], tmax: f32) -> Option<(f32, f32, f32)> {
+    let mut p = Tri4::empty();
+    p.set(0, v, 0);
+    let h = moller4(r, &p, tmax);
+    (h.mask & 1 != 0).then_some((h.t[0], h.u[0], h.v[0]))
 }
 
 /// Intersects `ray` with the triangle `(v0, v1, v2)` by `test`, exactly as a BLAS does (same
@@ -62,7 +44,7 @@ pub fn intersect_triangle(ray: &crate::Ray, v: [Vec3; 3], test: TriangleTest) ->
     let r = RayPrep::new(ray);
     match test {
         TriangleTest::Watertight => watertight1(&r, v, ray.tmax),
-        TriangleTest::MollerTrumbore => moller_trumbore(&r, v, ray.tmax),
+        TriangleTest::MollerTrumbore => moller1(&r, v, ray.tmax),
     }
 }
 
@@ -88,7 +70,7 @@ mod tests {
         let r = RayPrep::new(&Ray::new(Vec3::new(0.25, 0.5, 2.0), Vec3::new(0.0, 0.0, -1.0)));
         let (t, u, v) = watertight1(&r, tri(), f32::INFINITY).unwrap();
         assert_eq!((t, u, v), (2.0, 0.25, 0.5));
-        let (t2, u2, v2) = moller_trumbore(&r, tri(), f32::INFINITY).unwrap();
+        let (t2, u2, v2) = moller1(&r, tri(), f32::INFINITY).unwrap();
         assert!((t - t2).abs() < 1e-6 && (u - u2).abs() < 1e-6 && (v - v2).abs() < 1e-6);
     }
 
@@ -96,10 +78,10 @@ mod tests {
     fn misses_outside_behind_and_past_tmax() {
         let out = RayPrep::new(&Ray::new(Vec3::new(0.8, 0.8, 2.0), Vec3::NEG_Z));
         assert!(watertight1(&out, tri(), f32::INFINITY).is_none());
-        assert!(moller_trumbore(&out, tri(), f32::INFINITY).is_none());
+        assert!(moller1(&out, tri(), f32::INFINITY).is_none());
         let behind = RayPrep::new(&Ray::new(Vec3::new(0.2, 0.2, 2.0), Vec3::Z));
         assert!(watertight1(&behind, tri(), f32::INFINITY).is_none());
-        assert!(moller_trumbore(&behind, tri(), f32::INFINITY).is_none());
+        assert!(moller1(&behind, tri(), f32::INFINITY).is_none());
         let near = RayPrep::new(&Ray::new(Vec3::new(0.2, 0.2, 2.0), Vec3::NEG_Z));
         assert!(watertight1(&near, tri(), 1.5).is_none());
         assert!(watertight1(&near, tri(), 2.0).is_some(), "tmax is inclusive");
@@ -111,7 +93,7 @@ mod tests {
         let d = [p, p, p];
         let r = RayPrep::new(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::NEG_Z));
         assert!(watertight1(&r, d, f32::INFINITY).is_none());
-        assert!(moller_trumbore(&r, d, f32::INFINITY).is_none());
+        assert!(moller1(&r, d, f32::INFINITY).is_none());
     }
 
     #[test]
